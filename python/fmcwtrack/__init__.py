@@ -1,0 +1,15 @@
+"""fmcwtrack: automotive FMCW radar perception, from raw ADC captures to tracked targets.
+
+The algorithms live in the C++ core (``fmcwtrack._core``); this package is a thin layer of
+numpy-in, numpy-out functions, file formats and the ``fmcwtrack`` command line.
+Frames and signs: see ``fmcwtrack.conventions`` (y along boresight, x to the right, radial
+velocity positive when receding).
+"""
+
+from . import _core
+from .config import RadarConfig
+from .errors import FmcwtrackError
+
+__version__ = _core.__version__
+
+__all__ = ["FmcwtrackError", "RadarConfig", "__version__"]

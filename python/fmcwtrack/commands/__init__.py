@@ -1,0 +1,1 @@
+"""Subcommands of the ``fmcwtrack`` CLI, discovered by name (see fmcwtrack.cli)."""

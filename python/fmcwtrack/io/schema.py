@@ -1,0 +1,42 @@
+"""The CSV interchange schemas: column names, dtypes and which columns are required on input.
+
+All files are CSV with a header row and SI units (angles in radians, amplitudes in dB); extra
+columns are ignored on input. Frames and signs: ``fmcwtrack.conventions``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+DETECTIONS_COLUMNS = ("frame", "time", "x", "y", "range", "azimuth", "velocity", "amplitude")
+EGO_COLUMNS = ("frame", "time", "vx", "vy", "yaw_rate")
+TRUTH_COLUMNS = (
+    "frame", "time", "id", "class", "x", "y", "vx", "vy",
+    "xmin", "xmax", "ymin", "ymax", "world_x", "world_y", "moving",
+)
+TRACKS_COLUMNS = (
+    "frame", "time", "track_id", "status", "moving", "x", "y", "vx", "vy",
+    "xmin", "xmax", "ymin", "ymax", "world_x", "world_y",
+)
+TRACK_STATUSES = ("tentative", "confirmed", "coasting")
+
+_INT = {"frame", "id", "track_id", "moving"}
+_STR = {"class": "U16", "status": "U10"}
+
+
+def dtype_for(columns) -> np.dtype:
+    fields = []
+    for c in columns:
+        if c in _STR:
+            fields.append((c, _STR[c]))
+        elif c in _INT:
+            fields.append((c, np.int64))
+        else:
+            fields.append((c, np.float64))
+    return np.dtype(fields)
+
+
+DETECTIONS_DTYPE = dtype_for(DETECTIONS_COLUMNS)
+EGO_DTYPE = dtype_for(EGO_COLUMNS)
+TRUTH_DTYPE = dtype_for(TRUTH_COLUMNS)
+TRACKS_DTYPE = dtype_for(TRACKS_COLUMNS)

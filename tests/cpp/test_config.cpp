@@ -1,0 +1,126 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "fmcwtrack/config/radar_config.hpp"
+#include "fmcwtrack/config/ti_cfg.hpp"
+
+namespace fmcwtrack {
+namespace {
+
+const char* kExample =
+    "% AWR1642 example\n"
+    "sensorStop\n"
+    "channelCfg 15 3 0\n"
+    "adcCfg 2 1\n"
+    "adcbufCfg -1 0 0 1 1\n"
+    "profileCfg 0 77 7 6 48 0 0 30 1 256 6250 0 0 30\n"
+    "chirpCfg 0 0 0 0 0 0 0 1\n"
+    "chirpCfg 1 1 0 0 0 0 0 2\n"
+    "frameCfg 0 1 128 0 50 1 0\n"
+    "cfarCfg -1 0 2 8 4 3 0 15 1\n"
+    "guiMonitor -1 1 1 0 0 0 1\n"
+    "sensorStart\n";
+
+Status parse(const std::string& text, RadarConfig* cfg) {
+  return parse_ti_cfg(text.data(), text.size(), cfg);
+}
+
+TEST(TiCfg, ParsesTheExampleAndDerivesByHand) {
+  RadarConfig cfg;
+  ASSERT_TRUE(parse(kExample, &cfg).is_ok());
+  EXPECT_EQ(cfg.num_rx, 4);
+  EXPECT_EQ(cfg.num_tx, 2);
+  EXPECT_EQ(cfg.tx_order[0], 0);
+  EXPECT_EQ(cfg.tx_order[1], 1);
+  EXPECT_EQ(cfg.samples_per_chirp, 256);
+  EXPECT_DOUBLE_EQ(cfg.sample_rate_hz, 6.25e6);
+  EXPECT_DOUBLE_EQ(cfg.slope_hz_per_s, 30e12);
+  EXPECT_EQ(cfg.loops_per_frame, 128);
+  EXPECT_DOUBLE_EQ(cfg.frame_period_s, 0.05);
+  EXPECT_FALSE(cfg.iq_swap);
+  // Hand computation: c*fs/(2*S*N) = 299792458*6.25e6/(2*30e12*256) = 0.121985 m.
+  EXPECT_NEAR(cfg.range_resolution_m(), 0.121985, 1e-6);
+  EXPECT_NEAR(cfg.max_range_m(), 31.2284, 1e-3);  // c*fs/(2*S)
+  // lambda = c/77e9 = 3.8934 mm; Tc = 55 us; loop = 110 us.
+  EXPECT_NEAR(cfg.wavelength_m(), 3.893408e-3, 1e-8);
+  EXPECT_NEAR(cfg.chirp_period_s(), 55e-6, 1e-12);
+  EXPECT_NEAR(cfg.max_velocity_m_per_s(), 8.84866, 1e-4);  // lambda/(4*110us)
+  EXPECT_NEAR(cfg.velocity_resolution_m_per_s(), 0.138260, 1e-5);  // lambda/(2*128*110us)
+  EXPECT_EQ(cfg.virtual_elements(), 8);
+  EXPECT_EQ(cfg.frame_bytes(), 256 * 4 * 256 * 4);
+}
+
+TEST(TiCfg, DefaultConfigIsTheExample) {
+  RadarConfig parsed;
+  ASSERT_TRUE(parse(kExample, &parsed).is_ok());
+  const RadarConfig def;
+  EXPECT_DOUBLE_EQ(def.range_resolution_m(), parsed.range_resolution_m());
+  EXPECT_DOUBLE_EQ(def.max_velocity_m_per_s(), parsed.max_velocity_m_per_s());
+  EXPECT_EQ(def.chirps_per_frame(), parsed.chirps_per_frame());
+  EXPECT_DOUBLE_EQ(def.adc_start_time_s, parsed.adc_start_time_s);
+}
+
+TEST(TiCfg, SampleSwapAndTxOrder) {
+  const std::string text =
+      "channelCfg 15 5 0\nadcCfg 2 1\nadcbufCfg -1 0 1 1 1\n"
+      "profileCfg 0 77 429 7 57.14 0 0 70 1 256 5209 0 0 30\n"
+      "chirpCfg 0 0 0 0 0 0 0 1\nchirpCfg 1 1 0 0 0 0 0 4\nframeCfg 0 1 16 0 100 1 0\n";
+  RadarConfig cfg;
+  ASSERT_TRUE(parse(text, &cfg).is_ok());
+  EXPECT_TRUE(cfg.iq_swap);
+  EXPECT_EQ(cfg.tx_order[1], 2);
+  EXPECT_NEAR(cfg.range_resolution_m(), 0.0436, 1e-4);
+}
+
+struct BadCase {
+  const char* name;
+  std::string text;
+  const char* field;
+  int line;
+};
+
+TEST(TiCfg, BadConfigsNameLineAndField) {
+  const std::string channel = "channelCfg 15 3 0\n";
+  const std::string adc = "adcCfg 2 1\n";
+  const std::string profile = "profileCfg 0 77 7 6 48 0 0 30 1 256 6250 0 0 30\n";
+  const std::string chirps = "chirpCfg 0 0 0 0 0 0 0 1\nchirpCfg 1 1 0 0 0 0 0 2\n";
+  const std::string frame = "frameCfg 0 1 128 0 50 1 0\n";
+  const BadCase cases[] = {
+      {"missing frameCfg", channel + adc + profile + chirps, "frameCfg", 0},
+      {"missing profileCfg", channel + adc + chirps + frame, "profileCfg", 0},
+      {"zero slope", channel + adc + "profileCfg 0 77 7 6 48 0 0 0 1 256 6250 0 0 30\n" + chirps + frame,
+       "profileCfg.freqSlopeConst", 3},
+      {"negative loops", channel + adc + profile + chirps + "frameCfg 0 1 -4 0 50 1 0\n",
+       "frameCfg.numLoops", 6},
+      {"unknown adc format", channel + "adcCfg 2 7\n" + profile + chirps + frame,
+       "adcCfg.adcOutputFmt", 2},
+      {"non-numeric samples", channel + adc + "profileCfg 0 77 7 6 48 0 0 30 1 abc 6250 0 0 30\n" + chirps + frame,
+       "profileCfg.numAdcSamples", 3},
+      {"zero sample rate", channel + adc + "profileCfg 0 77 7 6 48 0 0 30 1 256 0 0 0 30\n" + chirps + frame,
+       "profileCfg.digOutSampleRate", 3},
+      {"two TX in one chirp", channel + adc + profile + "chirpCfg 0 0 0 0 0 0 0 3\n" + frame,
+       "chirpCfg.txEnable", 4},
+  };
+  for (const BadCase& c : cases) {
+    RadarConfig cfg;
+    const Status s = parse(c.text, &cfg);
+    EXPECT_FALSE(s.is_ok()) << c.name;
+    EXPECT_STREQ(s.field(), c.field) << c.name;
+    EXPECT_EQ(s.line(), c.line) << c.name;
+  }
+}
+
+TEST(RadarConfig, ValidateNamesTheField) {
+  RadarConfig cfg;
+  EXPECT_TRUE(cfg.validate().is_ok());
+  cfg.num_rx = 0;
+  EXPECT_STREQ(cfg.validate().field(), "num_rx");
+  cfg = RadarConfig();
+  cfg.frame_period_s = -1;
+  EXPECT_STREQ(cfg.validate().field(), "frame_period_s");
+}
+
+}  // namespace
+}  // namespace fmcwtrack
