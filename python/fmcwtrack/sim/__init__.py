@@ -1,0 +1,1 @@
+"""Scenario simulation: raw ADC cubes (sim.adc) and point-level streams, with ground truth."""
