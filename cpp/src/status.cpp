@@ -1,8 +1,9 @@
+#include "fmcwtrack/core/status.hpp"
+
 #include <cstdio>
 #include <cstdlib>
 
 #include "fmcwtrack/core/assert.hpp"
-#include "fmcwtrack/core/status.hpp"
 
 namespace fmcwtrack {
 

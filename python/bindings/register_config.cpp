@@ -14,7 +14,8 @@ void register_config(py::module_& m) {
 Chirp and array parameters of an FMCW TDM-MIMO radar. Defaults: the paper's AWR1642-like radar
 (4 RX, 2 TX TDM, 256 samples at 6.25 Msps, 30 MHz/us, 128 loops, 50 ms frames).)doc");
   c.def(py::init<>())
-      .def_static("default", []() { return RadarConfig(); }, "The built-in default radar.")
+      .def_static(
+          "default", []() { return RadarConfig(); }, "The built-in default radar.")
       .def_readwrite("start_freq_hz", &RadarConfig::start_freq_hz)
       .def_readwrite("slope_hz_per_s", &RadarConfig::slope_hz_per_s)
       .def_readwrite("idle_time_s", &RadarConfig::idle_time_s)
@@ -51,8 +52,9 @@ Chirp and array parameters of an FMCW TDM-MIMO radar. Defaults: the paper's AWR1
       .def_property_readonly("virtual_elements", &RadarConfig::virtual_elements)
       .def_property_readonly("chirps_per_frame", &RadarConfig::chirps_per_frame)
       .def_property_readonly("frame_bytes", &RadarConfig::frame_bytes)
-      .def("validate", [](const RadarConfig& r) { check(r.validate(), "RadarConfig"); },
-           "Raises StatusError naming the first invalid field.")
+      .def(
+          "validate", [](const RadarConfig& r) { check(r.validate(), "RadarConfig"); },
+          "Raises StatusError naming the first invalid field.")
       .def("__repr__", [](const RadarConfig& r) {
         return "RadarConfig(rx=" + std::to_string(r.num_rx) + ", tx=" + std::to_string(r.num_tx) +
                ", samples=" + std::to_string(r.samples_per_chirp) +

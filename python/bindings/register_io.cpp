@@ -11,9 +11,9 @@ void register_io(py::module_& m) {
       [](Raw raw, int chirps, int rx, int samples, bool iq_swap) {
         const CubeShape shape{chirps, rx, samples};
         Cube cube({chirps, rx, samples});
-        const Status s = decode_dca1000_frame(raw.data(), static_cast<std::size_t>(raw.size()),
-                                              shape, iq_swap, cube.mutable_data(),
-                                              static_cast<std::size_t>(cube.size()));
+        const Status s =
+            decode_dca1000_frame(raw.data(), static_cast<std::size_t>(raw.size()), shape, iq_swap,
+                                 cube.mutable_data(), static_cast<std::size_t>(cube.size()));
         check(s, "decode_dca1000_frame");
         return cube;
       },
@@ -22,13 +22,14 @@ void register_io(py::module_& m) {
   m.def(
       "encode_dca1000_frame",
       [](Cube cube, bool iq_swap) {
-        if (cube.ndim() != 3) raise_status(Status::invalid("cube", "must be 3-D (chirp, rx, sample)"));
+        if (cube.ndim() != 3)
+          raise_status(Status::invalid("cube", "must be 3-D (chirp, rx, sample)"));
         const CubeShape shape{static_cast<int>(cube.shape(0)), static_cast<int>(cube.shape(1)),
                               static_cast<int>(cube.shape(2))};
         py::array_t<std::int16_t> raw(static_cast<py::ssize_t>(shape.size() * 2));
-        const Status s = encode_dca1000_frame(cube.data(), static_cast<std::size_t>(cube.size()),
-                                              shape, iq_swap, raw.mutable_data(),
-                                              static_cast<std::size_t>(raw.size()));
+        const Status s =
+            encode_dca1000_frame(cube.data(), static_cast<std::size_t>(cube.size()), shape, iq_swap,
+                                 raw.mutable_data(), static_cast<std::size_t>(raw.size()));
         check(s, "encode_dca1000_frame");
         return raw;
       },

@@ -6,10 +6,10 @@ Frames and signs: see ``fmcwtrack.conventions`` (y along boresight, x to the rig
 velocity positive when receding).
 """
 
-from . import _core
+from . import _core, conventions
 from .config import RadarConfig
 from .errors import FmcwtrackError
 
 __version__ = _core.__version__
 
-__all__ = ["FmcwtrackError", "RadarConfig", "__version__"]
+__all__ = ["FmcwtrackError", "RadarConfig", "__version__", "conventions"]

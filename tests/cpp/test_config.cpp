@@ -46,7 +46,7 @@ TEST(TiCfg, ParsesTheExampleAndDerivesByHand) {
   // lambda = c/77e9 = 3.8934 mm; Tc = 55 us; loop = 110 us.
   EXPECT_NEAR(cfg.wavelength_m(), 3.893408e-3, 1e-8);
   EXPECT_NEAR(cfg.chirp_period_s(), 55e-6, 1e-12);
-  EXPECT_NEAR(cfg.max_velocity_m_per_s(), 8.84866, 1e-4);  // lambda/(4*110us)
+  EXPECT_NEAR(cfg.max_velocity_m_per_s(), 8.84866, 1e-4);          // lambda/(4*110us)
   EXPECT_NEAR(cfg.velocity_resolution_m_per_s(), 0.138260, 1e-5);  // lambda/(2*128*110us)
   EXPECT_EQ(cfg.virtual_elements(), 8);
   EXPECT_EQ(cfg.frame_bytes(), 256 * 4 * 256 * 4);
@@ -90,15 +90,18 @@ TEST(TiCfg, BadConfigsNameLineAndField) {
   const BadCase cases[] = {
       {"missing frameCfg", channel + adc + profile + chirps, "frameCfg", 0},
       {"missing profileCfg", channel + adc + chirps + frame, "profileCfg", 0},
-      {"zero slope", channel + adc + "profileCfg 0 77 7 6 48 0 0 0 1 256 6250 0 0 30\n" + chirps + frame,
+      {"zero slope",
+       channel + adc + "profileCfg 0 77 7 6 48 0 0 0 1 256 6250 0 0 30\n" + chirps + frame,
        "profileCfg.freqSlopeConst", 3},
       {"negative loops", channel + adc + profile + chirps + "frameCfg 0 1 -4 0 50 1 0\n",
        "frameCfg.numLoops", 6},
       {"unknown adc format", channel + "adcCfg 2 7\n" + profile + chirps + frame,
        "adcCfg.adcOutputFmt", 2},
-      {"non-numeric samples", channel + adc + "profileCfg 0 77 7 6 48 0 0 30 1 abc 6250 0 0 30\n" + chirps + frame,
+      {"non-numeric samples",
+       channel + adc + "profileCfg 0 77 7 6 48 0 0 30 1 abc 6250 0 0 30\n" + chirps + frame,
        "profileCfg.numAdcSamples", 3},
-      {"zero sample rate", channel + adc + "profileCfg 0 77 7 6 48 0 0 30 1 256 0 0 0 30\n" + chirps + frame,
+      {"zero sample rate",
+       channel + adc + "profileCfg 0 77 7 6 48 0 0 30 1 256 0 0 0 30\n" + chirps + frame,
        "profileCfg.digOutSampleRate", 3},
       {"two TX in one chirp", channel + adc + profile + "chirpCfg 0 0 0 0 0 0 0 3\n" + frame,
        "chirpCfg.txEnable", 4},

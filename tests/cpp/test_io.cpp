@@ -18,9 +18,11 @@ TEST(Dca1000, RoundTripIsExact) {
   for (auto& c : cube) c = {static_cast<float>(dist(rng)), static_cast<float>(dist(rng))};
   for (bool swap : {false, true}) {
     std::vector<std::int16_t> raw(shape.size() * 2);
-    ASSERT_TRUE(encode_dca1000_frame(cube.data(), cube.size(), shape, swap, raw.data(), raw.size()).is_ok());
+    ASSERT_TRUE(encode_dca1000_frame(cube.data(), cube.size(), shape, swap, raw.data(), raw.size())
+                    .is_ok());
     std::vector<std::complex<float>> back(shape.size());
-    ASSERT_TRUE(decode_dca1000_frame(raw.data(), raw.size(), shape, swap, back.data(), back.size()).is_ok());
+    ASSERT_TRUE(decode_dca1000_frame(raw.data(), raw.size(), shape, swap, back.data(), back.size())
+                    .is_ok());
     EXPECT_EQ(back, cube);
   }
 }
@@ -43,11 +45,13 @@ TEST(Dca1000, ShortBuffersAreErrorsNotOverruns) {
   const CubeShape shape{2, 2, 4};
   std::vector<std::int16_t> raw(shape.size() * 2 - 1);
   std::vector<std::complex<float>> cube(shape.size());
-  EXPECT_EQ(decode_dca1000_frame(raw.data(), raw.size(), shape, false, cube.data(), cube.size()).code(),
-            StatusCode::kIoError);
+  EXPECT_EQ(
+      decode_dca1000_frame(raw.data(), raw.size(), shape, false, cube.data(), cube.size()).code(),
+      StatusCode::kIoError);
   const CubeShape odd{1, 1, 3};
-  EXPECT_EQ(decode_dca1000_frame(raw.data(), raw.size(), odd, false, cube.data(), cube.size()).code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      decode_dca1000_frame(raw.data(), raw.size(), odd, false, cube.data(), cube.size()).code(),
+      StatusCode::kInvalidArgument);
 }
 
 TEST(Dca1000, EncodeSaturatesAndRounds) {

@@ -23,7 +23,8 @@ Status RadarConfig::validate() const {
     return Status::invalid("loops_per_frame", "must be in [1, 4096]");
   if (num_tx < 1 || num_tx > kMaxTx) return Status::invalid("num_tx", "must be in [1, 4]");
   for (int t = 0; t < num_tx; ++t) {
-    if (tx_order[static_cast<std::size_t>(t)] < 0 || tx_order[static_cast<std::size_t>(t)] >= kMaxTx)
+    if (tx_order[static_cast<std::size_t>(t)] < 0 ||
+        tx_order[static_cast<std::size_t>(t)] >= kMaxTx)
       return Status::invalid("tx_order", "TX index must be in [0, 3]");
   }
   if (num_rx < 1 || num_rx > kMaxRx) return Status::invalid("num_rx", "must be in [1, 4]");

@@ -91,7 +91,8 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
   int line_no = 0;
   Line line;
   while (p < end) {
-    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+    const char* eol =
+        static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
     if (eol == nullptr) eol = end;
     ++line_no;
     tokenize(p, eol, &line);
@@ -100,44 +101,52 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
 
     if (token_is(line, 0, "channelCfg")) {
       long cascade = 0;
-      if (!integer(line, 1, &rx_mask)) return err("channelCfg.rxChannelEn", "missing or not an integer", line_no);
-      if (!integer(line, 2, &tx_mask)) return err("channelCfg.txChannelEn", "missing or not an integer", line_no);
+      if (!integer(line, 1, &rx_mask))
+        return err("channelCfg.rxChannelEn", "missing or not an integer", line_no);
+      if (!integer(line, 2, &tx_mask))
+        return err("channelCfg.txChannelEn", "missing or not an integer", line_no);
       if (!integer(line, 3, &cascade)) cascade = 0;
-      if (rx_mask <= 0 || rx_mask > 15) return err("channelCfg.rxChannelEn", "must be a mask in [1, 15]", line_no);
-      if (tx_mask <= 0 || tx_mask > 15) return err("channelCfg.txChannelEn", "must be a mask in [1, 15]", line_no);
+      if (rx_mask <= 0 || rx_mask > 15)
+        return err("channelCfg.rxChannelEn", "must be a mask in [1, 15]", line_no);
+      if (tx_mask <= 0 || tx_mask > 15)
+        return err("channelCfg.txChannelEn", "must be a mask in [1, 15]", line_no);
       have_channel = true;
       channel_line = line_no;
     } else if (token_is(line, 0, "adcCfg")) {
       long bits = 0, fmt = 0;
-      if (!integer(line, 1, &bits)) return err("adcCfg.numADCBits", "missing or not an integer", line_no);
-      if (!integer(line, 2, &fmt)) return err("adcCfg.adcOutputFmt", "missing or not an integer", line_no);
-      if (bits != 2) return err("adcCfg.numADCBits", "unsupported ADC width (only 2 = 16 bit)", line_no);
+      if (!integer(line, 1, &bits))
+        return err("adcCfg.numADCBits", "missing or not an integer", line_no);
+      if (!integer(line, 2, &fmt))
+        return err("adcCfg.adcOutputFmt", "missing or not an integer", line_no);
+      if (bits != 2)
+        return err("adcCfg.numADCBits", "unsupported ADC width (only 2 = 16 bit)", line_no);
       if (fmt != 1 && fmt != 2)
-        return err("adcCfg.adcOutputFmt", "unknown or unsupported format (1 or 2 = complex)", line_no);
+        return err("adcCfg.adcOutputFmt", "unknown or unsupported format (1 or 2 = complex)",
+                   line_no);
       have_adc = true;
     } else if (token_is(line, 0, "adcbufCfg")) {
       long swap = 0;
-      if (!integer(line, 3, &swap)) return err("adcbufCfg.sampleSwap", "missing or not an integer", line_no);
+      if (!integer(line, 3, &swap))
+        return err("adcbufCfg.sampleSwap", "missing or not an integer", line_no);
       if (swap != 0 && swap != 1) return err("adcbufCfg.sampleSwap", "must be 0 or 1", line_no);
       cfg.iq_swap = swap == 1;
     } else if (token_is(line, 0, "profileCfg")) {
       double v[15];
-      static const char* const kFields[15] = {
-          "",
-          "profileCfg.profileId",
-          "profileCfg.startFreq",
-          "profileCfg.idleTime",
-          "profileCfg.adcStartTime",
-          "profileCfg.rampEndTime",
-          "profileCfg.txOutPower",
-          "profileCfg.txPhaseShifter",
-          "profileCfg.freqSlopeConst",
-          "profileCfg.txStartTime",
-          "profileCfg.numAdcSamples",
-          "profileCfg.digOutSampleRate",
-          "profileCfg.hpfCornerFreq1",
-          "profileCfg.hpfCornerFreq2",
-          "profileCfg.rxGain"};
+      static const char* const kFields[15] = {"",
+                                              "profileCfg.profileId",
+                                              "profileCfg.startFreq",
+                                              "profileCfg.idleTime",
+                                              "profileCfg.adcStartTime",
+                                              "profileCfg.rampEndTime",
+                                              "profileCfg.txOutPower",
+                                              "profileCfg.txPhaseShifter",
+                                              "profileCfg.freqSlopeConst",
+                                              "profileCfg.txStartTime",
+                                              "profileCfg.numAdcSamples",
+                                              "profileCfg.digOutSampleRate",
+                                              "profileCfg.hpfCornerFreq1",
+                                              "profileCfg.hpfCornerFreq2",
+                                              "profileCfg.rxGain"};
       for (int i = 1; i <= 14; ++i) {
         if (!number(line, i, &v[i])) return err(kFields[i], "missing or not a number", line_no);
       }
@@ -152,7 +161,8 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
       if (v[3] < 0) return err(kFields[3], "must be >= 0", line_no);
       if (v[4] < 0) return err(kFields[4], "must be >= 0", line_no);
       if (v[5] <= 0) return err(kFields[5], "must be positive", line_no);
-      if (v[8] <= 0) return err(kFields[8], "must be positive (down-chirps are not supported)", line_no);
+      if (v[8] <= 0)
+        return err(kFields[8], "must be positive (down-chirps are not supported)", line_no);
       if (v[10] < 2 || v[10] != std::floor(v[10]) || v[10] > 8192)
         return err(kFields[10], "must be an integer in [2, 8192]", line_no);
       if (v[11] <= 0) return err(kFields[11], "must be positive", line_no);
@@ -161,9 +171,12 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
     } else if (token_is(line, 0, "chirpCfg")) {
       if (num_chirps >= kMaxChirpCfg) return err("chirpCfg", "too many chirpCfg commands", line_no);
       ChirpCfg c;
-      if (!integer(line, 1, &c.start)) return err("chirpCfg.startIdx", "missing or not an integer", line_no);
-      if (!integer(line, 2, &c.end)) return err("chirpCfg.endIdx", "missing or not an integer", line_no);
-      if (!integer(line, 8, &c.tx_mask)) return err("chirpCfg.txEnable", "missing or not an integer", line_no);
+      if (!integer(line, 1, &c.start))
+        return err("chirpCfg.startIdx", "missing or not an integer", line_no);
+      if (!integer(line, 2, &c.end))
+        return err("chirpCfg.endIdx", "missing or not an integer", line_no);
+      if (!integer(line, 8, &c.tx_mask))
+        return err("chirpCfg.txEnable", "missing or not an integer", line_no);
       if (c.start < 0 || c.end < c.start || c.end >= 512)
         return err("chirpCfg.endIdx", "need 0 <= startIdx <= endIdx < 512", line_no);
       if (c.tx_mask <= 0 || c.tx_mask > 15 || popcount(c.tx_mask) != 1)
@@ -172,10 +185,14 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
       chirps[static_cast<std::size_t>(num_chirps++)] = c;
     } else if (token_is(line, 0, "frameCfg")) {
       double period_ms = 0.0;
-      if (!integer(line, 1, &frame_chirp_start)) return err("frameCfg.chirpStartIdx", "missing or not an integer", line_no);
-      if (!integer(line, 2, &frame_chirp_end)) return err("frameCfg.chirpEndIdx", "missing or not an integer", line_no);
-      if (!integer(line, 3, &frame_loops)) return err("frameCfg.numLoops", "missing or not an integer", line_no);
-      if (!number(line, 5, &period_ms)) return err("frameCfg.framePeriodicity", "missing or not a number", line_no);
+      if (!integer(line, 1, &frame_chirp_start))
+        return err("frameCfg.chirpStartIdx", "missing or not an integer", line_no);
+      if (!integer(line, 2, &frame_chirp_end))
+        return err("frameCfg.chirpEndIdx", "missing or not an integer", line_no);
+      if (!integer(line, 3, &frame_loops))
+        return err("frameCfg.numLoops", "missing or not an integer", line_no);
+      if (!number(line, 5, &period_ms))
+        return err("frameCfg.framePeriodicity", "missing or not a number", line_no);
       if (frame_chirp_end < frame_chirp_start || frame_chirp_start < 0)
         return err("frameCfg.chirpEndIdx", "need 0 <= chirpStartIdx <= chirpEndIdx", line_no);
       if (frame_loops <= 0) return err("frameCfg.numLoops", "must be positive", line_no);
@@ -196,17 +213,22 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
   cfg.num_rx = popcount(rx_mask);
   // TX order: the chirps of one loop, chirpStartIdx..chirpEndIdx, in transmission order.
   const long n_slots = frame_chirp_end - frame_chirp_start + 1;
-  if (n_slots > kMaxTx) return err("frameCfg.chirpEndIdx", "more than 4 chirps per loop", frame_line);
+  if (n_slots > kMaxTx)
+    return err("frameCfg.chirpEndIdx", "more than 4 chirps per loop", frame_line);
   cfg.num_tx = static_cast<int>(n_slots);
   for (long idx = frame_chirp_start; idx <= frame_chirp_end; ++idx) {
     int found = -1;
     for (int c = 0; c < num_chirps; ++c) {
-      if (chirps[static_cast<std::size_t>(c)].start <= idx && idx <= chirps[static_cast<std::size_t>(c)].end) found = c;
+      if (chirps[static_cast<std::size_t>(c)].start <= idx &&
+          idx <= chirps[static_cast<std::size_t>(c)].end)
+        found = c;
     }
-    if (found < 0) return err("frameCfg.chirpStartIdx", "refers to a chirp no chirpCfg defines", frame_line);
+    if (found < 0)
+      return err("frameCfg.chirpStartIdx", "refers to a chirp no chirpCfg defines", frame_line);
     const long mask = chirps[static_cast<std::size_t>(found)].tx_mask;
     if ((mask & tx_mask) == 0)
-      return err("chirpCfg.txEnable", "TX not enabled in channelCfg", chirp_lines[static_cast<std::size_t>(found)]);
+      return err("chirpCfg.txEnable", "TX not enabled in channelCfg",
+                 chirp_lines[static_cast<std::size_t>(found)]);
     int tx = 0;
     while (((mask >> tx) & 1) == 0) ++tx;
     cfg.tx_order[static_cast<std::size_t>(idx - frame_chirp_start)] = tx;
@@ -214,7 +236,8 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
   (void)channel_line;
 
   const Status valid = cfg.validate();
-  if (!valid.is_ok()) return Status(StatusCode::kParseError, valid.field(), valid.message(), profile_line);
+  if (!valid.is_ok())
+    return Status(StatusCode::kParseError, valid.field(), valid.message(), profile_line);
   *out = cfg;
   return Status::ok();
 }

@@ -8,7 +8,9 @@ ORDER = 90
 
 
 def add_arguments(p):
-    p.add_argument("--cfg", metavar="RADAR.cfg", help="TI mmWave SDK CLI config (default: built-in AWR1642)")
+    p.add_argument(
+        "--cfg", metavar="RADAR.cfg", help="TI mmWave SDK CLI config (default: built-in AWR1642)"
+    )
 
 
 def describe(cfg) -> str:
@@ -16,12 +18,24 @@ def describe(cfg) -> str:
         ("start frequency", f"{cfg.start_freq_hz / 1e9:.3f} GHz"),
         ("chirp slope", f"{cfg.slope_hz_per_s / 1e12:.3f} MHz/us"),
         ("samples per chirp", f"{cfg.samples_per_chirp} @ {cfg.sample_rate_hz / 1e6:.3f} Msps"),
-        ("idle / ADC start / ramp end", f"{cfg.idle_time_s * 1e6:.2f} / {cfg.adc_start_time_s * 1e6:.2f} / {cfg.ramp_end_time_s * 1e6:.2f} us"),
-        ("TX order (TDM), RX", f"{cfg.tx_order}, {cfg.num_rx} RX -> {cfg.virtual_elements} virtual elements"),
-        ("loops per frame, frame period", f"{cfg.loops_per_frame}, {cfg.frame_period_s * 1e3:.1f} ms"),
+        (
+            "idle / ADC start / ramp end",
+            f"{cfg.idle_time_s * 1e6:.2f} / {cfg.adc_start_time_s * 1e6:.2f} / {cfg.ramp_end_time_s * 1e6:.2f} us",
+        ),
+        (
+            "TX order (TDM), RX",
+            f"{cfg.tx_order}, {cfg.num_rx} RX -> {cfg.virtual_elements} virtual elements",
+        ),
+        (
+            "loops per frame, frame period",
+            f"{cfg.loops_per_frame}, {cfg.frame_period_s * 1e3:.1f} ms",
+        ),
         ("wavelength", f"{cfg.wavelength_m * 1e3:.4f} mm"),
         ("range resolution / max", f"{cfg.range_resolution_m:.4f} m / {cfg.max_range_m:.2f} m"),
-        ("velocity resolution / max", f"{cfg.velocity_resolution_m_per_s:.4f} m/s / +-{cfg.max_velocity_m_per_s:.3f} m/s"),
+        (
+            "velocity resolution / max",
+            f"{cfg.velocity_resolution_m_per_s:.4f} m/s / +-{cfg.max_velocity_m_per_s:.3f} m/s",
+        ),
         ("frame size", f"{cfg.frame_bytes} bytes"),
     ]
     width = max(len(k) for k, _ in rows)

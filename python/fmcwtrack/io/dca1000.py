@@ -42,7 +42,9 @@ class Dca1000Reader:
                 f"{self.path}: capture of {size} bytes is shorter than one frame ({self.frame_bytes} bytes)"
             )
         self.shape = (config.chirps_per_frame, config.num_rx, config.samples_per_chirp)
-        self._map = np.memmap(self.path, dtype="<i2", mode="r", shape=(self.num_frames * self.frame_bytes // 2,))
+        self._map = np.memmap(
+            self.path, dtype="<i2", mode="r", shape=(self.num_frames * self.frame_bytes // 2,)
+        )
 
     def __len__(self) -> int:
         return self.num_frames
@@ -77,7 +79,9 @@ def write_dca1000(
         for cube in cubes:
             cube = np.asarray(cube)
             if cube.shape != shape:
-                raise FmcwtrackError(f"{path}: cube {count} has shape {cube.shape}, expected {shape}")
+                raise FmcwtrackError(
+                    f"{path}: cube {count} has shape {cube.shape}, expected {shape}"
+                )
             raw = _core.encode_dca1000_frame(np.ascontiguousarray(cube, dtype=np.complex64), swap)
             f.write(raw.astype("<i2", copy=False).tobytes())
             count += 1

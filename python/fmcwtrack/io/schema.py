@@ -11,12 +11,38 @@ import numpy as np
 DETECTIONS_COLUMNS = ("frame", "time", "x", "y", "range", "azimuth", "velocity", "amplitude")
 EGO_COLUMNS = ("frame", "time", "vx", "vy", "yaw_rate")
 TRUTH_COLUMNS = (
-    "frame", "time", "id", "class", "x", "y", "vx", "vy",
-    "xmin", "xmax", "ymin", "ymax", "world_x", "world_y", "moving",
+    "frame",
+    "time",
+    "id",
+    "class",
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "xmin",
+    "xmax",
+    "ymin",
+    "ymax",
+    "world_x",
+    "world_y",
+    "moving",
 )
 TRACKS_COLUMNS = (
-    "frame", "time", "track_id", "status", "moving", "x", "y", "vx", "vy",
-    "xmin", "xmax", "ymin", "ymax", "world_x", "world_y",
+    "frame",
+    "time",
+    "track_id",
+    "status",
+    "moving",
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "xmin",
+    "xmax",
+    "ymin",
+    "ymax",
+    "world_x",
+    "world_y",
 )
 TRACK_STATUSES = ("tentative", "confirmed", "coasting")
 

@@ -17,5 +17,6 @@ int main() {
   }
   std::printf("range resolution %.4f m, %d virtual elements\n", radar.range_resolution_m(),
               radar.virtual_elements());
-  return std::fabs(radar.range_resolution_m() - 0.1220) < 1e-3 && radar.virtual_elements() == 8 ? 0 : 1;
+  return std::fabs(radar.range_resolution_m() - 0.1220) < 1e-3 && radar.virtual_elements() == 8 ? 0
+                                                                                                : 1;
 }

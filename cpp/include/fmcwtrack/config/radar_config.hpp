@@ -14,20 +14,20 @@ inline constexpr int kMaxTx = 4;
 inline constexpr int kMaxRx = 4;
 
 struct RadarConfig {
-  double start_freq_hz = 77e9;       // f0, chirp start frequency
-  double slope_hz_per_s = 30e12;     // S, 30 MHz/us
-  double idle_time_s = 7e-6;         // idle time before each chirp
-  double adc_start_time_s = 6e-6;    // ADC start after ramp start
-  double ramp_end_time_s = 48e-6;    // ramp duration
-  int samples_per_chirp = 256;       // N, complex ADC samples per chirp
-  double sample_rate_hz = 6.25e6;    // fs, complex ADC sample rate
-  int loops_per_frame = 128;         // chirp loops per frame (Doppler FFT length)
-  int num_tx = 2;                    // TX slots per loop (TDM)
+  double start_freq_hz = 77e9;                     // f0, chirp start frequency
+  double slope_hz_per_s = 30e12;                   // S, 30 MHz/us
+  double idle_time_s = 7e-6;                       // idle time before each chirp
+  double adc_start_time_s = 6e-6;                  // ADC start after ramp start
+  double ramp_end_time_s = 48e-6;                  // ramp duration
+  int samples_per_chirp = 256;                     // N, complex ADC samples per chirp
+  double sample_rate_hz = 6.25e6;                  // fs, complex ADC sample rate
+  int loops_per_frame = 128;                       // chirp loops per frame (Doppler FFT length)
+  int num_tx = 2;                                  // TX slots per loop (TDM)
   std::array<int, kMaxTx> tx_order{{0, 1, 0, 0}};  // physical TX of slot t, first num_tx used
-  int num_rx = 4;                    // receive channels
-  double frame_period_s = 0.05;      // frame period
-  int azimuth_sign = 1;              // +1, or -1 for boards whose array is mirrored
-  bool iq_swap = false;              // DCA1000 sample order: Q before I (adcbufCfg SampleSwap = 1)
+  int num_rx = 4;                                  // receive channels
+  double frame_period_s = 0.05;                    // frame period
+  int azimuth_sign = 1;                            // +1, or -1 for boards whose array is mirrored
+  bool iq_swap = false;  // DCA1000 sample order: Q before I (adcbufCfg SampleSwap = 1)
 
   // Derived quantities.
   double wavelength_m() const { return kSpeedOfLight / start_freq_hz; }

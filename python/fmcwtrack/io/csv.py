@@ -1,0 +1,200 @@
+"""Readers and writers for the CSV interchange schemas (see ``fmcwtrack.io.schema``).
+
+Readers return structured numpy arrays with exactly the schema's dtype. They check the header
+and every value: a missing column, a non-numeric value or a NaN/Inf in a required field raises
+``FmcwtrackError`` naming the file, the line and the column. Extra columns are ignored. Writers
+are atomic (temp file, then rename), so a failed write leaves nothing half-written.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+
+import numpy as np
+
+from ..errors import FmcwtrackError
+from . import schema
+from .atomic import atomic_write
+
+# Columns that may be absent on input, with how they are filled.
+_OPTIONAL = {
+    "detections": {"x", "y", "range", "azimuth"},  # one of the pairs (x, y), (range, azimuth)
+    "truth": {"world_x", "world_y"},  # default: the radar-frame x, y
+    "tracks": {"world_x", "world_y"},
+    "ego": {"yaw_rate"},  # default 0
+}
+
+
+def _read(path, columns, kind, dtype):
+    path = os.fspath(path)
+    try:
+        f = open(path, newline="", encoding="utf-8")
+    except OSError as e:
+        raise FmcwtrackError(f"{path}: cannot open: {e.strerror or e}") from None
+    with f:
+        reader = csv.reader(f)
+        try:
+            header = next(reader)
+        except StopIteration:
+            raise FmcwtrackError(f"{path}: empty file, expected a header row") from None
+        except (csv.Error, UnicodeDecodeError) as e:
+            raise FmcwtrackError(f"{path}: line 1: not a CSV file ({e})") from None
+        header = [h.strip() for h in header]
+        index = {name: i for i, name in enumerate(header)}
+        optional = _OPTIONAL.get(kind, set())
+        missing = [c for c in columns if c not in index and c not in optional]
+        if missing:
+            raise FmcwtrackError(
+                f"{path}: missing column '{missing[0]}' (header has: {', '.join(header) or 'nothing'})"
+            )
+        present = [c for c in columns if c in index]
+        rows = []
+        line = 1
+        try:
+            for line, row in enumerate(reader, start=2):
+                if not row or (len(row) == 1 and not row[0].strip()):
+                    continue
+                values = []
+                for c in present:
+                    i = index[c]
+                    if i >= len(row):
+                        raise FmcwtrackError(
+                            f"{path}: line {line}: column '{c}' is missing (short row)"
+                        )
+                    values.append(_parse(row[i].strip(), dtype[c], path, line, c))
+                rows.append(tuple(values))
+        except (csv.Error, UnicodeDecodeError) as e:
+            raise FmcwtrackError(f"{path}: line {line}: not valid CSV ({e})") from None
+
+    out = np.zeros(len(rows), dtype=dtype)
+    if rows:
+        sub = np.array(rows, dtype=[(c, dtype[c]) for c in present])
+        for c in present:
+            out[c] = sub[c]
+    return out, set(present), path
+
+
+def _parse(text, dt, path, line, column):
+    if dt.kind == "U":
+        if not text:
+            raise FmcwtrackError(f"{path}: line {line}: column '{column}' is empty")
+        return text
+    try:
+        v = float(text)
+    except ValueError:
+        raise FmcwtrackError(
+            f"{path}: line {line}: column '{column}': not a number: {text!r}"
+        ) from None
+    if not math.isfinite(v):
+        raise FmcwtrackError(f"{path}: line {line}: column '{column}': non-finite value {text!r}")
+    if dt.kind == "i":
+        if v != int(v):
+            raise FmcwtrackError(
+                f"{path}: line {line}: column '{column}': not an integer: {text!r}"
+            )
+        return int(v)
+    return v
+
+
+def read_detections(path) -> np.ndarray:
+    """detections.csv -> array of ``schema.DETECTIONS_DTYPE``; derives (x, y) or (range, azimuth)."""
+    out, present, path = _read(
+        path, schema.DETECTIONS_COLUMNS, "detections", schema.DETECTIONS_DTYPE
+    )
+    has_xy = {"x", "y"} <= present
+    has_polar = {"range", "azimuth"} <= present
+    if not has_xy and not has_polar:
+        raise FmcwtrackError(f"{path}: needs columns x and y, or range and azimuth")
+    if not has_xy:
+        out["x"] = out["range"] * np.sin(out["azimuth"])
+        out["y"] = out["range"] * np.cos(out["azimuth"])
+    if not has_polar:
+        out["range"] = np.hypot(out["x"], out["y"])
+        out["azimuth"] = np.arctan2(out["x"], out["y"])
+    _check_frames(out, path)
+    return out
+
+
+def read_ego(path) -> np.ndarray:
+    out, present, path = _read(path, schema.EGO_COLUMNS, "ego", schema.EGO_DTYPE)
+    _check_frames(out, path)
+    return out
+
+
+def read_truth(path) -> np.ndarray:
+    out, present, path = _read(path, schema.TRUTH_COLUMNS, "truth", schema.TRUTH_DTYPE)
+    _default_world(out, present)
+    _check_frames(out, path)
+    return out
+
+
+def read_tracks(path) -> np.ndarray:
+    out, present, path = _read(path, schema.TRACKS_COLUMNS, "tracks", schema.TRACKS_DTYPE)
+    bad = ~np.isin(out["status"], schema.TRACK_STATUSES)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise FmcwtrackError(
+            f"{path}: row {i + 1}: column 'status': {out['status'][i]!r} is not one of "
+            f"{', '.join(schema.TRACK_STATUSES)}"
+        )
+    _default_world(out, present)
+    _check_frames(out, path)
+    return out
+
+
+def _default_world(out, present):
+    if "world_x" not in present:
+        out["world_x"] = out["x"]
+    if "world_y" not in present:
+        out["world_y"] = out["y"]
+
+
+def _check_frames(out, path):
+    if out.size and (np.diff(out["frame"]) < 0).any():
+        i = int(np.flatnonzero(np.diff(out["frame"]) < 0)[0]) + 1
+        raise FmcwtrackError(f"{path}: row {i + 1}: column 'frame': frames must not decrease")
+    if out.size and (out["frame"] < 0).any():
+        raise FmcwtrackError(f"{path}: column 'frame': negative frame number")
+
+
+def _write(path, arr, columns):
+    arr = np.asarray(arr)
+    names = arr.dtype.names or ()
+    missing = [c for c in columns if c not in names]
+    if missing:
+        raise FmcwtrackError(f"{path}: cannot write: array lacks field '{missing[0]}'")
+    formats = []
+    for c in columns:
+        kind = arr.dtype[c].kind
+        formats.append("{:d}" if kind in "iub" else "{}" if kind == "U" else "{:.9g}")
+    with atomic_write(path, "w", newline="") as f:
+        f.write(",".join(columns) + "\n")
+        cols = [arr[c].tolist() for c in columns]
+        for row in zip(*cols, strict=True):
+            f.write(",".join(fmt.format(v) for fmt, v in zip(formats, row, strict=True)) + "\n")
+
+
+def write_detections(path, arr) -> None:
+    _write(path, arr, schema.DETECTIONS_COLUMNS)
+
+
+def write_ego(path, arr) -> None:
+    _write(path, arr, schema.EGO_COLUMNS)
+
+
+def write_truth(path, arr) -> None:
+    _write(path, arr, schema.TRUTH_COLUMNS)
+
+
+def write_tracks(path, arr) -> None:
+    _write(path, arr, schema.TRACKS_COLUMNS)
+
+
+def frames_of(arr) -> list[tuple[int, float, np.ndarray]]:
+    """Splits a frame-sorted array into [(frame, time, rows)]."""
+    if arr.size == 0:
+        return []
+    cuts = np.flatnonzero(np.diff(arr["frame"])) + 1
+    return [(int(p["frame"][0]), float(p["time"][0]), p) for p in np.split(arr, cuts)]
