@@ -1,0 +1,272 @@
+// Bindings of the ego-motion stage (cpp/include/fmcwtrack/ego/): batch functions over frames.
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "fmcwtrack/ego/ego_motion.hpp"
+
+namespace fmcwtrack::bindings {
+
+namespace {
+
+using Params = EgoMotionStage::Params;
+using F64 = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using I64 = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+
+// Frame boundaries: offsets[0] = 0 <= ... <= offsets[F] = n_plots.
+std::size_t check_offsets(const I64& offsets, std::size_t n_plots) {
+  if (offsets.ndim() != 1 || offsets.size() < 1)
+    raise_status(Status::invalid("offsets", "must be 1-D with at least one entry"));
+  const std::int64_t* o = offsets.data();
+  const std::size_t nf = static_cast<std::size_t>(offsets.size()) - 1;
+  if (o[0] != 0 || o[nf] != static_cast<std::int64_t>(n_plots))
+    raise_status(Status::invalid("offsets", "must start at 0 and end at the number of plots"));
+  for (std::size_t f = 0; f < nf; ++f)
+    if (o[f + 1] < o[f]) raise_status(Status::invalid("offsets", "must not decrease"));
+  return nf;
+}
+
+std::size_t check_same(const F64& a, const F64& b, const F64& c) {
+  if (a.ndim() != 1 || b.ndim() != 1 || c.ndim() != 1 || a.size() != b.size() ||
+      a.size() != c.size())
+    raise_status(Status::invalid("x, y, velocity", "must be 1-D arrays of one length"));
+  return static_cast<std::size_t>(a.size());
+}
+
+std::vector<Plot> make_plots(const F64& x, const F64& y, const F64& v) {
+  const std::size_t n = static_cast<std::size_t>(x.size());
+  std::vector<Plot> plots(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    plots[i].x_m = static_cast<float>(x.data()[i]);
+    plots[i].y_m = static_cast<float>(y.data()[i]);
+    plots[i].velocity_mps = static_cast<float>(v.data()[i]);
+  }
+  return plots;
+}
+
+std::size_t max_frame_size(const I64& offsets) {
+  std::int64_t m = 2;
+  for (py::ssize_t f = 0; f + 1 < offsets.size(); ++f)
+    m = std::max(m, offsets.data()[f + 1] - offsets.data()[f]);
+  return static_cast<std::size_t>(m);
+}
+
+}  // namespace
+
+void register_ego(py::module_& m) {
+  py::class_<Params> p(m, "EgoParams", R"doc(
+Tunables of the ego-motion stage (static/moving separation, ego-velocity fit and filter), as one
+flat struct. Defaults are the C++ defaults; see docs/ego.md.)doc");
+  p.def(py::init<>());
+#define FMCWTRACK_EGO_FIELD(name, member, doc)        \
+  p.def_property(                                     \
+      name, [](const Params& q) { return q.member; }, \
+      [](Params& q, decltype(Params{}.member) value) { q.member = value; }, doc)
+  FMCWTRACK_EGO_FIELD("delta_v0_mps", separation.delta_v0_mps,
+                      "Moving threshold of eq. (12) for a static radar (m/s).");
+  FMCWTRACK_EGO_FIELD("delta_v_per_speed", separation.delta_v_per_speed,
+                      "Growth of delta_v with |ego speed| (m/s per m/s).");
+  FMCWTRACK_EGO_FIELD("delta_v_per_tangential", separation.delta_v_per_tangential,
+                      "Growth of delta_v with the ego speed across the line of sight.");
+  FMCWTRACK_EGO_FIELD("ransac_iterations", estimation.ransac_iterations,
+                      "Number of RANSAC minimal samples (fixed).");
+  FMCWTRACK_EGO_FIELD("ransac_inlier_threshold_mps", estimation.ransac_inlier_threshold_mps,
+                      "Inlier when |V_r - V_static| is below this (m/s).");
+  FMCWTRACK_EGO_FIELD("ransac_min_pair_sine", estimation.ransac_min_pair_sine,
+                      "Skip sample pairs with |sin(az_i - az_j)| below this.");
+  FMCWTRACK_EGO_FIELD("ransac_seed", estimation.ransac_seed, "PRNG seed, re-used every frame.");
+  FMCWTRACK_EGO_FIELD("min_inliers", estimation.min_inliers, "Fewer inliers: unreliable.");
+  FMCWTRACK_EGO_FIELD("min_inlier_fraction", estimation.min_inlier_fraction,
+                      "Lower inlier fraction: unreliable.");
+  FMCWTRACK_EGO_FIELD("max_condition", estimation.max_condition,
+                      "Larger condition number (poor azimuth spread): unreliable.");
+  FMCWTRACK_EGO_FIELD("covariance_sigma_floor_mps", estimation.covariance_sigma_floor_mps,
+                      "Lower bound of the fit's residual sigma in its covariance (m/s).");
+  FMCWTRACK_EGO_FIELD("filter_accel_sigma_mps2", filter.accel_sigma_mps2,
+                      "Ego-velocity filter: 1-sigma velocity change per second (m/s^2).");
+  FMCWTRACK_EGO_FIELD("filter_gate", filter.gate, "Chi-square (2 dof) gate on the innovation.");
+  FMCWTRACK_EGO_FIELD("filter_max_rejects", filter.max_rejects,
+                      "Consecutive gated fits before the filter re-initialises.");
+  FMCWTRACK_EGO_FIELD("estimate_from_radar", estimate_from_radar,
+                      "Estimate the ego motion from the plots when none is given.");
+  FMCWTRACK_EGO_FIELD("smooth", smooth, "Filter the estimated ego velocity over frames.");
+#undef FMCWTRACK_EGO_FIELD
+  p.def(
+      "validate",
+      [](const Params& q) {
+        EgoMotionStage st;
+        check(st.configure({}, q), "EgoParams");
+      },
+      "Raises StatusError naming the first invalid field.");
+
+  m.def(
+      "ego_estimate",
+      [](const F64& x, const F64& y, const F64& v, const I64& offsets, const F64& times,
+         Params params) {
+        const std::size_t n = check_same(x, y, v);
+        const std::size_t nf = check_offsets(offsets, n);
+        if (times.ndim() != 1 || static_cast<std::size_t>(times.size()) != nf)
+          raise_status(Status::invalid("times", "needs one time per frame"));
+        params.estimate_from_radar = true;
+        EgoMotionStage stage;
+        EgoMotionStage::Config cfg;
+        cfg.max_plots = max_frame_size(offsets);
+        check(stage.configure(cfg, params), "EgoParams");
+        std::vector<Plot> plots = make_plots(x, y, v);
+        const auto nfs = static_cast<py::ssize_t>(nf);
+        py::array_t<double> vx(nfs), vy(nfs), fvx(nfs), fvy(nfs), rms(nfs), cond(nfs);
+        py::array_t<std::int64_t> inl(nfs), used(nfs), skipped(nfs), flags(nfs);
+        py::array_t<bool> valid(nfs), unreliable(nfs), gated(nfs);
+        Status status;
+        std::size_t bad_frame = 0;
+        {
+          py::gil_scoped_release release;
+          for (std::size_t f = 0; f < nf; ++f) {
+            const auto b = static_cast<std::size_t>(offsets.data()[f]);
+            const auto e = static_cast<std::size_t>(offsets.data()[f + 1]);
+            EgoFrame out;
+            status =
+                stage.process(times.data()[f], nullptr, plots.data() + b, e - b, nullptr, &out);
+            if (!status.is_ok()) {
+              bad_frame = f;
+              break;
+            }
+            vx.mutable_data()[f] = out.ego.vx_mps;
+            vy.mutable_data()[f] = out.ego.vy_mps;
+            fvx.mutable_data()[f] = out.fit.vx_mps;
+            fvy.mutable_data()[f] = out.fit.vy_mps;
+            rms.mutable_data()[f] = out.fit.residual_rms_mps;
+            cond.mutable_data()[f] = out.fit.condition;
+            inl.mutable_data()[f] = out.fit.inliers;
+            used.mutable_data()[f] = out.fit.used;
+            skipped.mutable_data()[f] = out.fit.skipped;
+            flags.mutable_data()[f] = out.fit.flags;
+            valid.mutable_data()[f] = out.ego_valid;
+            unreliable.mutable_data()[f] = out.fit.unreliable();
+            gated.mutable_data()[f] = out.filtered.gated;
+          }
+        }
+        if (!status.is_ok()) check(status, "frame index " + std::to_string(bad_frame));
+        py::dict d;
+        d["vx"] = vx;
+        d["vy"] = vy;
+        d["fit_vx"] = fvx;
+        d["fit_vy"] = fvy;
+        d["residual_rms"] = rms;
+        d["condition"] = cond;
+        d["inliers"] = inl;
+        d["used"] = used;
+        d["skipped"] = skipped;
+        d["flags"] = flags;
+        d["valid"] = valid;
+        d["unreliable"] = unreliable;
+        d["gated"] = gated;
+        return d;
+      },
+      py::arg("x"), py::arg("y"), py::arg("velocity"), py::arg("offsets"), py::arg("times"),
+      py::arg("params"),
+      "Ego velocity per frame from the plots (RANSAC + least squares, then the filter when "
+      "params.smooth). Frame f holds plots offsets[f]:offsets[f+1]. Returns a dict of arrays.");
+
+  m.def(
+      "ego_separate_static",
+      [](const F64& x, const F64& y, const F64& v, const I64& offsets, const F64& ego_vx,
+         const F64& ego_vy, const Params& params) {
+        const std::size_t n = check_same(x, y, v);
+        const std::size_t nf = check_offsets(offsets, n);
+        if (ego_vx.ndim() != 1 || ego_vy.ndim() != 1 ||
+            static_cast<std::size_t>(ego_vx.size()) != nf ||
+            static_cast<std::size_t>(ego_vy.size()) != nf)
+          raise_status(Status::invalid("ego", "needs one (vx, vy) per frame"));
+        StaticSeparator sep;
+        check(sep.configure(params.separation), "EgoParams");
+        std::vector<Plot> plots = make_plots(x, y, v);
+        std::vector<std::uint8_t> mask(n);
+        Status status;
+        std::size_t bad_frame = 0;
+        {
+          py::gil_scoped_release release;
+          for (std::size_t f = 0; f < nf; ++f) {
+            const auto b = static_cast<std::size_t>(offsets.data()[f]);
+            const auto e = static_cast<std::size_t>(offsets.data()[f + 1]);
+            EgoMotion ego;
+            ego.vx_mps = static_cast<float>(ego_vx.data()[f]);
+            ego.vy_mps = static_cast<float>(ego_vy.data()[f]);
+            status = sep.process(ego, plots.data() + b, e - b, mask.data() + b, nullptr);
+            if (!status.is_ok()) {
+              bad_frame = f;
+              break;
+            }
+          }
+        }
+        if (!status.is_ok()) check(status, "frame index " + std::to_string(bad_frame));
+        py::array_t<double> vc(static_cast<py::ssize_t>(n));
+        py::array_t<bool> moving(static_cast<py::ssize_t>(n));
+        for (std::size_t i = 0; i < n; ++i) {
+          vc.mutable_data()[i] = plots[i].velocity_mps;
+          moving.mutable_data()[i] = mask[i] != 0;
+        }
+        return py::make_tuple(vc, moving);
+      },
+      py::arg("x"), py::arg("y"), py::arg("velocity"), py::arg("offsets"), py::arg("ego_vx"),
+      py::arg("ego_vy"), py::arg("params"),
+      "Compensated radial velocities (V_r - V_static) and the moving mask (eq. 12), per frame.");
+
+  m.def(
+      "ego_integrate_poses",
+      [](const F64& time, const F64& vx, const F64& vy, const F64& yaw_rate) {
+        const auto n = time.size();
+        if (time.ndim() != 1 || vx.size() != n || vy.size() != n || yaw_rate.size() != n)
+          raise_status(Status::invalid("time, vx, vy, yaw_rate", "must be 1-D of one length"));
+        py::array_t<double> px(n), py_(n), yaw(n);
+        PoseIntegrator integ;
+        for (py::ssize_t k = 0; k < n; ++k) {
+          EgoMotion ego;
+          ego.vx_mps = static_cast<float>(vx.data()[k]);
+          ego.vy_mps = static_cast<float>(vy.data()[k]);
+          ego.yaw_rate_rps = static_cast<float>(yaw_rate.data()[k]);
+          Pose2 pose;
+          const Status s = integ.step(time.data()[k], ego, &pose);
+          if (!s.is_ok()) check(s, "row " + std::to_string(k));
+          px.mutable_data()[k] = pose.x_m;
+          py_.mutable_data()[k] = pose.y_m;
+          yaw.mutable_data()[k] = pose.yaw_rad;
+        }
+        return py::make_tuple(px, py_, yaw);
+      },
+      py::arg("time"), py::arg("vx"), py::arg("vy"), py::arg("yaw_rate"),
+      "Radar poses (x, y, yaw) per frame, integrated exactly for the mean twist of each interval.");
+
+  auto transform = [](bool world) {
+    return [world](const F64& x, const F64& y, const F64& pose_x, const F64& pose_y,
+                   const F64& pose_yaw) {
+      const auto n = x.size();
+      if (y.size() != n || pose_x.size() != n || pose_y.size() != n || pose_yaw.size() != n)
+        raise_status(Status::invalid("x, y, pose", "must have one length"));
+      py::array_t<double> ox(n), oy(n);
+      for (py::ssize_t i = 0; i < n; ++i) {
+        const Pose2 pose{pose_x.data()[i], pose_y.data()[i], pose_yaw.data()[i]};
+        float a = 0.0f, b = 0.0f;
+        const auto xi = static_cast<float>(x.data()[i]);
+        const auto yi = static_cast<float>(y.data()[i]);
+        if (world)
+          to_world(pose, xi, yi, &a, &b);
+        else
+          to_radar(pose, xi, yi, &a, &b);
+        ox.mutable_data()[i] = a;
+        oy.mutable_data()[i] = b;
+      }
+      return py::make_tuple(ox, oy);
+    };
+  };
+  m.def("ego_to_world", transform(true), py::arg("x"), py::arg("y"), py::arg("pose_x"),
+        py::arg("pose_y"), py::arg("pose_yaw"),
+        "Radar-frame points -> world frame, one pose per point.");
+  m.def("ego_to_radar", transform(false), py::arg("x"), py::arg("y"), py::arg("pose_x"),
+        py::arg("pose_y"), py::arg("pose_yaw"),
+        "World-frame points -> radar frame, one pose per point.");
+}
+
+}  // namespace fmcwtrack::bindings
