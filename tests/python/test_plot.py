@@ -48,8 +48,12 @@ def test_range_doppler_and_bars(tmp_path):
     cfg = RadarConfig.default()
     rd = np.random.default_rng(0).normal(size=(cfg.samples_per_chirp, cfg.loops_per_frame))
     d, _ = scene(1)
-    assert PIL.open(plot.range_doppler_png(tmp_path / "rd.png", rd, cfg, d)).format == "PNG"
-    assert PIL.open(plot.metric_bars(tmp_path / "m.png", {"a": {"f1": 0.5}})).format == "PNG"
+    for path in (
+        plot.range_doppler_png(tmp_path / "rd.png", rd, cfg, d),
+        plot.metric_bars(tmp_path / "m.png", {"a": {"f1": 0.5}}),
+    ):
+        with PIL.open(path) as im:
+            assert im.format == "PNG"
 
 
 def test_unwritable_output_raises_and_leaves_nothing(tmp_path):
