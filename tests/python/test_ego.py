@@ -355,3 +355,33 @@ def test_read_ego_then_align(tmp_path):
     path.write_text("frame,time,vx,vy,yaw_rate\n0,0,0,nan,0\n")
     with pytest.raises(FmcwtrackError, match="ego.csv: line 2: column 'vy': non-finite"):
         read_ego(path)
+
+
+def test_cli_ego_writes_ego_csv(tmp_path, rng, capsys):
+    from fmcwtrack.cli import main
+    from fmcwtrack.io.csv import read_ego, write_detections
+
+    det, _ = drive(rng, frames=40, vx=0.0, vy=5.0)
+    full = np.zeros(det.size, schema.DETECTIONS_DTYPE)
+    for c in ("frame", "time", "x", "y", "velocity", "amplitude"):
+        full[c] = det[c]
+    full["range"], full["azimuth"] = conventions.xy_to_polar(det["x"], det["y"])
+    write_detections(tmp_path / "det.csv", full)
+    assert main(["ego", str(tmp_path / "det.csv"), "-o", str(tmp_path / "ego.csv")]) == 0
+    ego = read_ego(tmp_path / "ego.csv")
+    assert ego.size == 40
+    assert np.median(np.hypot(ego["vx"], ego["vy"] - 5.0)) < 0.1
+    assert "40 frames" in capsys.readouterr().err
+    (tmp_path / "p.toml").write_text("[ego]\nransac_iterations = 0\n")
+    code = main(
+        [
+            "ego",
+            str(tmp_path / "det.csv"),
+            "-o",
+            str(tmp_path / "e2.csv"),
+            "--params",
+            str(tmp_path / "p.toml"),
+        ]
+    )
+    assert code == 2
+    assert "ransac_iterations" in capsys.readouterr().err
