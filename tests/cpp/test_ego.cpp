@@ -10,6 +10,8 @@
 #include "alloc_counter.hpp"
 #include "fmcwtrack/core/units_and_frames.hpp"
 #include "fmcwtrack/ego/ego_motion.hpp"
+#include "fmcwtrack/ego/moving_flag.hpp"
+#include "fmcwtrack/ego/world_frame.hpp"
 
 namespace fmcwtrack {
 namespace {
@@ -619,6 +621,106 @@ TEST(EgoMotionStage, RejectsBadInput) {
   EXPECT_STREQ(st.process(0.5, nullptr, plots.data(), 2, nullptr, &out).field(), "time_s");
   EXPECT_EQ(EgoMotionStage().process(0.0, nullptr, plots.data(), 2, nullptr, &out).code(),
             StatusCode::kNotConfigured);
+}
+
+// ---------------------------------------------------------------- moving flags, world frame
+
+TEST(MovingTrackFlags, HysteresisNeedsTwoFramesToFlip) {
+  MovingTrackFlags flags;
+  ASSERT_TRUE(flags.configure({}, {}).is_ok());
+  const std::uint64_t ids[2] = {3, 7};
+  std::uint8_t out[2];
+  float ev[2] = {0.0f, 1.0f};
+  ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
+  EXPECT_EQ(out[0], 0);
+  EXPECT_EQ(out[1], 1);  // first observation: s = e
+  // One all-moving frame does not flip the static track; one all-static frame keeps the
+  // moving one.
+  ev[0] = 1.0f;
+  ev[1] = 0.0f;
+  ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
+  EXPECT_EQ(out[0], 0);  // 0.3
+  EXPECT_EQ(out[1], 1);  // 0.7
+  ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
+  EXPECT_EQ(out[0], 0);  // 0.51
+  EXPECT_EQ(out[1], 1);  // 0.49
+  ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
+  EXPECT_EQ(out[0], 1);  // 0.657
+  EXPECT_EQ(out[1], 1);  // 0.343
+  ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
+  EXPECT_EQ(out[1], 0);  // 0.24
+  // Coasting keeps the score; a vanished track is forgotten; a new one starts fresh.
+  ev[0] = -1.0f;
+  const float before = flags.score(3);
+  ASSERT_TRUE(flags.update(ids, ev, 1, out).is_ok());
+  EXPECT_EQ(flags.score(3), before);
+  EXPECT_EQ(flags.score(7), -1.0f);
+  const std::uint64_t bad_ids[2] = {7, 3};
+  EXPECT_STREQ(flags.update(bad_ids, ev, 2, out).field(), "ids");
+  ev[0] = kNaN;
+  EXPECT_STREQ(flags.update(ids, ev, 1, out).field(), "evidence");
+}
+
+TEST(MovingTrackFlags, UpdateDoesNotAllocate) {
+  MovingTrackFlags flags;
+  MovingTrackFlags::Config c;
+  c.max_tracks = 64;
+  ASSERT_TRUE(flags.configure(c, {}).is_ok());
+  std::vector<std::uint64_t> ids(64);
+  std::vector<float> ev(64);
+  std::vector<std::uint8_t> out(64);
+  test::AllocationScope scope;
+  for (int f = 0; f < 50; ++f) {
+    for (std::size_t i = 0; i < 64; ++i) {
+      ids[i] = static_cast<std::uint64_t>(f) + 2 * i;
+      ev[i] = static_cast<float>((i + static_cast<std::size_t>(f)) % 3) / 2.0f;
+    }
+    ASSERT_TRUE(flags.update(ids.data(), ev.data(), 64, out.data()).is_ok());
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+}
+
+TEST(MovingFraction, PerCluster) {
+  const std::int32_t labels[7] = {0, 0, 1, -1, 1, 1, 0};
+  const std::uint8_t moving[7] = {1, 0, 1, 1, 1, 0, 0};
+  float frac[3];
+  std::int32_t counts[3];
+  moving_fraction_per_cluster(labels, moving, 7, 3, frac, counts);
+  EXPECT_FLOAT_EQ(frac[0], 1.0f / 3.0f);
+  EXPECT_FLOAT_EQ(frac[1], 2.0f / 3.0f);
+  EXPECT_EQ(frac[2], 0.0f);
+  EXPECT_EQ(counts[2], 0);
+}
+
+TEST(WorldFrame, ClusterAndBoxTransforms) {
+  ClusterFeatures c;
+  c.px_m = 1.0f;
+  c.py_m = 10.0f;
+  c.bx_min_m = 0.5f;
+  c.bx_max_m = 1.5f;
+  c.by_min_m = 9.0f;
+  c.by_max_m = 11.0f;
+  c.area_m2 = 2.0f;
+  c.vr_mps = 0.7f;
+  // A straight drive (yaw 0): a pure translation, exact.
+  ClusterFeatures w = c;
+  cluster_to_world(Pose2{0.0, 12.5, 0.0}, &w);
+  EXPECT_EQ(w.px_m, 1.0f);
+  EXPECT_EQ(w.py_m, 22.5f);
+  EXPECT_EQ(w.by_min_m, 21.5f);
+  EXPECT_EQ(w.bx_max_m, 1.5f);
+  EXPECT_EQ(w.vr_mps, 0.7f);
+  EXPECT_EQ(w.area_m2, 2.0f);
+  // Yaw +90 deg: radar x -> world y, radar y -> world -x; the box's extents swap.
+  const Pose2 turn{0.0, 0.0, kPi / 2};
+  const Box b = box_to_world(turn, Box{0.5f, 1.5f, 9.0f, 11.0f});
+  EXPECT_NEAR(b.x_min_m, -11.0f, 1e-5f);
+  EXPECT_NEAR(b.x_max_m, -9.0f, 1e-5f);
+  EXPECT_NEAR(b.y_min_m, 0.5f, 1e-5f);
+  EXPECT_NEAR(b.y_max_m, 1.5f, 1e-5f);
+  const Box back = box_to_radar(turn, b);
+  EXPECT_NEAR(back.x_min_m, 0.5f, 1e-5f);
+  EXPECT_NEAR(back.y_max_m, 11.0f, 1e-5f);
 }
 
 }  // namespace
