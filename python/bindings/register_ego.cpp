@@ -226,7 +226,7 @@ flat struct. Defaults are the C++ defaults; see docs/ego.md.)doc");
           EgoMotion ego;
           ego.vx_mps = static_cast<float>(vx.data()[k]);
           ego.vy_mps = static_cast<float>(vy.data()[k]);
-          ego.yaw_rate_rps = static_cast<float>(yaw_rate.data()[k]);
+          ego.yaw_rate_rad_per_s = static_cast<float>(yaw_rate.data()[k]);
           Pose2 pose;
           const Status s = integ.step(time.data()[k], ego, &pose);
           if (!s.is_ok()) check(s, "row " + std::to_string(k));

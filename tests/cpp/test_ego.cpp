@@ -403,10 +403,10 @@ Pose2 integrate_numerically(const EgoMotion& ego, double dt, int steps) {
   Pose2 p;
   const double h = dt / steps;
   for (int i = 0; i < steps; ++i) {  // midpoint rule on the continuous kinematics
-    const double yaw_mid = p.yaw_rad + 0.5 * h * ego.yaw_rate_rps;
+    const double yaw_mid = p.yaw_rad + 0.5 * h * ego.yaw_rate_rad_per_s;
     p.x_m += h * (std::cos(yaw_mid) * ego.vx_mps - std::sin(yaw_mid) * ego.vy_mps);
     p.y_m += h * (std::sin(yaw_mid) * ego.vx_mps + std::cos(yaw_mid) * ego.vy_mps);
-    p.yaw_rad += h * ego.yaw_rate_rps;
+    p.yaw_rad += h * ego.yaw_rate_rad_per_s;
   }
   return p;
 }
@@ -421,7 +421,7 @@ TEST(Pose, ConstantTwistMatchesNumericalIntegration) {
     for (double dt : {0.05, 0.5, 2.0}) {
       const Pose2 exact = integrate_twist(Pose2{}, ego, dt);
       const Pose2 num = integrate_numerically(ego, dt, 20000);
-      EXPECT_NEAR(exact.x_m, num.x_m, 1e-6) << ego.yaw_rate_rps << " " << dt;
+      EXPECT_NEAR(exact.x_m, num.x_m, 1e-6) << ego.yaw_rate_rad_per_s << " " << dt;
       EXPECT_NEAR(exact.y_m, num.y_m, 1e-6);
       EXPECT_NEAR(exact.yaw_rad, num.yaw_rad, 1e-9);
     }
@@ -482,8 +482,8 @@ TEST(Pose, TransformsAreInverseAndStaticPointsHaveZeroWorldVelocity) {
     EXPECT_NEAR(by, y, 1e-4f);
     EXPECT_NEAR(std::hypot(wx - 3.0f, wy + 7.0f), std::hypot(x, y), 1e-4f);
     // A static point's coordinates in the radar frame change at -(v_ego + w z x r).
-    const float vx_rel = -(ego.vx_mps - ego.yaw_rate_rps * y);
-    const float vy_rel = -(ego.vy_mps + ego.yaw_rate_rps * x);
+    const float vx_rel = -(ego.vx_mps - ego.yaw_rate_rad_per_s * y);
+    const float vy_rel = -(ego.vy_mps + ego.yaw_rate_rad_per_s * x);
     float wvx, wvy;
     velocity_to_world(pose, ego, x, y, vx_rel, vy_rel, &wvx, &wvy);
     EXPECT_NEAR(wvx, 0.0f, 1e-5f);

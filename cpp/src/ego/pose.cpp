@@ -37,8 +37,8 @@ void to_radar(const Pose2& pose, float wx_m, float wy_m, float* x_m, float* y_m)
 void velocity_to_world(const Pose2& pose, const EgoMotion& ego, float x_m, float y_m,
                        float vx_rel_mps, float vy_rel_mps, float* wvx_mps,
                        float* wvy_mps) noexcept {
-  const float bx = vx_rel_mps + ego.vx_mps - ego.yaw_rate_rps * y_m;
-  const float by = vy_rel_mps + ego.vy_mps + ego.yaw_rate_rps * x_m;
+  const float bx = vx_rel_mps + ego.vx_mps - ego.yaw_rate_rad_per_s * y_m;
+  const float by = vy_rel_mps + ego.vy_mps + ego.yaw_rate_rad_per_s * x_m;
   rotate_to_world(pose, bx, by, wvx_mps, wvy_mps);
 }
 
@@ -47,12 +47,12 @@ void velocity_to_radar(const Pose2& pose, const EgoMotion& ego, float x_m, float
   float bx = 0.0f;
   float by = 0.0f;
   rotate_to_radar(pose, wvx_mps, wvy_mps, &bx, &by);
-  *vx_rel_mps = bx - ego.vx_mps + ego.yaw_rate_rps * y_m;
-  *vy_rel_mps = by - ego.vy_mps - ego.yaw_rate_rps * x_m;
+  *vx_rel_mps = bx - ego.vx_mps + ego.yaw_rate_rad_per_s * y_m;
+  *vy_rel_mps = by - ego.vy_mps - ego.yaw_rate_rad_per_s * x_m;
 }
 
 Pose2 integrate_twist(const Pose2& pose, const EgoMotion& ego, double dt_s) noexcept {
-  const double w = ego.yaw_rate_rps;
+  const double w = ego.yaw_rate_rad_per_s;
   const double f = w * dt_s;
   double s_term = 0.0;  // sin(f) / w
   double c_term = 0.0;  // (1 - cos(f)) / w
@@ -86,14 +86,15 @@ void PoseIntegrator::reset() noexcept {
 
 Status PoseIntegrator::step(double time_s, const EgoMotion& ego, Pose2* out) noexcept {
   if (!std::isfinite(time_s)) return Status::invalid("time_s", "non-finite time");
-  if (!(std::isfinite(ego.vx_mps) && std::isfinite(ego.vy_mps) && std::isfinite(ego.yaw_rate_rps)))
+  if (!(std::isfinite(ego.vx_mps) && std::isfinite(ego.vy_mps) &&
+        std::isfinite(ego.yaw_rate_rad_per_s)))
     return Status::invalid("ego", "non-finite ego velocity");
   if (started_) {
     if (time_s < last_time_s_) return Status::invalid("time_s", "time went backwards");
     EgoMotion mean;
     mean.vx_mps = 0.5f * (last_ego_.vx_mps + ego.vx_mps);
     mean.vy_mps = 0.5f * (last_ego_.vy_mps + ego.vy_mps);
-    mean.yaw_rate_rps = 0.5f * (last_ego_.yaw_rate_rps + ego.yaw_rate_rps);
+    mean.yaw_rate_rad_per_s = 0.5f * (last_ego_.yaw_rate_rad_per_s + ego.yaw_rate_rad_per_s);
     pose_ = integrate_twist(pose_, mean, time_s - last_time_s_);
   } else {
     pose_ = Pose2{};

@@ -5,7 +5,8 @@
 namespace fmcwtrack {
 
 bool is_finite(const EgoMotion& ego) noexcept {
-  return std::isfinite(ego.vx_mps) && std::isfinite(ego.vy_mps) && std::isfinite(ego.yaw_rate_rps);
+  return std::isfinite(ego.vx_mps) && std::isfinite(ego.vy_mps) &&
+         std::isfinite(ego.yaw_rate_rad_per_s);
 }
 
 Status StaticSeparator::configure(const Params& params) {
