@@ -625,40 +625,101 @@ TEST(EgoMotionStage, RejectsBadInput) {
 
 // ---------------------------------------------------------------- moving flags, world frame
 
-TEST(MovingTrackFlags, HysteresisNeedsTwoFramesToFlip) {
+MovingEvidence fraction_only(float f) {
+  MovingEvidence e;
+  e.has_cluster = true;
+  e.fraction = f;
+  return e;
+}
+
+// Moments of plots at (range 15 m) azimuths `az` with compensated velocities `vr`.
+MovingEvidence cluster_evidence(const std::vector<float>& az, const std::vector<float>& vr,
+                                float vx, float vy, float fraction = 0.0f) {
+  MovingEvidence e;
+  e.has_cluster = true;
+  e.fraction = fraction;
+  e.vx_mps = vx;
+  e.vy_mps = vy;
+  for (std::size_t i = 0; i < az.size(); ++i) {
+    const double ux = std::sin(az[i]), uy = std::cos(az[i]);
+    e.sum_ux2 += ux * ux;
+    e.sum_uy2 += uy * uy;
+    e.sum_uxuy += ux * uy;
+    e.sum_vr_ux += vr[i] * ux;
+    e.sum_vr_uy += vr[i] * uy;
+    e.sum_vr2 += static_cast<double>(vr[i]) * vr[i];
+    e.count += 1;
+  }
+  return e;
+}
+
+TEST(MovingTrackFlags, HysteresisNeedsThreeFramesToFlip) {
   MovingTrackFlags flags;
   ASSERT_TRUE(flags.configure({}, {}).is_ok());
   const std::uint64_t ids[2] = {3, 7};
   std::uint8_t out[2];
-  float ev[2] = {0.0f, 1.0f};
+  // A new track starts static: scores 0.3, 0.51, 0.657 -> on at the third moving frame.
+  MovingEvidence ev[2] = {fraction_only(1.0f), fraction_only(0.0f)};
   ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
   EXPECT_EQ(out[0], 0);
-  EXPECT_EQ(out[1], 1);  // first observation: s = e
-  // One all-moving frame does not flip the static track; one all-static frame keeps the
-  // moving one.
-  ev[0] = 1.0f;
-  ev[1] = 0.0f;
+  EXPECT_NEAR(flags.score(3), 0.3f, 1e-6f);
   ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
-  EXPECT_EQ(out[0], 0);  // 0.3
-  EXPECT_EQ(out[1], 1);  // 0.7
+  EXPECT_EQ(out[0], 0);
   ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
-  EXPECT_EQ(out[0], 0);  // 0.51
-  EXPECT_EQ(out[1], 1);  // 0.49
+  EXPECT_EQ(out[0], 1);
+  EXPECT_EQ(out[1], 0);
+  // One static frame does not flip it back (0.46), nor does a coasting frame; three do.
+  ev[0] = fraction_only(0.0f);
   ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
-  EXPECT_EQ(out[0], 1);  // 0.657
-  EXPECT_EQ(out[1], 1);  // 0.343
-  ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
-  EXPECT_EQ(out[1], 0);  // 0.24
-  // Coasting keeps the score; a vanished track is forgotten; a new one starts fresh.
-  ev[0] = -1.0f;
+  EXPECT_EQ(out[0], 1);
+  MovingEvidence coast;
   const float before = flags.score(3);
-  ASSERT_TRUE(flags.update(ids, ev, 1, out).is_ok());
+  ASSERT_TRUE(flags.update(ids, &coast, 1, out).is_ok());
   EXPECT_EQ(flags.score(3), before);
-  EXPECT_EQ(flags.score(7), -1.0f);
+  EXPECT_EQ(out[0], 1);
+  EXPECT_EQ(flags.score(7), -1.0f);  // not reported: forgotten
+  ASSERT_TRUE(flags.update(ids, ev, 1, out).is_ok());
+  EXPECT_EQ(out[0], 1);  // 0.322
+  ASSERT_TRUE(flags.update(ids, ev, 1, out).is_ok());
+  EXPECT_EQ(out[0], 0);  // 0.225
   const std::uint64_t bad_ids[2] = {7, 3};
   EXPECT_STREQ(flags.update(bad_ids, ev, 2, out).field(), "ids");
-  ev[0] = kNaN;
+  ev[0].fraction = kNaN;
   EXPECT_STREQ(flags.update(ids, ev, 1, out).field(), "evidence");
+}
+
+TEST(MovingTrackFlags, GroundSpeedCountsOnlyWithDopplerSupport) {
+  MovingTrackFlags::Params p;
+  MovingTrackFlags flags;
+  ASSERT_TRUE(flags.configure({}, p).is_ok());
+  std::mt19937 rng(12);
+  std::normal_distribution<float> nv(0.0f, 0.06f);
+  std::normal_distribution<float> limb(0.0f, 0.4f);
+  const std::uint64_t ids[3] = {1, 2, 3};
+  std::uint8_t out[3];
+  for (int f = 0; f < 20; ++f) {
+    MovingEvidence ev[3];
+    // 1: a parked car seen over 8 deg whose centroid slides tangentially at 1.2 m/s; its plots'
+    // Doppler is noise only: inactive, so its speed is no evidence. Stays static.
+    std::vector<float> az_car, vr_car;
+    for (int i = 0; i < 8; ++i) {
+      az_car.push_back(-0.5f + 0.02f * static_cast<float>(i));
+      vr_car.push_back(nv(rng));
+    }
+    ev[0] = cluster_evidence(az_car, vr_car, 1.2f * std::cos(-0.43f), -1.2f * std::sin(-0.43f));
+    // 2: a pedestrian crossing at boresight at 1.2 m/s: tiny radial part, limbs' micro-Doppler.
+    std::vector<float> az_p{0.0f, 0.01f, -0.01f}, vr_p;
+    for (float a : az_p) vr_p.push_back(1.2f * std::sin(a) + limb(rng));
+    ev[1] = cluster_evidence(az_p, vr_p, 1.2f, 0.0f);
+    // 3: the same pedestrian standing still, tracker velocity noise only.
+    std::vector<float> vr_s;
+    for (std::size_t i = 0; i < az_p.size(); ++i) vr_s.push_back(nv(rng));
+    ev[2] = cluster_evidence(az_p, vr_s, (f % 2) ? 0.6f : -0.6f, 0.0f);
+    ASSERT_TRUE(flags.update(ids, ev, 3, out).is_ok());
+  }
+  EXPECT_EQ(out[0], 0);
+  EXPECT_EQ(out[1], 1);
+  EXPECT_EQ(out[2], 0);  // its smoothed velocity averages out
 }
 
 TEST(MovingTrackFlags, UpdateDoesNotAllocate) {
@@ -667,13 +728,13 @@ TEST(MovingTrackFlags, UpdateDoesNotAllocate) {
   c.max_tracks = 64;
   ASSERT_TRUE(flags.configure(c, {}).is_ok());
   std::vector<std::uint64_t> ids(64);
-  std::vector<float> ev(64);
+  std::vector<MovingEvidence> ev(64);
   std::vector<std::uint8_t> out(64);
   test::AllocationScope scope;
   for (int f = 0; f < 50; ++f) {
     for (std::size_t i = 0; i < 64; ++i) {
       ids[i] = static_cast<std::uint64_t>(f) + 2 * i;
-      ev[i] = static_cast<float>((i + static_cast<std::size_t>(f)) % 3) / 2.0f;
+      ev[i] = fraction_only(static_cast<float>((i + static_cast<std::size_t>(f)) % 3) / 2.0f);
     }
     ASSERT_TRUE(flags.update(ids.data(), ev.data(), 64, out.data()).is_ok());
   }

@@ -1,17 +1,34 @@
 #include "fmcwtrack/ego/moving_flag.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace fmcwtrack {
 
+namespace {
+
+bool in_unit(float v) { return v > 0.0f && v <= 1.0f; }
+
+}  // namespace
+
 Status MovingTrackFlags::configure(const Config& config, const Params& params) {
   if (config.max_tracks < 1) return Status::invalid("max_tracks", "must be >= 1");
-  if (!(params.alpha > 0.0f && params.alpha <= 1.0f))
-    return Status::invalid("moving_alpha", "must be in (0, 1]");
-  if (!(params.on_fraction > 0.0f && params.on_fraction <= 1.0f))
+  if (!in_unit(params.alpha)) return Status::invalid("moving_alpha", "must be in (0, 1]");
+  if (!in_unit(params.on_fraction))
     return Status::invalid("moving_on_fraction", "must be in (0, 1]");
   if (!(params.off_fraction >= 0.0f && params.off_fraction < params.on_fraction))
     return Status::invalid("moving_off_fraction", "must be in [0, moving_on_fraction)");
+  if (!in_unit(params.velocity_alpha))
+    return Status::invalid("moving_velocity_alpha", "must be in (0, 1]");
+  if (!(std::isfinite(params.moving_speed_mps) && params.moving_speed_mps >= 0.0f))
+    return Status::invalid("moving_speed_mps", "must be finite and >= 0");
+  if (!(std::isfinite(params.doppler_sigma_mps) && params.doppler_sigma_mps > 0.0f))
+    return Status::invalid("doppler_sigma_mps", "must be finite and > 0");
+  if (!(params.doppler_veto >= 0.0f)) return Status::invalid("doppler_veto", "must be >= 0");
+  if (!in_unit(params.activity_alpha))
+    return Status::invalid("activity_alpha", "must be in (0, 1]");
+  if (!(std::isfinite(params.activity_rms_mps) && params.activity_rms_mps >= 0.0f))
+    return Status::invalid("activity_rms_mps", "must be finite and >= 0");
   params_ = params;
   a_.reset_capacity(config.max_tracks);
   b_.reset_capacity(config.max_tracks);
@@ -33,36 +50,60 @@ float MovingTrackFlags::score(std::uint64_t id) const noexcept {
   return -1.0f;
 }
 
-Status MovingTrackFlags::update(const std::uint64_t* ids, const float* evidence, std::size_t n,
-                                std::uint8_t* flags) noexcept {
+Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* evidence,
+                                std::size_t n, std::uint8_t* flags) noexcept {
   if (!configured_) return Status(StatusCode::kNotConfigured, "MovingTrackFlags", "not configured");
   if (n > a_.capacity())
     return Status(StatusCode::kCapacityExceeded, "ids", "more than max_tracks");
   if (n > 0 && (ids == nullptr || evidence == nullptr || flags == nullptr))
     return Status::invalid("ids", "null buffer");
   for (std::size_t i = 0; i < n; ++i) {
-    if (std::isnan(evidence[i])) return Status::invalid("evidence", "NaN");
+    const MovingEvidence& ev = evidence[i];
+    if (ev.has_cluster &&
+        !(std::isfinite(ev.fraction) && std::isfinite(ev.vx_mps) && std::isfinite(ev.vy_mps) &&
+          std::isfinite(ev.sum_vr2) && std::isfinite(ev.sum_vr_ux) && std::isfinite(ev.sum_vr_uy)))
+      return Status::invalid("evidence", "non-finite");
     if (i > 0 && !(ids[i] > ids[i - 1])) return Status::invalid("ids", "not strictly increasing");
   }
   const BoundedVector<Entry>& cur = use_a_ ? a_ : b_;
   BoundedVector<Entry>& next = use_a_ ? b_ : a_;
   next.clear();
+  const Params& p = params_;
+  const double inv_s2 =
+      1.0 / (static_cast<double>(p.doppler_sigma_mps) * static_cast<double>(p.doppler_sigma_mps));
   std::size_t j = 0;
   for (std::size_t i = 0; i < n; ++i) {
     while (j < cur.size() && cur[j].id < ids[i]) ++j;
+    const MovingEvidence& ev = evidence[i];
     Entry e;
+    const bool known = j < cur.size() && cur[j].id == ids[i];
+    if (known) e = cur[j];
     e.id = ids[i];
-    const float ev = evidence[i] > 1.0f ? 1.0f : evidence[i];
-    if (j < cur.size() && cur[j].id == ids[i]) {
-      e = cur[j];
-      if (ev >= 0.0f) {
-        e.score += params_.alpha * (ev - e.score);
-        if (!e.flag && e.score >= params_.on_fraction) e.flag = 1;
-        if (e.flag && e.score <= params_.off_fraction) e.flag = 0;
+    if (ev.has_cluster) {
+      const float mean_vr2 =
+          ev.count > 0 ? static_cast<float>(ev.sum_vr2 / static_cast<double>(ev.count)) : 0.0f;
+      if (known) {
+        e.vx += p.velocity_alpha * (ev.vx_mps - e.vx);
+        e.vy += p.velocity_alpha * (ev.vy_mps - e.vy);
+        e.activity += p.activity_alpha * (mean_vr2 - e.activity);
+      } else {
+        e.vx = ev.vx_mps;
+        e.vy = ev.vy_mps;
+        e.activity = mean_vr2;
       }
-    } else {
-      e.score = ev >= 0.0f ? ev : 0.0f;
-      e.flag = e.score >= params_.on_fraction ? 1 : 0;
+      const double vx = e.vx;
+      const double vy = e.vy;
+      const double d = (vx * vx * ev.sum_ux2 + 2.0 * vx * vy * ev.sum_uxuy + vy * vy * ev.sum_uy2 -
+                        2.0 * (vx * ev.sum_vr_ux + vy * ev.sum_vr_uy)) *
+                       inv_s2;
+      const bool fast = std::hypot(e.vx, e.vy) > p.moving_speed_mps;
+      const bool consistent = d < static_cast<double>(p.doppler_veto);
+      const bool active = e.activity > p.activity_rms_mps * p.activity_rms_mps;
+      const float g = (fast && consistent && active) ? 1.0f : 0.0f;
+      const float f = std::min(std::max(ev.fraction, 0.0f), 1.0f);
+      e.score += p.alpha * (std::max(f, g) - e.score);
+      if (!e.flag && e.score >= p.on_fraction) e.flag = 1;
+      if (e.flag && e.score <= p.off_fraction) e.flag = 0;
     }
     next.push_back(e);
     flags[i] = e.flag;

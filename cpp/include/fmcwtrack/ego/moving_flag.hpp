@@ -1,12 +1,26 @@
-// Per-track `moving` flag from the Doppler evidence of its plots (eq. 12), with hysteresis.
+// Per-track `moving` flag from a moving radar: evidence from the track's plots (eq. 12 and their
+// compensated Doppler) and from its velocity over the ground, smoothed with hysteresis.
 //
-// Evidence: each frame, the fraction e in [0, 1] of the matched cluster's plots that the static
-// separation classified moving. Per track: score s <- s + alpha (e - s) (the first observation
-// sets s = e); the flag turns on when s >= on_fraction and off when s <= off_fraction, and a
-// coasting track (no cluster this frame) keeps s and its flag. With the defaults (alpha 0.3,
-// on 0.6, off 0.3) a static track needs at least two consecutive all-moving frames to flip, and a
-// moving one at least two all-static frames, so a single noisy frame never flips a flag.
-// Tracks are identified by their 64-bit ids, which the tracker reports in increasing order.
+// Per frame, a track matched to a cluster gets the moving evidence e = max(f, g):
+//   f  the fraction of the cluster's plots that eq. (12) calls moving: radial motion, seen at once;
+//   g  1 when all three hold, else 0 (motion the Doppler cannot see, e.g. crossing ahead):
+//      - speed: |v| > moving_speed_mps, v the track's ground velocity smoothed per track
+//        (v <- v + velocity_alpha (v_track - v)), so that the zero-mean lateral noise of a
+//        tracker's velocity averages out instead of adding up as a speed does;
+//      - consistency: D = [sum (vr_i - v.u_i)^2 - sum vr_i^2] / doppler_sigma_mps^2 <
+//        doppler_veto, u_i the plots' lines of sight and vr_i their compensated velocities: the
+//        plots' Doppler must not be explained clearly better by "static" than by v. An extended
+//        static object whose centroid slides as the radar passes (a parked car changing its
+//        visible faces) fails it once its angular extent makes v.u_i vary across its plots;
+//      - Doppler activity: the smoothed mean of vr_i^2 (activity_alpha) exceeds
+//        activity_rms_mps^2: something over the ground moves in that cluster (the radial part of
+//        the motion, the spread of an extended mover, a pedestrian's limbs or a wheel's spokes);
+//        the plots of a static object show only noise (sigma_v ~ 0.06 m/s at the default radar).
+// The per-track score s <- s + alpha (e - s) starts at 0 for a new track (a track is static
+// until shown otherwise); the flag turns on at s >= on_fraction and off at s <= off_fraction, and
+// a coasting track (no cluster) keeps s and its flag. With the defaults (alpha 0.3, on 0.6,
+// off 0.3) a flip needs at least three consecutive frames of evidence, so a single noisy frame
+// never flips it. Tracks are identified by their 64-bit ids, reported in increasing order.
 #pragma once
 
 #include <cstddef>
@@ -17,25 +31,42 @@
 
 namespace fmcwtrack {
 
+// One track's input for one frame.
+struct MovingEvidence {
+  bool has_cluster = false;  // false: the track coasts (nothing below is used)
+  float fraction = 0.0f;     // f, in [0, 1]
+  float vx_mps = 0.0f;       // the track's velocity over the ground (radar axes)
+  float vy_mps = 0.0f;
+  // Moments of the cluster's plots (u = line of sight, vr = compensated radial velocity):
+  double sum_ux2 = 0.0, sum_uy2 = 0.0, sum_uxuy = 0.0, sum_vr_ux = 0.0, sum_vr_uy = 0.0;
+  double sum_vr2 = 0.0;
+  std::int32_t count = 0;
+};
+
 class MovingTrackFlags {
  public:
   struct Config {
     std::size_t max_tracks = 256;
   };
   struct Params {
-    float alpha = 0.3f;         // EMA gain of the moving-plot fraction, (0, 1]
-    float on_fraction = 0.6f;   // score to turn the flag on
-    float off_fraction = 0.3f;  // score to turn it off (< on_fraction)
+    float alpha = 0.3f;              // EMA gain of the evidence e, (0, 1]
+    float on_fraction = 0.6f;        // score to turn the flag on
+    float off_fraction = 0.3f;       // score to turn it off (< on_fraction)
+    float velocity_alpha = 0.2f;     // EMA gain of the track's ground velocity
+    float moving_speed_mps = 0.5f;   // speed for g
+    float doppler_sigma_mps = 0.1f;  // sigma of the consistency statistic D
+    float doppler_veto = 4.0f;       // D at or above: not consistent
+    float activity_alpha = 0.1f;     // EMA gain of the Doppler activity
+    float activity_rms_mps = 0.08f;  // RMS compensated Doppler above: active
   };
 
   [[nodiscard]] Status configure(const Config& config, const Params& params);
   void reset() noexcept;
 
-  // ids[0..n) strictly increasing (tracks alive this frame; others are forgotten);
-  // evidence[i] in [0, 1], or negative for "no cluster this frame". Writes flags[0..n).
-  // Errors: ids not increasing, n > max_tracks, or a NaN evidence (nothing changes).
-  [[nodiscard]] Status update(const std::uint64_t* ids, const float* evidence, std::size_t n,
-                              std::uint8_t* flags) noexcept;
+  // ids[0..n) strictly increasing (the tracks alive this frame; others are forgotten). Writes
+  // flags[0..n). Errors: ids not increasing, n > max_tracks, non-finite evidence (nothing changes).
+  [[nodiscard]] Status update(const std::uint64_t* ids, const MovingEvidence* evidence,
+                              std::size_t n, std::uint8_t* flags) noexcept;
 
   // Score of track `id` (-1 when unknown).
   float score(std::uint64_t id) const noexcept;
@@ -44,6 +75,9 @@ class MovingTrackFlags {
   struct Entry {
     std::uint64_t id = 0;
     float score = 0.0f;
+    float vx = 0.0f;  // smoothed ground velocity
+    float vy = 0.0f;
+    float activity = 0.0f;  // smoothed mean vr^2
     std::uint8_t flag = 0;
   };
   Params params_{};
