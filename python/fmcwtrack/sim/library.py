@@ -1,0 +1,246 @@
+"""Named, built-in scenarios: the paper's experiments A, B and C, two harder scenes and the demo.
+
+All use the default AWR1642-like radar (20 Hz frames, range <= ~29.6 m, |v_r| < 8.86 m/s,
+azimuth field of view +-60 degrees). Positions are in the scene frame (x right, y forward).
+
+- ``A``: static detection. A static radar and six static targets of known size (two sedans, a
+  standing pedestrian, a bicycle, two posts); 5 s; runs = 3 seeds (the paper's three datasets).
+- ``B-<class>-<direction>``: tracking. A static radar; one pedestrian (1.4 m/s), bicycle (3 m/s)
+  or sedan (5 m/s) moving radially (approaching from far) or tangentially (crossing left to
+  right); three clutter items (two posts and a guard rail); runs = 5 seeds. ``B`` is the group.
+- ``C``: trajectory correction. The radar on a vehicle driving straight at 5 m/s; static scenery
+  (6 posts and a parked sedan); a pedestrian crosses ahead and a bicycle rides in the same
+  direction, slower.
+- ``crossing``: two pedestrians whose paths cross (1.5 and 1.1 m/s; 1 m apart when the first is
+  at the crossing point) under heavy false alarms (30 per frame).
+- ``dense``: 22 objects (pedestrians, bicycles, moving and parked sedans, posts, a guard rail).
+- ``default``: the demo scene. A static radar, a pedestrian, a bicycle and a sedan moving, with
+  two posts and a parked sedan; 10 s at 20 Hz.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+from ..errors import FmcwtrackError
+from .scenario import NoiseSpec, ObjectSpec, Scenario
+
+# Where the movers of experiment B go: (start, velocity, duration).
+_B_SPEED = {"pedestrian": 1.4, "bicycle": 3.0, "sedan": 5.0}
+_B_RADIAL = {
+    "pedestrian": (1.0, 20.0),
+    "bicycle": (1.5, 26.0),
+    "sedan": (2.0, 27.0),
+}  # start (x, y)
+_B_RADIAL_END_Y = {"pedestrian": 6.0, "bicycle": 6.0, "sedan": 7.0}
+_B_TANGENTIAL = {"pedestrian": (-5.0, 10.0), "bicycle": (-8.0, 14.0), "sedan": (-10.0, 18.0)}
+_B_TANGENTIAL_END_X = {"pedestrian": 5.0, "bicycle": 8.0, "sedan": 10.0}
+B_CLASSES = ("pedestrian", "bicycle", "sedan")
+B_DIRECTIONS = ("radial", "tangential")
+
+
+def _post(x, y):
+    return ObjectSpec(cls="post", position=(x, y))
+
+
+def scenario_a() -> Scenario:
+    return Scenario(
+        name="A",
+        description="static detection: static radar, six static targets of known size",
+        duration_s=5.0,
+        objects=(
+            ObjectSpec(cls="sedan", position=(-4.0, 14.0), heading_deg=0.0),
+            ObjectSpec(cls="sedan", position=(6.0, 22.0), heading_deg=90.0),
+            ObjectSpec(cls="pedestrian", position=(2.0, 8.0)),
+            ObjectSpec(cls="bicycle", position=(4.0, 13.0), heading_deg=0.0),
+            ObjectSpec(cls="post", position=(-1.5, 20.0)),
+            ObjectSpec(cls="post", position=(-7.0, 24.0)),
+        ),
+        seed=1,
+        runs=(1, 2, 3),
+    )
+
+
+def _b_clutter():
+    return (
+        _post(-4.0, 11.0),
+        _post(4.5, 19.0),
+        ObjectSpec(cls="guard_rail", position=(9.0, 12.0), heading_deg=0.0, length=10.0),
+    )
+
+
+def scenario_b(cls: str, direction: str) -> Scenario:
+    v = _B_SPEED[cls]
+    if direction == "radial":
+        x0, y0 = _B_RADIAL[cls]
+        dur = (y0 - _B_RADIAL_END_Y[cls]) / v
+        mover = ObjectSpec(cls=cls, position=(x0, y0), velocity=(0.0, -v), end_time=dur)
+    else:
+        x0, y0 = _B_TANGENTIAL[cls]
+        dur = (_B_TANGENTIAL_END_X[cls] - x0) / v
+        mover = ObjectSpec(cls=cls, position=(x0, y0), velocity=(v, 0.0), end_time=dur)
+    return Scenario(
+        name=f"B-{cls}-{direction}",
+        description=f"tracking: static radar, a {cls} moving {direction}ly at {v} m/s, 3 clutter items",
+        duration_s=round(dur, 6),
+        objects=(mover,),
+        clutter=_b_clutter(),
+        seed=1,
+        runs=(1, 2, 3, 4, 5),
+    )
+
+
+def scenario_c() -> Scenario:
+    from .scenario import EgoSpec
+
+    posts = tuple(_post(3.5, y) for y in (10.0, 17.0, 24.0, 31.0, 38.0, 45.0))
+    return Scenario(
+        name="C",
+        description="trajectory correction: radar driving at 5 m/s, 6 posts and a parked sedan, "
+        "a pedestrian crossing and a bicycle ahead",
+        duration_s=8.0,
+        ego=EgoSpec(vy=5.0),
+        objects=(
+            ObjectSpec(cls="pedestrian", position=(-6.0, 36.0), velocity=(1.2, 0.0), end_time=7.0),
+            ObjectSpec(cls="bicycle", position=(1.8, 14.0), velocity=(0.0, 3.0)),
+        ),
+        clutter=(*posts, ObjectSpec(cls="sedan", position=(-3.5, 30.0), heading_deg=0.0)),
+        seed=1,
+        runs=(1, 2, 3, 4, 5),
+    )
+
+
+def _crossing_pair(t_cross=5.0, gap_m=1.0):
+    cx, cy = 0.0, 12.0
+    d1 = (10.0, 4.0)
+    d2 = (-10.0, 4.0)
+    out = []
+    for d, speed, t_at in ((d1, 1.5, t_cross), (d2, 1.1, t_cross + gap_m / 1.1)):
+        n = math.hypot(*d)
+        v = (speed * d[0] / n, speed * d[1] / n)
+        out.append(
+            ObjectSpec(cls="pedestrian", position=(cx - v[0] * t_at, cy - v[1] * t_at), velocity=v)
+        )
+    return tuple(out)
+
+
+def scenario_crossing() -> Scenario:
+    return Scenario(
+        name="crossing",
+        description="two pedestrians crossing close together under heavy false alarms",
+        duration_s=10.0,
+        objects=_crossing_pair(),
+        clutter=(_post(-3.0, 18.0), _post(4.0, 7.0)),
+        noise=NoiseSpec(false_alarm_rate=30.0),
+        seed=1,
+        runs=(1, 2, 3, 4, 5),
+    )
+
+
+def scenario_dense() -> Scenario:
+    ped = [
+        ((-8.0, 8.0), (1.3, 0.0)),
+        ((8.0, 10.0), (-1.2, 0.0)),
+        ((-2.0, 22.0), (0.0, -1.4)),
+        ((3.0, 6.0), (0.0, 1.0)),
+        ((-6.0, 16.0), (1.0, 0.3)),
+        ((6.0, 15.0), (-0.9, 0.5)),
+        ((0.5, 12.0), (0.0, 0.0)),
+        ((-4.0, 26.0), (0.8, -0.6)),
+    ]
+    bikes = [
+        ((-10.0, 19.0), (3.0, 0.0)),
+        ((2.5, 27.0), (0.0, -3.5)),
+        ((10.0, 24.0), (-2.5, 0.0)),
+        ((-3.0, 5.0), (0.0, 2.5)),
+    ]
+    cars = [((-14.0, 21.5), (4.5, 0.0)), ((5.5, 28.0), (0.0, -4.0)), ((14.0, 25.5), (-5.0, 0.0))]
+    objects = [ObjectSpec(cls="pedestrian", position=p, velocity=v) for p, v in ped]
+    objects += [ObjectSpec(cls="bicycle", position=p, velocity=v) for p, v in bikes]
+    objects += [ObjectSpec(cls="sedan", position=p, velocity=v) for p, v in cars]
+    clutter = [
+        ObjectSpec(cls="sedan", position=(-8.5, 12.0), heading_deg=0.0),
+        ObjectSpec(cls="sedan", position=(9.0, 18.0), heading_deg=0.0),
+        _post(-2.0, 9.0),
+        _post(4.0, 20.0),
+        _post(-7.0, 23.0),
+        _post(1.5, 17.0),
+        ObjectSpec(cls="guard_rail", position=(-12.0, 14.0), heading_deg=20.0, length=12.0),
+    ]
+    return Scenario(
+        name="dense",
+        description="dense scene: 22 objects (8 pedestrians, 4 bicycles, 5 sedans, 4 posts, a guard rail)",
+        duration_s=6.0,
+        objects=tuple(objects),
+        clutter=tuple(clutter),
+        seed=1,
+        runs=(1, 2, 3),
+    )
+
+
+def scenario_default() -> Scenario:
+    return Scenario(
+        name="default",
+        description="demo: static radar, a pedestrian, a bicycle and a sedan moving, two posts and a parked sedan",
+        duration_s=10.0,
+        objects=(
+            ObjectSpec(cls="pedestrian", position=(-6.0, 8.0), velocity=(1.3, 0.0)),
+            ObjectSpec(cls="bicycle", position=(2.0, 26.0), velocity=(0.0, -2.0)),
+            ObjectSpec(cls="sedan", position=(-12.0, 17.0), velocity=(3.0, 0.0), end_time=8.0),
+        ),
+        clutter=(
+            _post(-2.5, 13.0),
+            _post(5.0, 10.0),
+            ObjectSpec(cls="sedan", position=(7.0, 21.0), heading_deg=0.0),
+        ),
+        seed=7,
+    )
+
+
+_BUILDERS: dict[str, Callable[[], Scenario]] = {"A": scenario_a}
+for _c in B_CLASSES:
+    for _d in B_DIRECTIONS:
+        _BUILDERS[f"B-{_c}-{_d}"] = lambda c=_c, d=_d: scenario_b(c, d)
+_BUILDERS.update(
+    {
+        "C": scenario_c,
+        "crossing": scenario_crossing,
+        "dense": scenario_dense,
+        "default": scenario_default,
+    }
+)
+
+#: Groups of named scenarios.
+GROUPS: dict[str, tuple[str, ...]] = {
+    "B": tuple(f"B-{c}-{d}" for c in B_CLASSES for d in B_DIRECTIONS),
+}
+
+
+def names() -> list[str]:
+    """Every built-in scenario name (groups not included)."""
+    return list(_BUILDERS)
+
+
+def expand(name: str) -> list[str]:
+    """A group name (``B``) -> its members; a scenario name -> [name]. Unknown names raise."""
+    if name in GROUPS:
+        return list(GROUPS[name])
+    if name in _BUILDERS:
+        return [name]
+    raise unknown_name(name)
+
+
+def unknown_name(name: str) -> FmcwtrackError:
+    known = ", ".join([*_BUILDERS, *(f"{g} (group)" for g in GROUPS)])
+    return FmcwtrackError(f"unknown scenario {name!r} (known: {known}; or a path to a .toml file)")
+
+
+def get(name: str) -> Scenario:
+    """The built-in scenario called ``name``."""
+    if name in GROUPS:
+        raise FmcwtrackError(f"{name!r} is a group of scenarios: {', '.join(GROUPS[name])}")
+    try:
+        return _BUILDERS[name]()
+    except KeyError:
+        raise unknown_name(name) from None

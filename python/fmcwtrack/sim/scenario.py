@@ -1,0 +1,644 @@
+"""Scenario descriptions: frozen dataclasses, a TOML loader and writer, and trajectories.
+
+A scenario is described in a *scene frame* (x right, y forward, metres; headings in degrees,
+counter-clockwise from the scene's +y axis). The radar starts at ``ego.x, ego.y`` with boresight
+heading ``ego.heading_deg``; the output *world frame* is the radar frame at the first frame
+(``fmcwtrack.conventions``). See docs/sim.md for every key, its default and its unit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import tomllib
+
+from ..errors import FmcwtrackError
+
+#: Object classes and their default footprint (length along the heading, width across), metres.
+CLASS_SIZES: dict[str, tuple[float, float]] = {
+    "pedestrian": (0.5, 0.5),
+    "bicycle": (1.8, 0.6),
+    "sedan": (4.5, 1.8),
+    "post": (0.15, 0.15),
+    "guard_rail": (20.0, 0.3),
+}
+CLASSES = tuple(CLASS_SIZES)
+#: Classes that may appear as static clutter.
+CLUTTER_CLASSES = ("post", "guard_rail", "sedan", "bicycle", "pedestrian")
+
+
+def _radar_default():
+    from ..config import RadarConfig
+
+    return RadarConfig.default()
+
+
+@dataclass(frozen=True, kw_only=True)
+class EgoSpec:
+    """The radar's own motion: a start pose in the scene frame, then a constant velocity in its
+    own frame (x right, y boresight) and a constant yaw rate (positive counter-clockwise)."""
+
+    x: float = 0.0  # m, start position in the scene frame
+    y: float = 0.0  # m
+    heading_deg: float = 0.0  # boresight heading, CCW from scene +y
+    vx: float = 0.0  # m/s, velocity over ground in the radar's own frame
+    vy: float = 0.0  # m/s
+    yaw_rate_dps: float = 0.0  # deg/s, positive counter-clockwise
+    velocity_noise_mps: float = 0.0  # std of the noise added to ego.csv's vx, vy (odometry)
+    yaw_rate_noise_dps: float = 0.0  # std of the noise added to ego.csv's yaw_rate
+
+
+@dataclass(frozen=True, kw_only=True)
+class ObjectSpec:
+    """One object: its class, footprint and trajectory in the scene frame.
+
+    The trajectory is either a constant velocity from ``position`` at ``start_time`` or
+    piecewise-linear ``waypoints`` ``(t, x, y)``. The object exists in [start_time, end_time]
+    (for waypoints: by default their first and last times). ``heading_deg`` is the footprint's
+    orientation (length axis, CCW from scene +y); None follows the direction of motion (0 when
+    static). ``rcs_scale`` multiplies every scatterer's RCS.
+    """
+
+    id: int = 0  # 0: assigned automatically (objects first, then clutter, from 1)
+    cls: str = "pedestrian"
+    length: float | None = None  # m; None: the class default
+    width: float | None = None  # m
+    position: tuple[float, float] = (0.0, 10.0)  # m, at start_time
+    velocity: tuple[float, float] = (0.0, 0.0)  # m/s, scene frame
+    waypoints: tuple[tuple[float, float, float], ...] = ()  # (t s, x m, y m)
+    heading_deg: float | None = None
+    start_time: float = 0.0  # s
+    end_time: float = math.inf  # s
+    rcs_scale: float = 1.0
+
+    @property
+    def size(self) -> tuple[float, float]:
+        dl, dw = CLASS_SIZES[self.cls]
+        return (
+            self.length if self.length is not None else dl,
+            self.width if self.width is not None else dw,
+        )
+
+    @property
+    def is_static(self) -> bool:
+        return not self.waypoints and self.velocity[0] == 0.0 and self.velocity[1] == 0.0
+
+    def time_span(self) -> tuple[float, float]:
+        if self.waypoints:
+            t0 = self.waypoints[0][0] if self.start_time == 0.0 else self.start_time
+            t1 = self.waypoints[-1][0] if math.isinf(self.end_time) else self.end_time
+            return max(t0, self.waypoints[0][0]), min(t1, self.waypoints[-1][0])
+        return self.start_time, self.end_time
+
+
+@dataclass(frozen=True, kw_only=True)
+class NoiseSpec:
+    """Measurement noise of the point level (Gaussian, per detection) and false alarms."""
+
+    range_std_m: float = 0.06
+    azimuth_std_deg: float = 1.2
+    velocity_std_mps: float = 0.06
+    false_alarm_rate: float = 8.0  # mean Poisson false alarms per frame, uniform over the FOV
+    position_jitter_m: float = 0.05  # per-frame re-draw of scatterer positions (std)
+    rcs_fluctuation: str = "swerling3"  # "swerling1", "swerling3" or "none"
+
+
+@dataclass(frozen=True, kw_only=True)
+class DetectionSpec:
+    """The sensor model: field of view, radar equation constant and detection probability.
+
+    SNR_dB = radar_constant_db + 10 log10(RCS) - 40 log10(R): ``radar_constant_db`` is the SNR
+    (after range-Doppler-angle processing) of a 1 m^2 reflector at 1 m. The detection probability
+    is ``pd_max / (1 + exp(-(SNR_dB - snr50_db) / slope_db))``.
+    """
+
+    radar_constant_db: float = 80.0
+    snr50_db: float = 12.0  # SNR at which Pd = pd_max / 2
+    slope_db: float = 1.5  # logistic width
+    pd_max: float = 0.99
+    fov_azimuth_deg: float = 60.0  # half-width of the azimuth field of view
+    min_range_m: float = 0.5
+    max_range_m: float = 0.0  # 0: 0.95 x the radar's maximum range
+    merge_cells: bool = True  # merge scatterers sharing a range-Doppler-angle resolution cell
+    velocity_aliasing: bool = True  # wrap radial velocity into [-v_max, v_max)
+    adc_noise_std: float = 32.0  # ADC level: complex noise std per sample, LSB
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scenario:
+    """A full simulation description. ``frames`` (if > 0) overrides ``duration_s``; the frame
+    period is the radar's. ``runs`` lists the seeds of repeated Monte Carlo runs."""
+
+    name: str = "custom"
+    description: str = ""
+    radar: Any = field(default_factory=_radar_default)
+    duration_s: float = 10.0
+    frames: int = 0
+    ego: EgoSpec = field(default_factory=EgoSpec)
+    objects: tuple[ObjectSpec, ...] = ()
+    clutter: tuple[ObjectSpec, ...] = ()
+    noise: NoiseSpec = field(default_factory=NoiseSpec)
+    detection: DetectionSpec = field(default_factory=DetectionSpec)
+    seed: int = 0
+    runs: tuple[int, ...] = ()
+
+    def __post_init__(self):
+        _validate(self)
+        # Assign ids: objects first, then clutter.
+        used = {o.id for o in (*self.objects, *self.clutter) if o.id}
+        nxt = 1
+        fixed = []
+        for group in (self.objects, self.clutter):
+            out = []
+            for o in group:
+                if not o.id:
+                    while nxt in used:
+                        nxt += 1
+                    used.add(nxt)
+                    o = dataclasses.replace(o, id=nxt)
+                out.append(o)
+            fixed.append(tuple(out))
+        object.__setattr__(self, "objects", fixed[0])
+        object.__setattr__(self, "clutter", fixed[1])
+
+    @property
+    def frame_period_s(self) -> float:
+        return float(self.radar.frame_period_s)
+
+    @property
+    def num_frames(self) -> int:
+        if self.frames > 0:
+            return int(self.frames)
+        return max(1, int(round(self.duration_s / self.frame_period_s)))
+
+    @property
+    def all_objects(self) -> tuple[ObjectSpec, ...]:
+        return (*self.objects, *self.clutter)
+
+    @property
+    def max_range_m(self) -> float:
+        mr = self.detection.max_range_m
+        return float(mr) if mr > 0 else 0.95 * float(self.radar.max_range_m)
+
+    def with_(self, **changes) -> Scenario:
+        """A copy with some fields changed (e.g. ``seed=3``, ``frames=40``)."""
+        return dataclasses.replace(self, **changes)
+
+
+def _err(where: str, msg: str) -> FmcwtrackError:
+    return FmcwtrackError(f"{where}: {msg}")
+
+
+def _validate(s: Scenario, where: str = "scenario") -> None:
+    if not (s.duration_s > 0 and math.isfinite(s.duration_s)):
+        raise _err(f"{where}: duration_s", f"must be a positive number, got {s.duration_s!r}")
+    if s.frames < 0:
+        raise _err(f"{where}: frames", f"must be >= 0, got {s.frames!r}")
+    n = s.noise
+    for k in (
+        "range_std_m",
+        "azimuth_std_deg",
+        "velocity_std_mps",
+        "false_alarm_rate",
+        "position_jitter_m",
+    ):
+        v = getattr(n, k)
+        if not (v >= 0 and math.isfinite(v)):
+            raise _err(f"{where}: noise.{k}", f"must be a finite number >= 0, got {v!r}")
+    if n.rcs_fluctuation not in ("swerling1", "swerling3", "none"):
+        raise _err(
+            f"{where}: noise.rcs_fluctuation",
+            f"must be swerling1, swerling3 or none, got {n.rcs_fluctuation!r}",
+        )
+    d = s.detection
+    if not 0 < d.pd_max <= 1:
+        raise _err(f"{where}: detection.pd_max", f"must be in (0, 1], got {d.pd_max!r}")
+    if not d.slope_db > 0:
+        raise _err(f"{where}: detection.slope_db", f"must be > 0, got {d.slope_db!r}")
+    if not 0 < d.fov_azimuth_deg <= 90:
+        raise _err(
+            f"{where}: detection.fov_azimuth_deg", f"must be in (0, 90], got {d.fov_azimuth_deg!r}"
+        )
+    if d.min_range_m < 0 or d.max_range_m < 0 or (d.max_range_m and d.max_range_m <= d.min_range_m):
+        raise _err(
+            f"{where}: detection.max_range_m",
+            "need 0 <= min_range_m < max_range_m (0 = radar maximum)",
+        )
+    if not d.adc_noise_std > 0:
+        raise _err(f"{where}: detection.adc_noise_std", f"must be > 0, got {d.adc_noise_std!r}")
+    for group, objs in (("objects", s.objects), ("clutter", s.clutter)):
+        for i, o in enumerate(objs):
+            w = f"{where}: {group}[{i}]"
+            if o.cls not in CLASS_SIZES:
+                raise _err(f"{w}.class", f"unknown class {o.cls!r} (known: {', '.join(CLASSES)})")
+            length, width = o.size
+            if not (length > 0 and width > 0):
+                raise _err(f"{w}.length", f"size must be positive, got {length!r} x {width!r}")
+            nums = [*o.position, *o.velocity, *(v for wp in o.waypoints for v in wp)]
+            if not all(math.isfinite(v) for v in nums):
+                raise _err(f"{w}.position", "positions, velocities and waypoints must be finite")
+            if not o.rcs_scale > 0:
+                raise _err(f"{w}.rcs_scale", f"must be > 0, got {o.rcs_scale!r}")
+            if o.waypoints:
+                if len(o.waypoints) < 2:
+                    raise _err(f"{w}.waypoints", "need at least two (t, x, y) waypoints")
+                ts = [wp[0] for wp in o.waypoints]
+                if any(b <= a for a, b in zip(ts, ts[1:], strict=False)):
+                    raise _err(f"{w}.waypoints", "times must be strictly increasing")
+            t0, t1 = o.time_span()
+            if not t1 > t0:
+                raise _err(f"{w}.end_time", f"must be after start_time ({t0} >= {t1})")
+            if group == "clutter" and not o.is_static:
+                raise _err(f"{w}.velocity", "clutter must be static (no velocity, no waypoints)")
+    ids = [o.id for o in s.all_objects if o.id]
+    if len(ids) != len(set(ids)):
+        raise _err(f"{where}: objects.id", "object ids must be unique")
+
+
+# ----------------------------------------------------------------------------------------------
+# Trajectories (vectorised over frame times)
+
+
+def rot(heading: np.ndarray):
+    """cos, sin of a heading (rad, CCW from +y). Body (x right, y forward) -> scene:
+    sx = bx cos h - by sin h, sy = bx sin h + by cos h."""
+    return np.cos(heading), np.sin(heading)
+
+
+def body_to_scene(bx, by, c, s):
+    return bx * c - by * s, bx * s + by * c
+
+
+def scene_to_body(sx, sy, c, s):
+    return sx * c + sy * s, -sx * s + sy * c
+
+
+def ego_poses(ego: EgoSpec, t: np.ndarray):
+    """Radar pose and velocity in the scene frame at times ``t``:
+    (x, y, heading rad, vx_scene, vy_scene)."""
+    h0 = math.radians(ego.heading_deg)
+    w = math.radians(ego.yaw_rate_dps)
+    h = h0 + w * t
+    if abs(w) < 1e-12:
+        c0, s0 = math.cos(h0), math.sin(h0)
+        ix, iy = c0 * t, s0 * t  # integral of cos h, sin h
+    else:
+        ix = (np.sin(h) - math.sin(h0)) / w
+        iy = -(np.cos(h) - math.cos(h0)) / w
+    # integral of R(h) v = [ix, -iy; iy, ix] @ [vx, vy]
+    x = ego.x + ix * ego.vx - iy * ego.vy
+    y = ego.y + iy * ego.vx + ix * ego.vy
+    c, s = rot(h)
+    vxs, vys = body_to_scene(ego.vx, ego.vy, c, s)
+    return x, y, h, vxs * np.ones_like(t), vys * np.ones_like(t)
+
+
+def object_states(o: ObjectSpec, t: np.ndarray):
+    """Object state at times ``t``: (alive, x, y, vx, vy, heading rad), scene frame."""
+    t0, t1 = o.time_span()
+    alive = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    if o.waypoints:
+        wp = np.asarray(o.waypoints, dtype=float)
+        x = np.interp(t, wp[:, 0], wp[:, 1])
+        y = np.interp(t, wp[:, 0], wp[:, 2])
+        seg = np.clip(np.searchsorted(wp[:, 0], t, side="right") - 1, 0, len(wp) - 2)
+        dt = wp[seg + 1, 0] - wp[seg, 0]
+        vx = (wp[seg + 1, 1] - wp[seg, 1]) / dt
+        vy = (wp[seg + 1, 2] - wp[seg, 2]) / dt
+    else:
+        dt = t - o.start_time
+        x = o.position[0] + o.velocity[0] * dt
+        y = o.position[1] + o.velocity[1] * dt
+        vx = np.full_like(t, o.velocity[0])
+        vy = np.full_like(t, o.velocity[1])
+    if o.heading_deg is not None:
+        heading = np.full_like(t, math.radians(o.heading_deg))
+    else:
+        speed = np.hypot(vx, vy)
+        heading = np.where(speed > 1e-9, np.arctan2(-vx, vy), np.nan)
+        # Hold the last direction of motion through stops; 0 if never moving.
+        idx = np.where(np.isfinite(heading), np.arange(len(t)), -1)
+        idx = np.maximum.accumulate(idx)
+        first = np.flatnonzero(np.isfinite(heading))
+        fill = heading[first[0]] if len(first) else 0.0
+        heading = np.where(idx >= 0, heading[np.maximum(idx, 0)], fill)
+    return alive, x, y, vx, vy, heading
+
+
+# ----------------------------------------------------------------------------------------------
+# TOML
+
+
+_TOP_KEYS = {
+    "name",
+    "description",
+    "duration_s",
+    "frames",
+    "seed",
+    "runs",
+    "radar",
+    "ego",
+    "noise",
+    "detection",
+    "objects",
+    "clutter",
+}
+_RADAR_KEYS = (
+    "start_freq_hz",
+    "slope_hz_per_s",
+    "idle_time_s",
+    "adc_start_time_s",
+    "ramp_end_time_s",
+    "samples_per_chirp",
+    "sample_rate_hz",
+    "loops_per_frame",
+    "tx_order",
+    "num_rx",
+    "frame_period_s",
+    "azimuth_sign",
+    "iq_swap",
+)
+
+
+def _check_type(value, default, where):
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise _err(where, f"expected true or false, got {value!r}")
+        return value
+    if isinstance(default, int) and not isinstance(default, bool):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise _err(where, f"expected an integer, got {value!r}")
+        return value
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise _err(where, f"expected a number, got {value!r}")
+        return float(value)
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise _err(where, f"expected a string, got {value!r}")
+        return value
+    return value
+
+
+def _table(cls, data, where):
+    if not isinstance(data, dict):
+        raise _err(where, f"must be a table, got {type(data).__name__}")
+    fields = [f.name for f in dataclasses.fields(cls)]
+    defaults = cls()
+    kwargs = {}
+    for key, value in data.items():
+        if key not in fields:
+            raise _err(f"{where}.{key}", f"unknown key (known: {', '.join(fields)})")
+        kwargs[key] = _check_type(value, getattr(defaults, key), f"{where}.{key}")
+    return cls(**kwargs)
+
+
+def _pair(value, where):
+    if not (
+        isinstance(value, (list, tuple))
+        and len(value) == 2
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    ):
+        raise _err(where, f"expected [x, y] numbers, got {value!r}")
+    return (float(value[0]), float(value[1]))
+
+
+def _object(data, where) -> ObjectSpec:
+    if not isinstance(data, dict):
+        raise _err(where, "must be a table")
+    data = dict(data)
+    if "class" not in data:
+        raise _err(f"{where}.class", f"missing (one of: {', '.join(CLASSES)})")
+    kwargs: dict[str, Any] = {"cls": data.pop("class")}
+    if not isinstance(kwargs["cls"], str) or kwargs["cls"] not in CLASS_SIZES:
+        raise _err(
+            f"{where}.class", f"unknown class {kwargs['cls']!r} (known: {', '.join(CLASSES)})"
+        )
+    if "size" in data:
+        sz = _pair(data.pop("size"), f"{where}.size")
+        kwargs["length"], kwargs["width"] = sz
+    for k in ("position", "velocity"):
+        if k in data:
+            kwargs[k] = _pair(data.pop(k), f"{where}.{k}")
+    if "waypoints" in data:
+        wps = data.pop("waypoints")
+        if not isinstance(wps, list):
+            raise _err(f"{where}.waypoints", "expected a list of [t, x, y]")
+        out = []
+        for j, wp in enumerate(wps):
+            if not (
+                isinstance(wp, list)
+                and len(wp) == 3
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in wp)
+            ):
+                raise _err(f"{where}.waypoints[{j}]", f"expected [t, x, y] numbers, got {wp!r}")
+            out.append(tuple(float(v) for v in wp))
+        kwargs["waypoints"] = tuple(out)
+    simple = {
+        "id": 0,
+        "heading_deg": 0.0,
+        "start_time": 0.0,
+        "end_time": 0.0,
+        "rcs_scale": 1.0,
+        "length": 0.0,
+        "width": 0.0,
+    }
+    for k, v in data.items():
+        if k not in simple:
+            known = ("class", "size", "position", "velocity", "waypoints", *simple)
+            raise _err(f"{where}.{k}", f"unknown key (known: {', '.join(known)})")
+        kwargs[k] = _check_type(v, simple[k], f"{where}.{k}")
+    return ObjectSpec(**kwargs)
+
+
+def _radar(data, where, base_dir):
+    from ..config import RadarConfig
+
+    if not isinstance(data, dict):
+        raise _err(where, "must be a table")
+    data = dict(data)
+    if "cfg" in data:
+        path = data.pop("cfg")
+        if not isinstance(path, str):
+            raise _err(f"{where}.cfg", "expected a path string")
+        if base_dir and not os.path.isabs(path):
+            path = os.path.join(base_dir, path)
+        cfg = RadarConfig.from_ti_cfg(path)
+    else:
+        cfg = RadarConfig.default()
+    for k, v in data.items():
+        if k not in _RADAR_KEYS:
+            raise _err(f"{where}.{k}", f"unknown key (known: cfg, {', '.join(_RADAR_KEYS)})")
+        default = getattr(cfg, k)
+        if k == "tx_order":
+            if not (isinstance(v, list) and all(isinstance(i, int) for i in v)):
+                raise _err(f"{where}.{k}", f"expected a list of integers, got {v!r}")
+        else:
+            v = _check_type(v, default, f"{where}.{k}")
+        try:
+            setattr(cfg, k, v)
+        except (ValueError, TypeError) as e:
+            raise _err(f"{where}.{k}", str(e)) from None
+    try:
+        cfg.validate()
+    except ValueError as e:
+        raise _err(where, str(e)) from None
+    return cfg
+
+
+def scenario_from_mapping(
+    data: dict, where: str = "scenario", base_dir: str | None = None
+) -> Scenario:
+    """Builds a Scenario from a parsed TOML mapping; errors name ``where`` and the key."""
+    if not isinstance(data, dict):
+        raise _err(where, "must be a table")
+    for k in data:
+        if k not in _TOP_KEYS:
+            raise _err(f"{where}: {k}", f"unknown key (known: {', '.join(sorted(_TOP_KEYS))})")
+    kwargs: dict[str, Any] = {}
+    defaults = Scenario.__dataclass_fields__
+    for k in ("name", "description", "duration_s", "frames", "seed"):
+        if k in data:
+            d = defaults[k].default
+            kwargs[k] = _check_type(data[k], d, f"{where}: {k}")
+    if "runs" in data:
+        r = data["runs"]
+        if not (
+            isinstance(r, list) and all(isinstance(i, int) and not isinstance(i, bool) for i in r)
+        ):
+            raise _err(f"{where}: runs", f"expected a list of integer seeds, got {r!r}")
+        kwargs["runs"] = tuple(r)
+    if "radar" in data:
+        kwargs["radar"] = _radar(data["radar"], f"{where}: radar", base_dir)
+    if "ego" in data:
+        kwargs["ego"] = _table(EgoSpec, data["ego"], f"{where}: ego")
+    if "noise" in data:
+        kwargs["noise"] = _table(NoiseSpec, data["noise"], f"{where}: noise")
+    if "detection" in data:
+        kwargs["detection"] = _table(DetectionSpec, data["detection"], f"{where}: detection")
+    for group in ("objects", "clutter"):
+        if group in data:
+            items = data[group]
+            if not isinstance(items, list):
+                raise _err(f"{where}: {group}", f"expected an array of tables [[{group}]]")
+            kwargs[group] = tuple(_object(o, f"{where}: {group}[{i}]") for i, o in enumerate(items))
+    try:
+        return Scenario(**kwargs)
+    except FmcwtrackError as e:
+        msg = str(e)
+        if where != "scenario" and msg.startswith("scenario:"):
+            msg = where + msg[len("scenario") :]
+        raise FmcwtrackError(msg) from None
+
+
+def load_scenario_file(path: str | os.PathLike) -> Scenario:
+    """Reads a scenario TOML file. Errors name the file, the key and the reason."""
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except OSError as e:
+        raise FmcwtrackError(f"{path}: cannot read scenario: {e.strerror or e}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise FmcwtrackError(f"{path}: malformed TOML: {e}") from None
+    return scenario_from_mapping(data, where=path, base_dir=os.path.dirname(os.path.abspath(path)))
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} to TOML")
+
+
+def _dataclass_lines(obj, skip=()) -> list[str]:
+    defaults = type(obj)()
+    return [
+        f"{f.name} = {_toml_value(getattr(obj, f.name))}"
+        for f in dataclasses.fields(obj)
+        if f.name not in skip and getattr(obj, f.name) != getattr(defaults, f.name)
+    ]
+
+
+def scenario_to_toml(s: Scenario) -> str:
+    """Writes a Scenario as TOML that ``load_scenario_file`` reads back to an equal scenario."""
+    out = [f"name = {_toml_value(s.name)}"]
+    if s.description:
+        out.append(f"description = {_toml_value(s.description)}")
+    out.append(f"duration_s = {_toml_value(float(s.duration_s))}")
+    if s.frames:
+        out.append(f"frames = {s.frames}")
+    out.append(f"seed = {s.seed}")
+    if s.runs:
+        out.append(f"runs = {_toml_value(list(s.runs))}")
+    out.append("\n[radar]")
+    for k in _RADAR_KEYS:
+        v = getattr(s.radar, k)
+        out.append(f"{k} = {_toml_value(list(v) if k == 'tx_order' else v)}")
+    for name in ("ego", "noise", "detection"):
+        lines = _dataclass_lines(getattr(s, name))
+        if lines:
+            out.append(f"\n[{name}]")
+            out.extend(lines)
+    for group in ("objects", "clutter"):
+        for o in getattr(s, group):
+            out.append(f"\n[[{group}]]")
+            out.append(f"id = {o.id}")
+            out.append(f"class = {_toml_value(o.cls)}")
+            out.append(f"size = {_toml_value([float(v) for v in o.size])}")
+            if o.waypoints:
+                out.append(f"waypoints = {_toml_value([list(w) for w in o.waypoints])}")
+            else:
+                out.append(f"position = {_toml_value([float(v) for v in o.position])}")
+                if not o.is_static:
+                    out.append(f"velocity = {_toml_value([float(v) for v in o.velocity])}")
+            if o.heading_deg is not None:
+                out.append(f"heading_deg = {_toml_value(float(o.heading_deg))}")
+            if o.start_time != 0.0:
+                out.append(f"start_time = {_toml_value(float(o.start_time))}")
+            if not math.isinf(o.end_time):
+                out.append(f"end_time = {_toml_value(float(o.end_time))}")
+            if o.rcs_scale != 1.0:
+                out.append(f"rcs_scale = {_toml_value(float(o.rcs_scale))}")
+    return "\n".join(out) + "\n"
+
+
+def radar_to_ti_cfg(cfg) -> str:
+    """A TI mmWave SDK CLI .cfg for a RadarConfig (16-bit complex, TDM); parse_ti_cfg reads it
+    back to the same parameters."""
+    rx_mask = (1 << int(cfg.num_rx)) - 1
+    order = list(cfg.tx_order)
+    tx_mask = 0
+    for t in order:
+        tx_mask |= 1 << t
+    lines = [
+        "% written by fmcwtrack simulate",
+        "sensorStop",
+        "flushCfg",
+        "dfeDataOutputMode 1",
+        f"channelCfg {rx_mask} {tx_mask} 0",
+        "adcCfg 2 1",
+        f"adcbufCfg -1 0 {1 if cfg.iq_swap else 0} 1 1",
+        f"profileCfg 0 {cfg.start_freq_hz / 1e9:.6g} {cfg.idle_time_s * 1e6:.6g} {cfg.adc_start_time_s * 1e6:.6g} {cfg.ramp_end_time_s * 1e6:.6g} 0 0 {cfg.slope_hz_per_s / 1e12:.6g} 1 {int(cfg.samples_per_chirp)} {int(round(cfg.sample_rate_hz / 1e3))} 0 0 30",
+    ]
+    for i, t in enumerate(order):
+        lines.append(f"chirpCfg {i} {i} 0 0 0 0 0 {1 << t}")
+    lines.append(
+        f"frameCfg 0 {len(order) - 1} {int(cfg.loops_per_frame)} 0 {cfg.frame_period_s * 1e3:.6g} 1 0"
+    )
+    lines.append("sensorStart")
+    return "\n".join(lines) + "\n"
