@@ -1,0 +1,260 @@
+"""Tracks vs truth: the paper's CME, BBOR and F1, CLEAR-MOT, IDF1 and GOSPA in one pass.
+
+Definitions (docs/metrics.md has the full text):
+
+- Frames evaluated: every frame that appears in the truth (before ``moving_only`` filtering).
+  Tracks in other frames are ignored. Only ``confirmed`` and ``coasting`` tracks count.
+- Distance: Euclidean distance between centres (radar frame ``x, y``; with ``world`` the world
+  frame ``world_x, world_y``). A pair can match only when the distance is <= ``gate`` (2 m).
+- F1, precision, recall: per frame, a one-to-one matching of truth and tracks (the most pairs
+  within the gate, then the least total distance; ``scipy.optimize.linear_sum_assignment``),
+  ignoring identities. TP = matched pairs, FP = unmatched tracks, FN = unmatched truth.
+- CME (eq. 11): the mean centre distance over the TP pairs; BBOR (eq. 12): the mean IoU of
+  their axis-aligned boxes (with ``world``, each box is moved with its centre into the world
+  frame). Both pooled over all TP pairs of all frames.
+- MOTA, MOTP, ID switches: CLEAR-MOT with py-motmetrics' matching rule (keep last frame's
+  pairs that are still within the gate, then the optimal assignment for the rest; a switch is
+  a truth object matched to a different track than it last was). MOTA = 1 - (FN + FP +
+  IDSW) / #truth; MOTP = mean distance of matched pairs in metres (lower is better).
+- IDF1 = 2 IDTP / (#truth + #track rows), IDTP from the best one-to-one truth-id to track-id
+  assignment counting frames in which the pair is within the gate (py-motmetrics' definition).
+- GOSPA: the per-frame GOSPA (c = gate unless given, p = 2, alpha = 2) averaged over frames.
+
+Undefined values (CME, BBOR and MOTP without any match) are None (JSON null). Precision,
+recall and F1 with an empty denominator are 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import FmcwtrackError
+from .gospa import gospa_frame
+from .matching import frame_slices, gated_assignment, pairwise_distance
+
+#: The metric keys, in table and JSON order.
+METRIC_KEYS = ("mota", "motp", "idf1", "id_switches", "precision", "recall", "f1", "cme", "bbor", "gospa")
+COUNTED_STATUSES = ("confirmed", "coasting")
+
+
+@dataclass
+class Evaluation:
+    metrics: dict
+    counts: dict = field(default_factory=dict)
+
+
+def _boxes(a, world: bool) -> np.ndarray:
+    b = np.stack([a["xmin"], a["xmax"], a["ymin"], a["ymax"]], axis=1).astype(float)
+    if world:
+        dx = a["world_x"] - a["x"]
+        dy = a["world_y"] - a["y"]
+        b += np.stack([dx, dx, dy, dy], axis=1)
+    return b
+
+
+def box_iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """IoU of paired axis-aligned boxes (N, 4) as (xmin, xmax, ymin, ymax)."""
+    iw = np.clip(np.minimum(a[:, 1], b[:, 1]) - np.maximum(a[:, 0], b[:, 0]), 0, None)
+    ih = np.clip(np.minimum(a[:, 3], b[:, 3]) - np.maximum(a[:, 2], b[:, 2]), 0, None)
+    inter = iw * ih
+    area_a = np.clip(a[:, 1] - a[:, 0], 0, None) * np.clip(a[:, 3] - a[:, 2], 0, None)
+    area_b = np.clip(b[:, 1] - b[:, 0], 0, None) * np.clip(b[:, 3] - b[:, 2], 0, None)
+    union = area_a + area_b - inter
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(union > 0, inter / union, 0.0)
+
+
+def _sorted_by_frame(a):
+    return a[np.argsort(a["frame"], kind="stable")]
+
+
+def _ratio(num, den):
+    return float(num) / float(den) if den > 0 else 0.0
+
+
+def select(tracks: np.ndarray, truth: np.ndarray, moving_only: bool = False):
+    """The rows that count: confirmed/coasting tracks (moving ones with ``moving_only``) and
+    truth (moving only with ``moving_only``), plus the evaluated frames."""
+    if len(truth) == 0:
+        raise FmcwtrackError("truth has no rows: nothing to evaluate against")
+    frames = np.unique(truth["frame"])
+    if len(tracks):
+        shared = np.intersect1d(frames, np.unique(tracks["frame"]))
+        if len(shared) == 0:
+            raise FmcwtrackError(
+                f"tracks (frames {int(tracks['frame'].min())}..{int(tracks['frame'].max())}) and truth "
+                f"(frames {int(frames.min())}..{int(frames.max())}) share no frames"
+            )
+    status = np.char.strip(np.asarray(tracks["status"]).astype(str)) if len(tracks) else np.zeros(0, str)
+    keep = np.isin(status, COUNTED_STATUSES) & np.isin(tracks["frame"], frames)
+    if moving_only:
+        keep &= tracks["moving"] != 0
+        truth = truth[truth["moving"] != 0]
+    return _sorted_by_frame(tracks[keep]), _sorted_by_frame(truth), frames
+
+
+def evaluate_detailed(
+    tracks: np.ndarray,
+    truth: np.ndarray,
+    gate: float = 2.0,
+    moving_only: bool = False,
+    world: bool = False,
+    gospa_c: float | None = None,
+    gospa_p: float = 2.0,
+    gospa_alpha: float = 2.0,
+) -> Evaluation:
+    """Every metric and the underlying counts. ``tracks`` in TRACKS_DTYPE, ``truth`` in
+    TRUTH_DTYPE (structured arrays with at least those fields)."""
+    if not gate > 0:
+        raise FmcwtrackError(f"gate must be > 0 m, got {gate!r}")
+    c = gate if gospa_c is None else gospa_c
+    trk, gt, frames = select(tracks, truth, moving_only)
+    px, py = ("world_x", "world_y") if world else ("x", "y")
+    gt_xy = np.stack([gt[px], gt[py]], axis=1).astype(float)
+    tr_xy = np.stack([trk[px], trk[py]], axis=1).astype(float)
+    gt_box, tr_box = _boxes(gt, world), _boxes(trk, world)
+    gt_ids = gt["id"].astype(np.int64)
+    tr_ids = trk["track_id"].astype(np.int64)
+    u_gt, gt_idx = np.unique(gt_ids, return_inverse=True)
+    u_tr, tr_idx = np.unique(tr_ids, return_inverse=True)
+    pair_counts = np.zeros((len(u_gt), len(u_tr)), dtype=np.int64)
+
+    g_lo, g_hi = frame_slices(gt["frame"], frames)
+    t_lo, t_hi = frame_slices(trk["frame"], frames)
+    tp_gt, tp_tr = [], []  # F1 matches (global row indices)
+    clear_dist = []
+    fn_mot = fp_mot = idsw = 0
+    last_match: dict[int, int] = {}  # truth id -> track id it was last matched to
+    gospa_sum = 0.0
+    for f in range(len(frames)):
+        gs = np.arange(g_lo[f], g_hi[f])
+        ts = np.arange(t_lo[f], t_hi[f])
+        D = pairwise_distance(gt_xy[gs], tr_xy[ts])
+        within = D <= gate
+        if D.size:
+            gi, ti = np.nonzero(within)
+            np.add.at(pair_counts, (gt_idx[gs[gi]], tr_idx[ts[ti]]), 1)
+        # F1: pure per-frame optimal matching.
+        r, k = gated_assignment(D, gate)
+        tp_gt.append(gs[r])
+        tp_tr.append(ts[k])
+        # CLEAR-MOT: continue last frame's correspondences, then assign the rest.
+        g_mask = np.zeros(len(gs), bool)
+        t_mask = np.zeros(len(ts), bool)
+        ids_here = tr_ids[ts]
+        for i in range(len(gs)):
+            prev = last_match.get(int(gt_ids[gs[i]]))
+            if prev is None:
+                continue
+            j = np.flatnonzero(~t_mask & (ids_here == prev))
+            if len(j) and within[i, j[0]]:
+                g_mask[i] = t_mask[j[0]] = True
+                clear_dist.append(D[i, j[0]])
+        valid = within & ~g_mask[:, None] & ~t_mask[None, :]
+        r, k = gated_assignment(D, gate, valid)
+        for i, j in zip(r, k, strict=True):
+            o, h = int(gt_ids[gs[i]]), int(ids_here[j])
+            if o in last_match and last_match[o] != h:
+                idsw += 1
+            last_match[o] = h
+            clear_dist.append(D[i, j])
+        g_mask[r] = True
+        t_mask[k] = True
+        fn_mot += int((~g_mask).sum())
+        fp_mot += int((~t_mask).sum())
+        gospa_sum += gospa_frame(gt_xy[gs], tr_xy[ts], c, gospa_p, gospa_alpha)
+
+    tp_gt = np.concatenate(tp_gt) if tp_gt else np.zeros(0, np.int64)
+    tp_tr = np.concatenate(tp_tr) if tp_tr else np.zeros(0, np.int64)
+    n_gt, n_tr, n_tp = len(gt), len(trk), len(tp_gt)
+    precision = _ratio(n_tp, n_tr)
+    recall = _ratio(n_tp, n_gt)
+    f1 = _ratio(2 * n_tp, n_gt + n_tr)
+    if n_tp:
+        dists = np.hypot(*(gt_xy[tp_gt] - tr_xy[tp_tr]).T)
+        cme = float(dists.mean())
+        bbor = float(box_iou(gt_box[tp_gt], tr_box[tp_tr]).mean())
+    else:
+        cme = bbor = None
+    if pair_counts.size and pair_counts.any():
+        from scipy.optimize import linear_sum_assignment
+
+        r, k = linear_sum_assignment(pair_counts, maximize=True)
+        idtp = int(pair_counts[r, k].sum())
+    else:
+        idtp = 0
+    n_match = len(clear_dist)
+    metrics = {
+        "mota": 1.0 - (fn_mot + fp_mot + idsw) / n_gt if n_gt else 0.0,
+        "motp": float(np.mean(clear_dist)) if n_match else None,
+        "idf1": _ratio(2 * idtp, n_gt + n_tr),
+        "id_switches": int(idsw),
+        "precision": precision,
+        "recall": recall,
+        "f1": f1,
+        "cme": cme,
+        "bbor": bbor,
+        "gospa": gospa_sum / len(frames),
+    }
+    counts = {
+        "frames": int(len(frames)),
+        "truth_rows": int(n_gt),
+        "track_rows": int(n_tr),
+        "tp": int(n_tp),
+        "fp": int(n_tr - n_tp),
+        "fn": int(n_gt - n_tp),
+        "mot_matches": int(n_match),
+        "mot_fp": int(fp_mot),
+        "mot_fn": int(fn_mot),
+        "idtp": idtp,
+        "truth_ids": int(len(u_gt)),
+        "track_ids": int(len(u_tr)),
+        "gate": float(gate),
+        "gospa_c": float(c),
+        "gospa_p": float(gospa_p),
+        "gospa_alpha": float(gospa_alpha),
+    }
+    return Evaluation(metrics=metrics, counts=counts)
+
+
+def evaluate(tracks, truth, gate: float = 2.0, moving_only: bool = False, world: bool = False, **gospa) -> dict:
+    """The metrics dict with exactly the keys ``METRIC_KEYS`` (see the module docstring)."""
+    return evaluate_detailed(tracks, truth, gate=gate, moving_only=moving_only, world=world, **gospa).metrics
+
+
+def _fmt(v, pct=False):
+    if v is None:
+        return "n/a"
+    if isinstance(v, int):
+        return str(v)
+    return f"{v:.3f}"
+
+
+_LABELS = {
+    "mota": "MOTA",
+    "motp": "MOTP (m)",
+    "idf1": "IDF1",
+    "id_switches": "ID switches",
+    "precision": "precision",
+    "recall": "recall",
+    "f1": "F1",
+    "cme": "CME (m)",
+    "bbor": "BBOR",
+    "gospa": "GOSPA (m)",
+}
+
+
+def format_table(metrics: dict, counts: dict | None = None) -> str:
+    """A two-column text table of the metrics (and, if given, the counts)."""
+    rows = [(_LABELS[k], _fmt(metrics[k])) for k in METRIC_KEYS]
+    if counts:
+        rows.append(("", ""))
+        rows.append(("frames", str(counts["frames"])))
+        rows.append(("truth / track rows", f"{counts['truth_rows']} / {counts['track_rows']}"))
+        rows.append(("TP / FP / FN", f"{counts['tp']} / {counts['fp']} / {counts['fn']}"))
+        rows.append(("gate (m)", f"{counts['gate']:g}"))
+        rows.append(("GOSPA c, p, alpha", f"{counts['gospa_c']:g}, {counts['gospa_p']:g}, {counts['gospa_alpha']:g}"))
+    w = max(len(a) for a, _ in rows)
+    return "\n".join(f"  {a:<{w}}  {b}" if a else "" for a, b in rows)
