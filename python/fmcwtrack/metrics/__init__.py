@@ -14,6 +14,12 @@ from .gospa import gospa_frame
 from .matching import gated_assignment
 
 __all__ = [
-    "METRIC_KEYS", "Evaluation", "box_iou", "evaluate", "evaluate_detailed", "format_table",
-    "gated_assignment", "gospa_frame",
+    "METRIC_KEYS",
+    "Evaluation",
+    "box_iou",
+    "evaluate",
+    "evaluate_detailed",
+    "format_table",
+    "gated_assignment",
+    "gospa_frame",
 ]

@@ -35,7 +35,18 @@ from .gospa import gospa_frame
 from .matching import frame_slices, gated_assignment, pairwise_distance
 
 #: The metric keys, in table and JSON order.
-METRIC_KEYS = ("mota", "motp", "idf1", "id_switches", "precision", "recall", "f1", "cme", "bbor", "gospa")
+METRIC_KEYS = (
+    "mota",
+    "motp",
+    "idf1",
+    "id_switches",
+    "precision",
+    "recall",
+    "f1",
+    "cme",
+    "bbor",
+    "gospa",
+)
 COUNTED_STATUSES = ("confirmed", "coasting")
 
 
@@ -87,7 +98,9 @@ def select(tracks: np.ndarray, truth: np.ndarray, moving_only: bool = False):
                 f"tracks (frames {int(tracks['frame'].min())}..{int(tracks['frame'].max())}) and truth "
                 f"(frames {int(frames.min())}..{int(frames.max())}) share no frames"
             )
-    status = np.char.strip(np.asarray(tracks["status"]).astype(str)) if len(tracks) else np.zeros(0, str)
+    status = (
+        np.char.strip(np.asarray(tracks["status"]).astype(str)) if len(tracks) else np.zeros(0, str)
+    )
     keep = np.isin(status, COUNTED_STATUSES) & np.isin(tracks["frame"], frames)
     if moving_only:
         keep &= tracks["moving"] != 0
@@ -219,9 +232,13 @@ def evaluate_detailed(
     return Evaluation(metrics=metrics, counts=counts)
 
 
-def evaluate(tracks, truth, gate: float = 2.0, moving_only: bool = False, world: bool = False, **gospa) -> dict:
+def evaluate(
+    tracks, truth, gate: float = 2.0, moving_only: bool = False, world: bool = False, **gospa
+) -> dict:
     """The metrics dict with exactly the keys ``METRIC_KEYS`` (see the module docstring)."""
-    return evaluate_detailed(tracks, truth, gate=gate, moving_only=moving_only, world=world, **gospa).metrics
+    return evaluate_detailed(
+        tracks, truth, gate=gate, moving_only=moving_only, world=world, **gospa
+    ).metrics
 
 
 def _fmt(v, pct=False):
@@ -255,6 +272,11 @@ def format_table(metrics: dict, counts: dict | None = None) -> str:
         rows.append(("truth / track rows", f"{counts['truth_rows']} / {counts['track_rows']}"))
         rows.append(("TP / FP / FN", f"{counts['tp']} / {counts['fp']} / {counts['fn']}"))
         rows.append(("gate (m)", f"{counts['gate']:g}"))
-        rows.append(("GOSPA c, p, alpha", f"{counts['gospa_c']:g}, {counts['gospa_p']:g}, {counts['gospa_alpha']:g}"))
+        rows.append(
+            (
+                "GOSPA c, p, alpha",
+                f"{counts['gospa_c']:g}, {counts['gospa_p']:g}, {counts['gospa_alpha']:g}",
+            )
+        )
     w = max(len(a) for a, _ in rows)
     return "\n".join(f"  {a:<{w}}  {b}" if a else "" for a, b in rows)

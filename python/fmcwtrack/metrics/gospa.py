@@ -18,10 +18,14 @@ from scipy.optimize import linear_sum_assignment
 from .matching import pairwise_distance
 
 
-def gospa_frame(truth_xy: np.ndarray, track_xy: np.ndarray, c: float = 2.0, p: float = 2.0, alpha: float = 2.0) -> float:
+def gospa_frame(
+    truth_xy: np.ndarray, track_xy: np.ndarray, c: float = 2.0, p: float = 2.0, alpha: float = 2.0
+) -> float:
     """GOSPA between two point sets (N, 2) and (M, 2) of one frame, in metres."""
     if not c > 0 or not p >= 1 or not 0 < alpha <= 2:
-        raise ValueError(f"GOSPA needs c > 0, p >= 1 and 0 < alpha <= 2 (got c={c}, p={p}, alpha={alpha})")
+        raise ValueError(
+            f"GOSPA needs c > 0, p >= 1 and 0 < alpha <= 2 (got c={c}, p={p}, alpha={alpha})"
+        )
     n, m = len(truth_xy), len(track_xy)
     if n == 0 or m == 0:
         return float((c**p / alpha * (n + m)) ** (1.0 / p))

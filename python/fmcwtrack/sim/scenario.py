@@ -11,11 +11,11 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import tomllib
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import tomllib
 
 from ..errors import FmcwtrackError
 
