@@ -11,8 +11,8 @@ azimuth field of view +-60 degrees). Positions are in the scene frame (x right, 
 - ``C``: trajectory correction. The radar on a vehicle driving straight at 5 m/s; static scenery
   (6 posts and a parked sedan); a pedestrian crosses ahead and a bicycle rides in the same
   direction, slower.
-- ``crossing``: two pedestrians whose paths cross (1.5 and 1.1 m/s; 1 m apart when the first is
-  at the crossing point) under heavy false alarms (30 per frame).
+- ``crossing``: two pedestrians whose paths cross in an X (1.5 and 1.1 m/s; closest approach
+  1 m, about 6 s in) under heavy false alarms (30 per frame).
 - ``dense``: 22 objects (pedestrians, bicycles, moving and parked sedans, posts, a guard rail).
 - ``default``: the demo scene. A static radar, a pedestrian, a bicycle and a sedan moving, with
   two posts and a parked sedan; 10 s at 20 Hz.
@@ -112,16 +112,20 @@ def scenario_c() -> Scenario:
 
 
 def _crossing_pair(t_cross=5.0, gap_m=1.0):
+    """Two pedestrians on an X-shaped crossing through (0, 12): the first (1.5 m/s) is at the
+    crossing point at ``t_cross``; the second (1.1 m/s) follows so that their closest approach
+    is ``gap_m``."""
     cx, cy = 0.0, 12.0
-    d1 = (10.0, 4.0)
-    d2 = (-10.0, 4.0)
-    out = []
-    for d, speed, t_at in ((d1, 1.5, t_cross), (d2, 1.1, t_cross + gap_m / 1.1)):
+    vs = []
+    for d, speed in (((10.0, 4.0), 1.5), ((-10.0, 4.0), 1.1)):
         n = math.hypot(*d)
-        v = (speed * d[0] / n, speed * d[1] / n)
-        out.append(
-            ObjectSpec(cls="pedestrian", position=(cx - v[0] * t_at, cy - v[1] * t_at), velocity=v)
-        )
+        vs.append((speed * d[0] / n, speed * d[1] / n))
+    (ax, ay), (bx, by) = vs
+    # Closest approach of C + v1 tau and C + v2 (tau - delta): delta |v1 x v2| / |v1 - v2|.
+    delta = gap_m * math.hypot(ax - bx, ay - by) / abs(ax * by - ay * bx)
+    out = []
+    for v, t_at in ((vs[0], t_cross), (vs[1], t_cross + delta)):
+        out.append(ObjectSpec(cls="pedestrian", position=(cx - v[0] * t_at, cy - v[1] * t_at), velocity=v))
     return tuple(out)
 
 
