@@ -106,7 +106,11 @@ def test_measurement_noise_statistics():
     r = sim.simulate_points(one(post, frames=3000, detection=det), seed=3)
     d, sc = r.detections, r.scatterers
     np.testing.assert_array_equal(d["frame"], sc["frame"])
-    dr, daz, dv = d["range"] - sc["range"], d["azimuth"] - sc["azimuth"], d["velocity"] - sc["velocity"]
+    dr, daz, dv = (
+        d["range"] - sc["range"],
+        d["azimuth"] - sc["azimuth"],
+        d["velocity"] - sc["velocity"],
+    )
     n = len(d)
     for err, sigma in ((dr, 0.06), (daz, math.radians(1.2)), (dv, 0.06)):
         assert abs(err.mean()) < 4 * sigma / math.sqrt(n)
@@ -152,10 +156,14 @@ def test_detection_probability_falls_with_snr():
 
 def test_static_reflector_radial_velocity_from_a_moving_radar():
     ego = EgoSpec(vx=0.8, vy=5.0)
-    posts = tuple(ObjectSpec(cls="post", position=(x, y)) for x, y in ((3.0, 12.0), (-6.0, 20.0), (8.0, 9.0)))
+    posts = tuple(
+        ObjectSpec(cls="post", position=(x, y)) for x, y in ((3.0, 12.0), (-6.0, 20.0), (8.0, 9.0))
+    )
     s = Scenario(frames=30, clutter=posts, noise=QUIET, ego=ego)
     sc = sim.simulate_points(s, seed=1).scatterers
-    np.testing.assert_allclose(sc["velocity"], static_radial_velocity(0.8, 5.0, sc["azimuth"]), atol=1e-9)
+    np.testing.assert_allclose(
+        sc["velocity"], static_radial_velocity(0.8, 5.0, sc["azimuth"]), atol=1e-9
+    )
 
 
 def test_truth_world_frame_and_boxes_with_turning_radar():
@@ -273,7 +281,10 @@ def test_cli_simulate_adc_level(tmp_path, capsys):
     import fmcwtrack
     from fmcwtrack.io import read_dca1000
 
-    assert main(["simulate", "default", "--level", "adc", "--frames", "2", "-o", str(tmp_path / "a")]) == 0
+    assert (
+        main(["simulate", "default", "--level", "adc", "--frames", "2", "-o", str(tmp_path / "a")])
+        == 0
+    )
     cfg = fmcwtrack.RadarConfig.from_ti_cfg(tmp_path / "a" / "radar.cfg")
     assert len(read_dca1000(tmp_path / "a" / "capture.bin", cfg)) == 2
     json.dumps({})  # keep json imported for symmetry with the metrics tests

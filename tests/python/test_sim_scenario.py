@@ -59,8 +59,16 @@ def test_toml_loads_all_parts(tmp_path):
         ("[noise]\nrange_std_m = -1.0\n", "noise.range_std_m", ">= 0"),
         ('[[objects]]\nclass = "truck"\n', "objects[2].class", "unknown class"),
         ("[[objects]]\nposition = [1.0, 2.0]\n", "objects[2].class", "missing"),
-        ('[[objects]]\nclass = "sedan"\nposition = [1.0]\n', "objects[2].position", "expected [x, y]"),
-        ('[[objects]]\nclass = "sedan"\nwaypoints = [[1.0, 0.0, 5.0], [0.5, 1.0, 5.0]]\n', "objects[2].waypoints", "increasing"),
+        (
+            '[[objects]]\nclass = "sedan"\nposition = [1.0]\n',
+            "objects[2].position",
+            "expected [x, y]",
+        ),
+        (
+            '[[objects]]\nclass = "sedan"\nwaypoints = [[1.0, 0.0, 5.0], [0.5, 1.0, 5.0]]\n',
+            "objects[2].waypoints",
+            "increasing",
+        ),
         ('[[objects]]\nclass = "sedan"\ncolour = "red"\n', "objects[2].colour", "unknown key"),
         ('[[clutter]]\nclass = "post"\nvelocity = [1.0, 0.0]\n', "clutter[1].velocity", "static"),
         ("[detection]\npd_max = 1.5\n", "detection.pd_max", "(0, 1]"),
@@ -157,8 +165,19 @@ def test_ti_cfg_round_trip():
     cfg = fmcwtrack.RadarConfig.default()
     cfg.frame_period_s = 0.1
     back = fmcwtrack.RadarConfig.from_ti_cfg_text(sim.radar_to_ti_cfg(cfg))
-    for k in ("start_freq_hz", "slope_hz_per_s", "idle_time_s", "adc_start_time_s", "ramp_end_time_s",
-              "samples_per_chirp", "sample_rate_hz", "loops_per_frame", "num_rx", "frame_period_s", "iq_swap"):
+    for k in (
+        "start_freq_hz",
+        "slope_hz_per_s",
+        "idle_time_s",
+        "adc_start_time_s",
+        "ramp_end_time_s",
+        "samples_per_chirp",
+        "sample_rate_hz",
+        "loops_per_frame",
+        "num_rx",
+        "frame_period_s",
+        "iq_swap",
+    ):
         assert getattr(back, k) == pytest.approx(getattr(cfg, k)), k
     assert list(back.tx_order) == list(cfg.tx_order)
     assert back.range_resolution_m == pytest.approx(0.1220, abs=1e-4)

@@ -125,7 +125,9 @@ def _crossing_pair(t_cross=5.0, gap_m=1.0):
     delta = gap_m * math.hypot(ax - bx, ay - by) / abs(ax * by - ay * bx)
     out = []
     for v, t_at in ((vs[0], t_cross), (vs[1], t_cross + delta)):
-        out.append(ObjectSpec(cls="pedestrian", position=(cx - v[0] * t_at, cy - v[1] * t_at), velocity=v))
+        out.append(
+            ObjectSpec(cls="pedestrian", position=(cx - v[0] * t_at, cy - v[1] * t_at), velocity=v)
+        )
     return tuple(out)
 
 
