@@ -300,7 +300,7 @@ def gospa_brute(X, Y, c, p, alpha):
     for k in range(min(len(X), len(Y)) + 1):
         for xs in itertools.combinations(range(len(X)), k):
             for ys in itertools.permutations(range(len(Y)), k):
-                cost = sum(min(math.dist(X[i], Y[j]), c) ** p for i, j in zip(xs, ys))
+                cost = sum(min(math.dist(X[i], Y[j]), c) ** p for i, j in zip(xs, ys, strict=True))
                 cost += c**p / alpha * (len(X) + len(Y) - 2 * k)
                 best = min(best, cost)
     return best ** (1 / p)
