@@ -194,3 +194,15 @@ def test_python_builder():
     assert set(np.unique(r.truth["id"])) == {1, 2}
     with pytest.raises(FmcwtrackError, match=r"objects\[0\]\.class"):
         sim.Scenario(objects=(sim.ObjectSpec(cls="tram"),))
+
+
+def test_docs_example_toml_loads(tmp_path):
+    import pathlib
+    import re
+
+    doc = pathlib.Path(__file__).resolve().parents[2] / "docs" / "sim.md"
+    block = re.search(r"```toml\n(.*?)```", doc.read_text(), re.S).group(1)
+    s = sim.load_scenario(write(tmp_path, block, "example.toml"))
+    assert s.name == "example" and len(s.objects) == 2 and len(s.clutter) == 2
+    r = sim.simulate_points(s)
+    assert r.num_frames == 120 and len(r.detections) > 0
