@@ -421,3 +421,16 @@ def test_cli_evaluate_no_shared_frames(tmp_path, capsys):
     )
     err = capsys.readouterr().err
     assert err.startswith("fmcwtrack: error:") and "share no frames" in err and "t.csv" in err
+
+
+@settings(max_examples=30, deadline=None)
+@given(noisy_tracks(), st.integers(0, 2**31))
+def test_row_order_within_frames_does_not_matter(case, seed):
+    tr, truth = case
+    rng = np.random.default_rng(seed)
+    a = evaluate(tr, truth)
+    b = evaluate(tr[rng.permutation(len(tr))], truth[rng.permutation(len(truth))])
+    for k in ("precision", "recall", "f1", "idf1", "gospa"):
+        assert a[k] == pytest.approx(b[k], abs=1e-12), k
+    for k in ("cme", "bbor"):
+        assert (a[k] is None and b[k] is None) or a[k] == pytest.approx(b[k], abs=1e-9), k

@@ -288,3 +288,47 @@ def test_cli_simulate_adc_level(tmp_path, capsys):
     cfg = fmcwtrack.RadarConfig.from_ti_cfg(tmp_path / "a" / "radar.cfg")
     assert len(read_dca1000(tmp_path / "a" / "capture.bin", cfg)) == 2
     json.dumps({})  # keep json imported for symmetry with the metrics tests
+
+
+def test_adc_plumbing_with_a_stand_in_synthesizer(tmp_path, monkeypatch):
+    """The ADC level hands each frame's scatterers to sim.adc.synthesize_cube and writes the
+    cubes with write_dca1000 plus a TI .cfg that parses back (a stand-in synthesizer records
+    the calls; the real one belongs to the detection issue)."""
+    import sys
+    import types
+
+    import fmcwtrack
+    from fmcwtrack.io import read_dca1000
+    from fmcwtrack.sim.output import write_run
+
+    calls = []
+
+    def synthesize_cube(config, scatterers, noise_std, rng):
+        calls.append((scatterers.copy(), noise_std))
+        cube = np.zeros(
+            (config.chirps_per_frame, config.num_rx, config.samples_per_chirp), np.complex64
+        )
+        cube[0, 0, 0] = len(scatterers)
+        cube[0, 0, 1] = rng.integers(0, 100)
+        return cube
+
+    fake = types.ModuleType("fmcwtrack.sim.adc")
+    fake.synthesize_cube = synthesize_cube
+    monkeypatch.setitem(sys.modules, "fmcwtrack.sim.adc", fake)
+    monkeypatch.setattr(sim, "adc", fake, raising=False)
+    s = sim.load_scenario("default").with_(frames=3)
+    r = sim.simulate_points(s, seed=2)
+    paths = write_run(r, tmp_path / "adc", level="adc")
+    assert len(calls) == 3
+    for k, (sc, noise_std) in enumerate(calls):
+        assert sc.dtype.names == ("range", "velocity", "azimuth", "amplitude")
+        ref = r.frame_scatterers(k)
+        np.testing.assert_array_equal(sc["range"], ref["range"])
+        np.testing.assert_array_equal(sc["amplitude"], ref["amplitude"])
+        assert noise_std == 32.0
+    cfg = fmcwtrack.RadarConfig.from_ti_cfg(paths["cfg"])
+    cubes = list(read_dca1000(paths["capture"], cfg))
+    assert [int(c[0, 0, 0].real) for c in cubes] == [len(r.frame_scatterers(k)) for k in range(3)]
+    assert (tmp_path / "adc" / "truth.csv").exists() and not (
+        tmp_path / "adc" / "detections.csv"
+    ).exists()
