@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import os
-
-from .library import GROUPS, expand, names
+from .library import GROUPS, expand, load_scenario, names
+from .output import adc_cubes, write_run
 from .points import SCATTERER_DTYPE, SimResult, processing_gain_db, simulate_points
 from .scenario import (
     CLASSES,
@@ -18,18 +17,6 @@ from .scenario import (
     scenario_from_mapping,
     scenario_to_toml,
 )
-
-
-def load_scenario(name_or_path: str | os.PathLike) -> Scenario:
-    """A built-in scenario by name (``A``, ``B-sedan-radial``, ``C``, ``crossing``, ``dense``,
-    ``default``; see ``names()``) or a scenario TOML file. Unknown names list the known ones."""
-    from . import library
-
-    s = os.fspath(name_or_path)
-    if s.endswith(".toml") or os.path.sep in s or os.path.isfile(s):
-        return load_scenario_file(s)
-    return library.get(s)
-
 
 __all__ = [
     "CLASSES",
@@ -50,4 +37,6 @@ __all__ = [
     "scenario_from_mapping",
     "scenario_to_toml",
     "simulate_points",
+    "adc_cubes",
+    "write_run",
 ]

@@ -21,10 +21,11 @@ azimuth field of view +-60 degrees). Positions are in the scene frame (x right, 
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 
 from ..errors import FmcwtrackError
-from .scenario import NoiseSpec, ObjectSpec, Scenario
+from .scenario import NoiseSpec, ObjectSpec, Scenario, load_scenario_file
 
 # Where the movers of experiment B go: (start, velocity, duration).
 _B_SPEED = {"pedestrian": 1.4, "bicycle": 3.0, "sedan": 5.0}
@@ -250,3 +251,13 @@ def get(name: str) -> Scenario:
         return _BUILDERS[name]()
     except KeyError:
         raise unknown_name(name) from None
+
+
+def load_scenario(name_or_path: str | os.PathLike) -> Scenario:
+    """A built-in scenario by name (see ``names()``) or a scenario TOML file (a name ending in
+    ``.toml``, containing a path separator, or naming an existing file). Unknown names list the
+    known ones."""
+    s = os.fspath(name_or_path)
+    if s.endswith(".toml") or os.path.sep in s or os.path.isfile(s):
+        return load_scenario_file(s)
+    return get(s)
