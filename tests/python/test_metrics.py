@@ -434,3 +434,20 @@ def test_row_order_within_frames_does_not_matter(case, seed):
         assert a[k] == pytest.approx(b[k], abs=1e-12), k
     for k in ("cme", "bbor"):
         assert (a[k] is None and b[k] is None) or a[k] == pytest.approx(b[k], abs=1e-9), k
+
+
+def test_motmetrics_backend_agrees_on_a_simulated_run():
+    r = sim.simulate_points(sim.load_scenario("dense").with_(frames=30), seed=3)
+    rng = np.random.default_rng(1)
+    tr = tracks_from_truth(r.truth)
+    tr["x"] += rng.normal(0, 0.6, len(tr))
+    swap = rng.random(len(tr)) < 0.05
+    tr["track_id"][swap] += 1000
+    tr = tr[rng.random(len(tr)) > 0.1]
+    ours = evaluate(tr, r.truth)
+    ref = evaluate(tr, r.truth, mot_backend="motmetrics")
+    for k in METRIC_KEYS:
+        assert ours[k] == pytest.approx(ref[k], abs=1e-12), k
+    assert ours["id_switches"] > 0
+    with pytest.raises(FmcwtrackError, match="mot_backend"):
+        evaluate(tr, r.truth, mot_backend="trackeval")

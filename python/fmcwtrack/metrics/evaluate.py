@@ -32,7 +32,7 @@ import numpy as np
 
 from ..errors import FmcwtrackError
 from .gospa import gospa_frame
-from .matching import frame_slices, gated_assignment, pairwise_distance
+from .matching import frame_slices, gated_assignment, linear_sum_assignment, pairwise_distance
 
 #: The metric keys, in table and JSON order.
 METRIC_KEYS = (
@@ -117,11 +117,18 @@ def evaluate_detailed(
     gospa_c: float | None = None,
     gospa_p: float = 2.0,
     gospa_alpha: float = 2.0,
+    mot_backend: str = "fmcwtrack",
 ) -> Evaluation:
     """Every metric and the underlying counts. ``tracks`` in TRACKS_DTYPE, ``truth`` in
-    TRUTH_DTYPE (structured arrays with at least those fields)."""
+    TRUTH_DTYPE (structured arrays with at least those fields). ``mot_backend="motmetrics"``
+    takes MOTA, MOTP, IDF1 and ID switches from py-motmetrics instead of our (equal, faster)
+    implementation."""
     if not gate > 0:
         raise FmcwtrackError(f"gate must be > 0 m, got {gate!r}")
+    if mot_backend not in ("fmcwtrack", "motmetrics"):
+        raise FmcwtrackError(
+            f"mot_backend must be 'fmcwtrack' or 'motmetrics', got {mot_backend!r}"
+        )
     c = gate if gospa_c is None else gospa_c
     trk, gt, frames = select(tracks, truth, moving_only)
     px, py = ("world_x", "world_y") if world else ("x", "y")
@@ -192,8 +199,6 @@ def evaluate_detailed(
     else:
         cme = bbor = None
     if pair_counts.size and pair_counts.any():
-        from scipy.optimize import linear_sum_assignment
-
         r, k = linear_sum_assignment(pair_counts, maximize=True)
         idtp = int(pair_counts[r, k].sum())
     else:
@@ -211,6 +216,14 @@ def evaluate_detailed(
         "bbor": bbor,
         "gospa": gospa_sum / len(frames),
     }
+    if mot_backend == "motmetrics":
+        from .motmetrics_backend import clear_mot_motmetrics
+
+        metrics.update(
+            clear_mot_motmetrics(
+                gt["frame"], gt_ids, gt_xy, trk["frame"], tr_ids, tr_xy, frames, gate
+            )
+        )
     counts = {
         "frames": int(len(frames)),
         "truth_rows": int(n_gt),

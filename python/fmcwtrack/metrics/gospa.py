@@ -13,9 +13,8 @@ object to the p-th power; ``p`` >= 1 weights large errors (p = 2: RMS-like); ``a
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
-from .matching import pairwise_distance
+from .matching import linear_sum_assignment, pairwise_distance
 
 
 def gospa_frame(

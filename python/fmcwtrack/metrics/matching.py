@@ -3,7 +3,18 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
+
+from ..errors import FmcwtrackError
+
+
+def linear_sum_assignment(cost, maximize=False):
+    """scipy.optimize.linear_sum_assignment, imported on first use (scipy is needed by the
+    metrics only)."""
+    try:
+        from scipy.optimize import linear_sum_assignment as lsa
+    except ImportError:
+        raise FmcwtrackError("the metrics need scipy (pip install scipy)") from None
+    return lsa(cost, maximize=maximize)
 
 
 def pairwise_distance(a_xy: np.ndarray, b_xy: np.ndarray) -> np.ndarray:
