@@ -72,6 +72,8 @@ def test_toml_loads_all_parts(tmp_path):
         ('[[objects]]\nclass = "sedan"\ncolour = "red"\n', "objects[2].colour", "unknown key"),
         ('[[clutter]]\nclass = "post"\nvelocity = [1.0, 0.0]\n', "clutter[1].velocity", "static"),
         ("[detection]\npd_max = 1.5\n", "detection.pd_max", "(0, 1]"),
+        ("[detection]\nsnr50_db = nan\n", "detection.snr50_db", "finite"),
+        ("[detection]\nradar_constant_db = inf\n", "detection.radar_constant_db", "finite"),
         ("[radar]\nnum_rx = 0\n", "radar", "num_rx"),
         ("[radar]\nwarp = 9\n", "radar.warp", "unknown key"),
         ("colour = 3\n", "colour", "unknown key"),

@@ -199,6 +199,12 @@ def _validate(s: Scenario, where: str = "scenario") -> None:
         raise _err(f"{where}: duration_s", f"must be a positive number, got {s.duration_s!r}")
     if s.frames < 0:
         raise _err(f"{where}: frames", f"must be >= 0, got {s.frames!r}")
+    for table in ("ego", "noise", "detection"):
+        spec = getattr(s, table)
+        for f in dataclasses.fields(spec):
+            v = getattr(spec, f.name)
+            if isinstance(v, float) and not math.isfinite(v):
+                raise _err(f"{where}: {table}.{f.name}", f"must be finite, got {v!r}")
     n = s.noise
     for k in (
         "range_std_m",
