@@ -264,6 +264,10 @@ def test_cli_simulate_errors(tmp_path, capsys):
     assert main(["simulate", "nope", "-o", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("fmcwtrack: error: unknown scenario 'nope'") and "crossing" in err
+    assert main(["simulate", "A", "--seed", "-1", "-o", str(tmp_path / "n")]) == 2
+    assert "seed must be >= 0" in capsys.readouterr().err
+    assert main(["simulate", "A", "--frames", "0", "-o", str(tmp_path / "n")]) == 2
+    assert "--frames" in capsys.readouterr().err
     bad = tmp_path / "bad.toml"
     bad.write_text('[[objects]]\nclass = "sedan"\nspeed = 3\n')
     assert main(["simulate", str(bad), "-o", str(tmp_path / "o")]) == 2

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import FmcwtrackError
 from ..io.schema import DETECTIONS_DTYPE
 from .scenario import Scenario, ego_poses, object_states, scene_to_body
 from .targets import object_scatterers
@@ -91,6 +92,8 @@ def simulate_points(scenario: Scenario, seed: int | None = None) -> SimResult:
     """Simulates a scenario at the point level. ``seed`` overrides ``scenario.seed``; the same
     scenario and seed give identical output."""
     seed = scenario.seed if seed is None else int(seed)
+    if seed < 0:
+        raise FmcwtrackError(f"seed must be >= 0, got {seed}")
     rng = np.random.default_rng(seed)
     radar = scenario.radar
     det = scenario.detection

@@ -197,6 +197,8 @@ def _err(where: str, msg: str) -> FmcwtrackError:
 def _validate(s: Scenario, where: str = "scenario") -> None:
     if not (s.duration_s > 0 and math.isfinite(s.duration_s)):
         raise _err(f"{where}: duration_s", f"must be a positive number, got {s.duration_s!r}")
+    if s.seed < 0 or any(r < 0 for r in s.runs):
+        raise _err(f"{where}: seed", "seeds must be >= 0")
     if s.frames < 0:
         raise _err(f"{where}: frames", f"must be >= 0, got {s.frames!r}")
     for table in ("ego", "noise", "detection"):
