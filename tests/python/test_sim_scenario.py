@@ -214,7 +214,9 @@ def test_radar_from_ti_cfg_relative_to_the_scenario(tmp_path):
     cfg = fmcwtrack.RadarConfig.default()
     cfg.frame_period_s = 0.1
     (tmp_path / "radar.cfg").write_text(sim.radar_to_ti_cfg(cfg))
-    s = sim.load_scenario(write(tmp_path, 'duration_s = 3.0\n[radar]\ncfg = "radar.cfg"\nnum_rx = 4\n'))
+    s = sim.load_scenario(
+        write(tmp_path, 'duration_s = 3.0\n[radar]\ncfg = "radar.cfg"\nnum_rx = 4\n')
+    )
     assert s.frame_period_s == pytest.approx(0.1) and s.num_frames == 30
     with pytest.raises(FmcwtrackError, match="missing.cfg"):
         sim.load_scenario(write(tmp_path, '[radar]\ncfg = "missing.cfg"\n', "m.toml"))
