@@ -1,0 +1,125 @@
+"""Loader for pre-arranged raw ADC arrays as published by OpenRadar (PreSenseRadar/OpenRadar).
+
+These arrays hold 16-bit two's-complement ADC samples stored as *unsigned* values 0..65535 in
+the real and imaginary parts of a complex128 array (``65375`` means ``-161``). They are already
+de-interleaved from the DCA1000 LVDS stream, arranged as:
+
+- ``(loops, virtual_antennas, samples)``: virtual antenna ``v = tx * num_rx + rx`` (TX0.RX0..3,
+  then TX1.RX0..3 for the AWR1642), e.g. ``doppler_example_1.npy`` (128, 8, 128);
+- ``(loops, samples)``: one virtual antenna, e.g. ``simple_frame_1.npy`` (128, 128);
+- ``(samples,)``: one chirp of one antenna.
+
+``load_openradar_cube`` returns our cube layout ``(chirp, rx, sample)`` (complex64) with the TDM
+chirps in transmission order: chirp ``2*loop + tx``.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..config import RadarConfig
+from ..errors import FmcwtrackError
+
+
+def unsigned_to_signed(a: np.ndarray) -> np.ndarray:
+    """complex array of unsigned 16-bit values -> complex64 of the signed values."""
+    a = np.asarray(a)
+    if not np.iscomplexobj(a):
+        a = a.astype(np.complex128)
+    re = np.real(a).astype(np.float64)
+    im = np.imag(a).astype(np.float64)
+    for part, name in ((re, "real"), (im, "imaginary")):
+        if part.size and (
+            part.min() < 0 or part.max() > 65535 or not np.all(part == np.round(part))
+        ):
+            raise FmcwtrackError(
+                f"{name} parts are not unsigned 16-bit integers "
+                f"(range {part.min():g}..{part.max():g}): not an OpenRadar raw array"
+            )
+    re = np.where(re > 32767, re - 65536, re)
+    im = np.where(im > 32767, im - 65536, im)
+    return (re + 1j * im).astype(np.complex64)
+
+
+def openradar_awr1642_config(single_antenna: bool = False) -> RadarConfig:
+    """The AWR1642 configuration of the OpenRadar tutorials and its mmWave Studio lua script:
+    77 GHz, 60.012 MHz/us, 128 complex samples at 2500 ksps, idle 30 us, ADC start 7 us, ramp
+    end 62 us, TX0/TX1 TDM, 4 RX, 128 loops, 50 ms frames.
+
+    ``single_antenna=True`` gives the config of one virtual antenna of that frame (1 TX slot,
+    1 RX). The chirps of one antenna are still a TDM loop apart (2 x 92 us), so its idle time is
+    lengthened to 122 us to keep the loop period, hence the velocity axis, of the real frame.
+    """
+    c = RadarConfig()
+    c.start_freq_hz = 77e9
+    c.slope_hz_per_s = 60.012e12
+    c.samples_per_chirp = 128
+    c.sample_rate_hz = 2.5e6
+    c.idle_time_s = 30e-6
+    c.adc_start_time_s = 7e-6
+    c.ramp_end_time_s = 62e-6
+    c.loops_per_frame = 128
+    c.frame_period_s = 0.05
+    c.tx_order = [0, 1]
+    c.num_rx = 4
+    c.iq_swap = False
+    if single_antenna:
+        tdm_loop = 2 * (c.idle_time_s + c.ramp_end_time_s)
+        c.tx_order = [0]
+        c.num_rx = 1
+        c.idle_time_s = tdm_loop - c.ramp_end_time_s
+    c.validate()
+    return c
+
+
+def load_openradar_cube(
+    source: str | os.PathLike | np.ndarray, num_tx: int | None = None, num_rx: int | None = None
+) -> np.ndarray:
+    """Loads an OpenRadar raw array (``.npy`` path or array) as a complex64 cube
+    ``(chirp, rx, sample)``.
+
+    A 3-D array ``(loops, virtual, samples)`` is split as ``virtual = num_tx * num_rx`` (defaults:
+    4 RX, so 8 virtual antennas -> 2 TX) and re-ordered to chirp ``num_tx*loop + tx``. A 2-D
+    array ``(loops, samples)`` gives ``(loops, 1, samples)``, a 1-D chirp ``(1, 1, samples)``.
+    """
+    where = os.fspath(source) if isinstance(source, (str, os.PathLike)) else "<array>"
+    if isinstance(source, np.ndarray):
+        a = source
+    else:
+        try:
+            a = np.load(where, allow_pickle=False)
+        except (OSError, ValueError) as e:
+            raise FmcwtrackError(f"{where}: cannot load numpy array: {e}") from None
+    try:
+        x = unsigned_to_signed(a)
+    except FmcwtrackError as e:
+        raise FmcwtrackError(f"{where}: {e}") from None
+    if x.ndim == 1:
+        return x.reshape(1, 1, -1)
+    if x.ndim == 2:
+        return x[:, None, :].copy()
+    if x.ndim != 3:
+        raise FmcwtrackError(f"{where}: expected 1-3 dimensions, got shape {x.shape}")
+    loops, virtual, samples = x.shape
+    if num_rx is None:
+        num_rx = 4 if num_tx is None else virtual // num_tx
+    if num_tx is None:
+        num_tx = virtual // num_rx
+    if num_tx * num_rx != virtual or num_tx < 1 or num_rx < 1:
+        raise FmcwtrackError(
+            f"{where}: {virtual} virtual antennas is not num_tx ({num_tx}) x num_rx ({num_rx})"
+        )
+    # (loop, tx, rx, sample) -> (loop*num_tx + tx, rx, sample)
+    return np.ascontiguousarray(x.reshape(loops, num_tx, num_rx, samples)).reshape(
+        loops * num_tx, num_rx, samples
+    )
+
+
+def virtual_array(cube: np.ndarray, num_tx: int) -> np.ndarray:
+    """Inverse of the TDM ordering: cube ``(chirp, rx, sample)`` -> ``(loop, tx*rx, sample)``."""
+    chirps, rx, samples = cube.shape
+    if chirps % num_tx:
+        raise FmcwtrackError(f"{chirps} chirps is not a whole number of {num_tx}-TX loops")
+    return cube.reshape(chirps // num_tx, num_tx * rx, samples)
