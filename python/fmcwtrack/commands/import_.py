@@ -1,0 +1,129 @@
+"""fmcwtrack import: convert point clouds recorded from TI boards into our CSV schemas."""
+
+from __future__ import annotations
+
+NAME = "import"
+HELP = "convert TI point-cloud recordings (people-counting CSV, demo UART TLV) to detections.csv"
+DESCRIPTION = """Convert point clouds recorded from TI boards into fmcwtrack's CSV schemas.
+
+  ti-pc3  IWR6843 people-counting CSV (Joybien PC3/POS): writes detections.csv and TI's own
+          tracker output as ti_tracks.csv (tracks schema).
+  ti-tlv  mmWave SDK out-of-box demo UART stream (binary TLV frames, SDK 2.x or 3.x):
+          writes detections.csv.
+
+The output files feed `fmcwtrack track` directly."""
+ORDER = 40
+
+
+def add_arguments(p):
+    sub = p.add_subparsers(dest="format", metavar="FORMAT", required=True)
+
+    pc3 = sub.add_parser("ti-pc3", help="IWR6843 people-counting CSV (v6/v7/v8 rows)")
+    pc3.add_argument("input", metavar="FILE.csv")
+    pc3.add_argument("-o", "--output", metavar="DIR", required=True, help="output folder")
+    pc3.add_argument(
+        "--snr",
+        choices=("linear", "db"),
+        default="linear",
+        help="how TI's point snr is scaled (default linear: amplitude = 10 log10(snr))",
+    )
+    pc3.add_argument(
+        "--column-order",
+        choices=("auto", "range,doppler", "doppler,range"),
+        default="auto",
+        help="v6 column order (default: detected from the geometry)",
+    )
+    pc3.add_argument(
+        "--moving-speed",
+        type=float,
+        default=0.5,
+        metavar="M_PER_S",
+        help="a TI track is 'moving' above this ground speed (default 0.5)",
+    )
+    pc3.add_argument(
+        "--box",
+        type=float,
+        default=0.5,
+        metavar="M",
+        help="box side for TI tracks with fewer than two assigned points (default 0.5)",
+    )
+
+    tlv = sub.add_parser("ti-tlv", help="TI mmWave demo UART output (binary TLV frames)")
+    tlv.add_argument("input", metavar="FILE.bin")
+    tlv.add_argument("-o", "--output", metavar="DIR", required=True, help="output folder")
+    tlv.add_argument(
+        "--sdk",
+        choices=("auto", "2", "3"),
+        default="auto",
+        help="frame header layout (default: detected per frame from the header)",
+    )
+    tlv.add_argument(
+        "--frame-period",
+        type=float,
+        default=None,
+        metavar="S",
+        help="seconds per frame for the time column (default: from the CPU-cycle timestamps "
+        "at --cpu-clock, else 0.1 s)",
+    )
+    tlv.add_argument(
+        "--cpu-clock",
+        type=float,
+        default=None,
+        metavar="HZ",
+        help="clock of the header's timeCpuCycles (e.g. 200e6 for the xWR16xx/18xx R4F, "
+        "600e6 for the IWR6843 C674x); used for the time column if given",
+    )
+    tlv.add_argument(
+        "--strict",
+        action="store_true",
+        help="stop at the first damaged frame instead of resynchronising on the magic word",
+    )
+
+
+def run(args) -> int:
+    import os
+
+    from ..errors import FmcwtrackError
+
+    if args.format == "ti-pc3":
+        from ..io.ti_pc3 import import_pc3
+
+        if args.moving_speed < 0 or args.box <= 0:
+            raise FmcwtrackError("--moving-speed must be >= 0 and --box > 0")
+        s = import_pc3(
+            args.input,
+            args.output,
+            snr_scale=args.snr,
+            column_order=None if args.column_order == "auto" else args.column_order,
+            moving_speed_m_per_s=args.moving_speed,
+            default_box_m=args.box,
+        )
+        print(
+            f"{args.input}: {s['frames']} frames ({s['duration_s']:.2f} s), {s['points']} points "
+            f"(mean {s['points_per_frame_mean']:.1f}/frame), v6 column order {s['column_order']}"
+        )
+        print(
+            f"  TI tracks: {s['track_rows']} rows, ids {s['track_ids']}, "
+            f"{s['track_boxes_from_points']} boxes from assigned points"
+        )
+        print(f"  wrote {os.path.join(args.output, 'detections.csv')}")
+        print(f"  wrote {os.path.join(args.output, 'ti_tracks.csv')}")
+        return 0
+
+    from ..io.ti_tlv import import_tlv
+
+    s = import_tlv(
+        args.input,
+        args.output,
+        sdk=None if args.sdk == "auto" else int(args.sdk),
+        frame_period_s=args.frame_period,
+        cpu_clock_hz=args.cpu_clock,
+        strict=args.strict,
+    )
+    print(
+        f"{args.input}: {s['frames']} frames, {s['points']} points, "
+        f"SDK layouts {s['sdk_versions']}, {s['skipped_bytes']} bytes skipped, "
+        f"{s['bad_frames']} damaged frames"
+    )
+    print(f"  wrote {os.path.join(args.output, 'detections.csv')}")
+    return 0
