@@ -74,6 +74,12 @@ def add_arguments(p):
         "600e6 for the IWR6843 C674x); used for the time column if given",
     )
     tlv.add_argument(
+        "--cfg",
+        metavar="RADAR.cfg",
+        help="the board's TI .cfg: gives SDK 2.x points their velocity (Doppler index x "
+        "resolution); SDK 3.x points carry it already",
+    )
+    tlv.add_argument(
         "--strict",
         action="store_true",
         help="stop at the first damaged frame instead of resynchronising on the magic word",
@@ -110,14 +116,20 @@ def run(args) -> int:
         print(f"  wrote {os.path.join(args.output, 'ti_tracks.csv')}")
         return 0
 
-    from ..io.ti_tlv import import_tlv
+    from ..io.ti_tlv import doppler_resolution_from_config, import_tlv
 
+    vres = None
+    if args.cfg:
+        from ..config import RadarConfig
+
+        vres = doppler_resolution_from_config(RadarConfig.from_ti_cfg(args.cfg))
     s = import_tlv(
         args.input,
         args.output,
         sdk=None if args.sdk == "auto" else int(args.sdk),
         frame_period_s=args.frame_period,
         cpu_clock_hz=args.cpu_clock,
+        velocity_resolution_m_per_s=vres,
         strict=args.strict,
     )
     print(
@@ -125,5 +137,10 @@ def run(args) -> int:
         f"SDK layouts {s['sdk_versions']}, {s['skipped_bytes']} bytes skipped, "
         f"{s['bad_frames']} damaged frames"
     )
+    if s["unknown_velocity_points"]:
+        print(
+            f"  note: {s['unknown_velocity_points']} SDK 2.x points have no velocity (written as 0);"
+            " pass --cfg to convert their Doppler indices"
+        )
     print(f"  wrote {os.path.join(args.output, 'detections.csv')}")
     return 0
