@@ -88,3 +88,13 @@ def test_cli_import_pc3_v2(real_data, tmp_path, capsys):
     np.testing.assert_allclose(det["velocity"], rec.points["doppler"], atol=1e-8)
     assert np.isfinite(det["amplitude"]).all() and (det["amplitude"] >= 0).all()
     assert (trk["xmin"] <= trk["xmax"]).all() and (trk["ymin"] <= trk["ymax"]).all()
+
+
+def test_cli_inside_boundary_filter(real_data, tmp_path):
+    src = real_data / FOLDER / "pc3_v2_2023-06-21-12-27-01.csv"
+    out = tmp_path / "roi"
+    assert cli.main(["import", "ti-pc3", str(src), "-o", str(out), "--inside-boundary"]) == 0
+    det = read_detections(out / "detections.csv")
+    rec = load_pc3(src)
+    assert det.size == rec.points.size - np.count_nonzero(rec.points["track_id"] == 254)
+    assert det.size == 16774 - 14410

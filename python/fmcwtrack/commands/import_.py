@@ -4,14 +4,13 @@ from __future__ import annotations
 
 NAME = "import"
 HELP = "convert TI point-cloud recordings (people-counting CSV, demo UART TLV) to detections.csv"
-DESCRIPTION = """Convert point clouds recorded from TI boards into fmcwtrack's CSV schemas.
-
-  ti-pc3  IWR6843 people-counting CSV (Joybien PC3/POS): writes detections.csv and TI's own
-          tracker output as ti_tracks.csv (tracks schema).
-  ti-tlv  mmWave SDK out-of-box demo UART stream (binary TLV frames, SDK 2.x or 3.x):
-          writes detections.csv.
-
-The output files feed `fmcwtrack track` directly."""
+DESCRIPTION = (
+    "Convert point clouds recorded from TI boards into fmcwtrack's CSV schemas. "
+    "'ti-pc3' reads an IWR6843 people-counting CSV (Joybien PC3/POS) and writes detections.csv "
+    "plus TI's own tracker output as ti_tracks.csv (tracks schema); 'ti-tlv' reads a recorded "
+    "mmWave SDK out-of-box demo UART stream (binary TLV frames, SDK 2.x or 3.x) and writes "
+    "detections.csv. The outputs feed `fmcwtrack track` directly."
+)
 ORDER = 40
 
 
@@ -32,6 +31,11 @@ def add_arguments(p):
         choices=("auto", "range,doppler", "doppler,range"),
         default="auto",
         help="v6 column order (default: detected from the geometry)",
+    )
+    pc3.add_argument(
+        "--inside-boundary",
+        action="store_true",
+        help="drop the points TI's tracker labelled outside its scene boundary (v8 code 254)",
     )
     pc3.add_argument(
         "--moving-speed",
@@ -103,6 +107,7 @@ def run(args) -> int:
             column_order=None if args.column_order == "auto" else args.column_order,
             moving_speed_m_per_s=args.moving_speed,
             default_box_m=args.box,
+            drop_outside_boundary=args.inside_boundary,
         )
         print(
             f"{args.input}: {s['frames']} frames ({s['duration_s']:.2f} s), {s['points']} points "
@@ -112,7 +117,10 @@ def run(args) -> int:
             f"  TI tracks: {s['track_rows']} rows, ids {s['track_ids']}, "
             f"{s['track_boxes_from_points']} boxes from assigned points"
         )
-        print(f"  wrote {os.path.join(args.output, 'detections.csv')}")
+        print(
+            f"  wrote {os.path.join(args.output, 'detections.csv')} "
+            f"({s['detections_written']} detections)"
+        )
         print(f"  wrote {os.path.join(args.output, 'ti_tracks.csv')}")
         return 0
 

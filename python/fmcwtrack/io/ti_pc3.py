@@ -285,12 +285,18 @@ def snr_to_db(snr: np.ndarray, scale: str = "linear") -> np.ndarray:
     raise FmcwtrackError(f"snr scale must be 'linear' or 'db', got {scale!r}")
 
 
-def pc3_detections(rec: Pc3Recording, snr_scale: str = "linear") -> np.ndarray:
+def pc3_detections(
+    rec: Pc3Recording, snr_scale: str = "linear", drop_outside_boundary: bool = False
+) -> np.ndarray:
     """The points as ``detections.csv`` rows: x, y as stored (the 3-D point projected on the
     ground plane; elevation dropped), range and azimuth of that 2-D point (so that
     x = range sin(azimuth), y = range cos(azimuth) hold), velocity = TI's radial (doppler)
-    velocity, amplitude = SNR in dB (``snr_to_db``)."""
+    velocity, amplitude = SNR in dB (``snr_to_db``). ``drop_outside_boundary`` leaves out the
+    points that TI's tracker labelled 254 (outside its scene boundary box): a region-of-interest
+    filter taken from the vendor's scene configuration (points without a label are kept)."""
     p = rec.points
+    if drop_outside_boundary:
+        p = p[p["track_id"] != 254]
     out = np.zeros(p.size, dtype=schema.DETECTIONS_DTYPE)
     out["frame"], out["time"] = p["frame"], p["time"]
     out["x"], out["y"] = p["x"], p["y"]
@@ -383,15 +389,20 @@ def import_pc3(
     column_order: str | None = None,
     moving_speed_m_per_s: float = 0.5,
     default_box_m: float = 0.5,
+    drop_outside_boundary: bool = False,
 ) -> dict:
-    """Writes ``detections.csv`` and ``ti_tracks.csv`` into ``out_dir``; returns ``summarize``."""
+    """Writes ``detections.csv`` and ``ti_tracks.csv`` into ``out_dir``; returns ``summarize``
+    plus ``detections_written``."""
     from .csv import write_detections, write_tracks
 
     rec = load_pc3(path, column_order)
+    det = pc3_detections(rec, snr_scale, drop_outside_boundary)
     os.makedirs(out_dir, exist_ok=True)
-    write_detections(os.path.join(out_dir, "detections.csv"), pc3_detections(rec, snr_scale))
+    write_detections(os.path.join(out_dir, "detections.csv"), det)
     write_tracks(
         os.path.join(out_dir, "ti_tracks.csv"),
         pc3_tracks(rec, moving_speed_m_per_s, default_box_m),
     )
-    return summarize(rec)
+    out = summarize(rec)
+    out["detections_written"] = int(det.size)
+    return out
