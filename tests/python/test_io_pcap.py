@@ -381,3 +381,10 @@ def test_pcap_errors(tmp_path):
     write_pcap(frag, [udp_frame(make_payload(1, 0, b"\x01" * 64), 4098)])
     with pytest.raises(FmcwtrackError, match="shorter than one frame"):
         read_pcap_capture(frag, small_config())
+
+
+def test_implausible_gap_is_an_error():
+    r = PacketReassembler(1000, reorder_window=0)
+    r.feed(make_payload(1, 0, b"\x01" * 100))
+    with pytest.raises(FmcwtrackError, match=r"packet 2: byte count 1099511627776 jumps"):
+        r.feed(make_payload(2, 1 << 40, b"\x01" * 100))

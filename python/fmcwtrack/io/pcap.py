@@ -21,6 +21,9 @@ size and whether or not a frame is a whole number of packets. The rules (documen
 - **Duplicates**: a packet whose bytes were already received (same byte count) is dropped and
   counted in ``duplicate_packets``. A packet that partly overlaps received bytes keeps only its
   new bytes.
+- **Implausible gaps**: a gap larger than ``max_gap_bytes`` (default 256 MiB) raises
+  ``FmcwtrackError`` rather than zero-filling it (a corrupt byte count, or other traffic on
+  the data port).
 - **Frames**: frame ``k`` holds stream bytes ``[k*frame_bytes, (k+1)*frame_bytes)``, counted from
   byte count 0 (the DCA1000 starts a recording on a frame boundary). If the first packet seen has
   a non-zero byte count (a capture joined late), output starts at the frame that holds it, and
@@ -118,13 +121,14 @@ class PacketReassembler:
     holds the bytes of an incomplete last frame. ``report`` accumulates a ``GapReport``.
     """
 
-    def __init__(self, frame_bytes: int, reorder_window: int = 64):
+    def __init__(self, frame_bytes: int, reorder_window: int = 64, max_gap_bytes: int = 256 << 20):
         if frame_bytes <= 0:
             raise FmcwtrackError(f"frame_bytes must be positive, got {frame_bytes}")
         if reorder_window < 0:
             raise FmcwtrackError(f"reorder_window must be >= 0, got {reorder_window}")
         self.frame_bytes = int(frame_bytes)
         self.reorder_window = int(reorder_window)
+        self.max_gap_bytes = int(max_gap_bytes)
         self.report = GapReport()
         self.tail = b""
         self._pending: dict[int, tuple[int, bytes]] = {}  # byte offset -> (seq, adc bytes)
@@ -216,6 +220,12 @@ class PacketReassembler:
                 # Before the first packet (a capture joined late) no sequence number is known.
                 n_lost = max(0, seq - self._last_seq - 1) if self._last_seq is not None else 0
                 gap = first - self._committed
+                if gap > self.max_gap_bytes:
+                    raise FmcwtrackError(
+                        f"DCA1000 packet {seq}: byte count {first} jumps {gap} bytes past the "
+                        f"data so far (max_gap_bytes {self.max_gap_bytes}): not DCA1000 data, or "
+                        "a corrupt byte count"
+                    )
                 rep.gaps.append((self._committed, gap, n_lost))
                 rep.lost_bytes += gap
                 rep.lost_packets += n_lost
