@@ -260,9 +260,9 @@ def udp_frame(payload: bytes, dport: int, sport: int = 1024, vlan: bool = False)
     return frame + bytes(max(0, 60 - len(frame)))  # Ethernet minimum-size padding
 
 
-def write_pcap(path, frames, endian="<", nanosecond=False):
+def write_pcap(path, frames, endian="<", nanosecond=False, link=1):
     magic = 0xA1B23C4D if nanosecond else 0xA1B2C3D4
-    out = [struct.pack(endian + "IHHiIII", magic, 2, 4, 0, 0, 65535, 1)]
+    out = [struct.pack(endian + "IHHiIII", magic, 2, 4, 0, 0, 65535, link)]
     for i, fr in enumerate(frames):
         out.append(struct.pack(endian + "IIII", 1000 + i, 0, len(fr), len(fr)) + fr)
     path.write_bytes(b"".join(out))
@@ -388,3 +388,17 @@ def test_implausible_gap_is_an_error():
     r.feed(make_payload(1, 0, b"\x01" * 100))
     with pytest.raises(FmcwtrackError, match=r"packet 2: byte count 1099511627776 jumps"):
         r.feed(make_payload(2, 1 << 40, b"\x01" * 100))
+
+
+@pytest.mark.parametrize("link", [101, 113])
+def test_raw_ip_and_linux_cooked_links(tmp_path, rng, link):
+    stream = rng.integers(0, 256, 3000, dtype=np.uint8).tobytes()
+    frames = []
+    for _, _, p in packetize(stream, [1456]):
+        ip_udp = udp_frame(p, 4098)[14:]  # strip the Ethernet header (padding is harmless)
+        if link == 113:  # Linux cooked: 14 bytes, then the protocol type
+            ip_udp = bytes(14) + b"\x08\x00" + ip_udp
+        frames.append(ip_udp)
+    write_pcap(tmp_path / "l.pcap", frames, link=link)
+    data, rep = read_pcap_bytes(tmp_path / "l.pcap")
+    assert data == stream and rep.complete
