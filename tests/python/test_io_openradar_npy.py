@@ -84,3 +84,11 @@ def test_awr1642_config_derived_quantities():
     assert s.loop_period_s == pytest.approx(c.loop_period_s)
     assert s.range_resolution_m == c.range_resolution_m
     assert s.velocity_resolution_m_per_s == pytest.approx(c.velocity_resolution_m_per_s)
+
+
+def test_txt_chirp(tmp_path):
+    (tmp_path / "c.txt").write_text("(1+65535j)\n(65535+2j)\n")
+    np.testing.assert_array_equal(load_openradar_cube(tmp_path / "c.txt")[0, 0], [1 - 1j, -1 + 2j])
+    (tmp_path / "bad.txt").write_text("hello\n")
+    with pytest.raises(FmcwtrackError, match="cannot read numpy complex text"):
+        load_openradar_cube(tmp_path / "bad.txt")

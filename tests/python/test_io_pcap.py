@@ -14,6 +14,7 @@ from fmcwtrack.errors import FmcwtrackError
 from fmcwtrack.io import open_capture
 from fmcwtrack.io.pcap import (
     PacketReassembler,
+    iter_stream_cubes,
     make_payload,
     parse_payload,
     read_pcap_bytes,
@@ -402,3 +403,25 @@ def test_raw_ip_and_linux_cooked_links(tmp_path, rng, link):
     write_pcap(tmp_path / "l.pcap", frames, link=link)
     data, rep = read_pcap_bytes(tmp_path / "l.pcap")
     assert data == stream and rep.complete
+
+
+def test_stream_cubes_from_payload_iterator(rng):
+    """A live stream (an iterator of payloads, as a socket hands them over) with one lost and
+    two swapped packets gives the cubes, the lossy frame flagged."""
+    cfg = small_config()
+    cubes = make_cubes(rng, cfg, 3)
+    stream = b"".join(
+        fmcwtrack._core.encode_dca1000_frame(c, False).astype("<i2").tobytes() for c in cubes
+    )
+    packets = [p for _, _, p in packetize(stream, [1000])]
+    packets[1], packets[2] = packets[2], packets[1]
+    del packets[5]  # bytes 5000..5999: frame 2 (frames are 2048 B)
+    r = PacketReassembler(cfg.frame_bytes)
+    got = list(iter_stream_cubes(iter(packets), cfg, reassembler=r))
+    assert [f.index for _, f in got] == [0, 1, 2]
+    np.testing.assert_array_equal(got[0][0], cubes[0])
+    np.testing.assert_array_equal(got[1][0], cubes[1])
+    assert got[2][1].lost_bytes == 1000 and got[2][1].lost_packets == 1
+    assert r.report.reordered_packets == 1 and r.report.lost_packets == 1
+    with pytest.raises(FmcwtrackError, match="differs from the config"):
+        list(iter_stream_cubes([], cfg, reassembler=PacketReassembler(10)))

@@ -74,3 +74,16 @@ def test_raw_values_are_signed_16_bit(real_data):
     assert cube.real.min() >= -32768 and cube.real.max() <= 32767
     assert cube.real.min() < 0  # negative samples recovered
     assert abs(float(cube.real.mean())) < 200  # centred, not offset by 32768
+
+
+def test_chirp_txt(real_data):
+    """One chirp, one antenna (numpy complex text): the leakage at bin 1 (0.05 m) and the
+    reflector at bin 28 (1.37 m) are the two strongest range bins."""
+    cfg = openradar_awr1642_config(single_antenna=True)
+    cube = load_openradar_cube(real_data / FOLDER / "chirp.txt")
+    assert cube.shape == (1, 1, 128)
+    x = cube[0, 0].astype(np.complex128)
+    p = np.abs(np.fft.fft((x - x.mean()) * np.hanning(128))) ** 2
+    top = sorted(np.argsort(p[:64])[::-1][:2].tolist())
+    assert top == [1, 28]
+    assert 28 * cfg.range_resolution_m == pytest.approx(1.37, abs=cfg.range_resolution_m)

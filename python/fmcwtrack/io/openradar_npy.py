@@ -7,7 +7,8 @@ de-interleaved from the DCA1000 LVDS stream, arranged as:
 - ``(loops, virtual_antennas, samples)``: virtual antenna ``v = tx * num_rx + rx`` (TX0.RX0..3,
   then TX1.RX0..3 for the AWR1642), e.g. ``doppler_example_1.npy`` (128, 8, 128);
 - ``(loops, samples)``: one virtual antenna, e.g. ``simple_frame_1.npy`` (128, 128);
-- ``(samples,)``: one chirp of one antenna.
+- ``(samples,)``: one chirp of one antenna, e.g. ``chirp.txt`` (numpy complex text, one
+  ``(re+imj)`` per line; ``.txt`` files are read with ``numpy.loadtxt``).
 
 ``load_openradar_cube`` returns our cube layout ``(chirp, rx, sample)`` (complex64) with the TDM
 chirps in transmission order: chirp ``2*loop + tx``.
@@ -77,7 +78,7 @@ def openradar_awr1642_config(single_antenna: bool = False) -> RadarConfig:
 def load_openradar_cube(
     source: str | os.PathLike | np.ndarray, num_tx: int | None = None, num_rx: int | None = None
 ) -> np.ndarray:
-    """Loads an OpenRadar raw array (``.npy`` path or array) as a complex64 cube
+    """Loads an OpenRadar raw array (``.npy`` or ``.txt`` path, or an array) as a complex64 cube
     ``(chirp, rx, sample)``.
 
     A 3-D array ``(loops, virtual, samples)`` is split as ``virtual = num_tx * num_rx`` (defaults:
@@ -87,6 +88,11 @@ def load_openradar_cube(
     where = os.fspath(source) if isinstance(source, (str, os.PathLike)) else "<array>"
     if isinstance(source, np.ndarray):
         a = source
+    elif where.lower().endswith(".txt"):
+        try:
+            a = np.loadtxt(where, dtype=np.complex128, ndmin=1)
+        except (OSError, ValueError) as e:
+            raise FmcwtrackError(f"{where}: cannot read numpy complex text: {e}") from None
     else:
         try:
             a = np.load(where, allow_pickle=False)

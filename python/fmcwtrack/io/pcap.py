@@ -516,6 +516,28 @@ def read_pcap_capture(
     return PcapCapture(path, config, iq_swap, data_port, reorder_window)
 
 
+def iter_stream_cubes(
+    payloads: Iterable[bytes],
+    config,
+    iq_swap: bool | None = None,
+    reorder_window: int = 64,
+    reassembler: PacketReassembler | None = None,
+) -> Iterator[tuple[np.ndarray, Frame]]:
+    """Live use: DCA1000 data payloads (e.g. ``sock.recv(2048)`` in a loop on port 4098) ->
+    ``(cube, frame)`` pairs as frames complete; ``frame`` carries the frame index and its loss.
+    Pass ``reassembler`` to read its ``report`` while streaming."""
+    config.validate()
+    swap = bool(config.iq_swap if iq_swap is None else iq_swap)
+    shape = (config.chirps_per_frame, config.num_rx, config.samples_per_chirp)
+    r = reassembler or PacketReassembler(int(config.frame_bytes), reorder_window)
+    if r.frame_bytes != config.frame_bytes:
+        raise FmcwtrackError(
+            f"reassembler frame_bytes {r.frame_bytes} differs from the config's {config.frame_bytes}"
+        )
+    for fr in r.feed_all(payloads):
+        yield _core.decode_dca1000_frame(fr.int16(), *shape, swap), fr
+
+
 def decode_samples(data: bytes, iq_swap: bool) -> np.ndarray:
     """Decodes a DCA1000 byte stream (a whole number of 8-byte groups) into a flat complex64
     array of samples in stream order, via the core's frame decoder."""
