@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import os
 import pathlib
 
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
-SHARED = REPO.parent / "shared"
+# ../shared beside the checkout; FMCWTRACK_SHARED points elsewhere (e.g. from a git worktree).
+SHARED = pathlib.Path(os.environ.get("FMCWTRACK_SHARED", REPO.parent / "shared"))
 REAL_DATA = SHARED / "data" / "real"
 
 
