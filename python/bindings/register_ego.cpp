@@ -6,12 +6,13 @@
 
 #include "common.hpp"
 #include "fmcwtrack/ego/ego_motion.hpp"
+#include "fmcwtrack/ego/ego_params.hpp"
 
 namespace fmcwtrack::bindings {
 
 namespace {
 
-using Params = EgoMotionStage::Params;
+using StageParams = EgoMotionStage::Params;
 using F64 = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using I64 = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
 
@@ -56,55 +57,88 @@ std::size_t max_frame_size(const I64& offsets) {
 }  // namespace
 
 void register_ego(py::module_& m) {
-  py::class_<Params> p(m, "EgoParams", R"doc(
-Tunables of the ego-motion stage (static/moving separation, ego-velocity fit and filter), as one
-flat struct. Defaults are the C++ defaults; see docs/ego.md.)doc");
+  py::class_<EgoParams> p(m, "EgoParams", R"doc(
+Tunables of the ego-motion area (static/moving separation, ego-velocity fit and filter, moving
+flags and the filter frame for a moving radar), as one flat struct. Defaults are the C++ defaults; see docs/ego.md.)doc");
   p.def(py::init<>());
-#define FMCWTRACK_EGO_FIELD(name, member, doc)        \
-  p.def_property(                                     \
-      name, [](const Params& q) { return q.member; }, \
-      [](Params& q, decltype(Params{}.member) value) { q.member = value; }, doc)
-  FMCWTRACK_EGO_FIELD("delta_v0_mps", separation.delta_v0_mps,
+#define FMCWTRACK_EGO_FIELD(name, member, doc)           \
+  p.def_property(                                        \
+      name, [](const EgoParams& q) { return q.member; }, \
+      [](EgoParams& q, decltype(EgoParams{}.member) value) { q.member = value; }, doc)
+  FMCWTRACK_EGO_FIELD("delta_v0_mps", motion.separation.delta_v0_mps,
                       "Moving threshold of eq. (12) for a static radar (m/s).");
-  FMCWTRACK_EGO_FIELD("delta_v_per_speed", separation.delta_v_per_speed,
+  FMCWTRACK_EGO_FIELD("delta_v_per_speed", motion.separation.delta_v_per_speed,
                       "Growth of delta_v with |ego speed| (m/s per m/s).");
-  FMCWTRACK_EGO_FIELD("delta_v_per_tangential", separation.delta_v_per_tangential,
+  FMCWTRACK_EGO_FIELD("delta_v_per_tangential", motion.separation.delta_v_per_tangential,
                       "Growth of delta_v with the ego speed across the line of sight.");
-  FMCWTRACK_EGO_FIELD("ransac_iterations", estimation.ransac_iterations,
+  FMCWTRACK_EGO_FIELD("ransac_iterations", motion.estimation.ransac_iterations,
                       "Number of RANSAC minimal samples (fixed).");
-  FMCWTRACK_EGO_FIELD("ransac_inlier_threshold_mps", estimation.ransac_inlier_threshold_mps,
+  FMCWTRACK_EGO_FIELD("ransac_inlier_threshold_mps", motion.estimation.ransac_inlier_threshold_mps,
                       "Inlier when |V_r - V_static| is below this (m/s).");
-  FMCWTRACK_EGO_FIELD("ransac_min_pair_sine", estimation.ransac_min_pair_sine,
+  FMCWTRACK_EGO_FIELD("ransac_min_pair_sine", motion.estimation.ransac_min_pair_sine,
                       "Skip sample pairs with |sin(az_i - az_j)| below this.");
-  FMCWTRACK_EGO_FIELD("ransac_seed", estimation.ransac_seed, "PRNG seed, re-used every frame.");
-  FMCWTRACK_EGO_FIELD("min_inliers", estimation.min_inliers, "Fewer inliers: unreliable.");
-  FMCWTRACK_EGO_FIELD("min_inlier_fraction", estimation.min_inlier_fraction,
+  FMCWTRACK_EGO_FIELD("ransac_seed", motion.estimation.ransac_seed,
+                      "PRNG seed, re-used every frame.");
+  FMCWTRACK_EGO_FIELD("min_inliers", motion.estimation.min_inliers, "Fewer inliers: unreliable.");
+  FMCWTRACK_EGO_FIELD("min_inlier_fraction", motion.estimation.min_inlier_fraction,
                       "Lower inlier fraction: unreliable.");
-  FMCWTRACK_EGO_FIELD("max_condition", estimation.max_condition,
+  FMCWTRACK_EGO_FIELD("max_condition", motion.estimation.max_condition,
                       "Larger condition number (poor azimuth spread): unreliable.");
-  FMCWTRACK_EGO_FIELD("covariance_sigma_floor_mps", estimation.covariance_sigma_floor_mps,
+  FMCWTRACK_EGO_FIELD("covariance_sigma_floor_mps", motion.estimation.covariance_sigma_floor_mps,
                       "Lower bound of the fit's residual sigma in its covariance (m/s).");
-  FMCWTRACK_EGO_FIELD("filter_accel_sigma_mps2", filter.accel_sigma_mps2,
+  FMCWTRACK_EGO_FIELD("filter_accel_sigma_mps2", motion.filter.accel_sigma_mps2,
                       "Ego-velocity filter: 1-sigma velocity change per second (m/s^2).");
-  FMCWTRACK_EGO_FIELD("filter_gate", filter.gate, "Chi-square (2 dof) gate on the innovation.");
-  FMCWTRACK_EGO_FIELD("filter_max_rejects", filter.max_rejects,
+  FMCWTRACK_EGO_FIELD("filter_gate", motion.filter.gate,
+                      "Chi-square (2 dof) gate on the innovation.");
+  FMCWTRACK_EGO_FIELD("filter_max_rejects", motion.filter.max_rejects,
                       "Consecutive gated fits before the filter re-initialises.");
-  FMCWTRACK_EGO_FIELD("estimate_from_radar", estimate_from_radar,
+  FMCWTRACK_EGO_FIELD("estimate_from_radar", motion.estimate_from_radar,
                       "Estimate the ego motion from the plots when none is given.");
-  FMCWTRACK_EGO_FIELD("smooth", smooth, "Filter the estimated ego velocity over frames.");
+  FMCWTRACK_EGO_FIELD("smooth", motion.smooth, "Filter the estimated ego velocity over frames.");
+  FMCWTRACK_EGO_FIELD("moving_min_ego_speed_mps", tracking.moving_min_ego_speed_mps,
+                      "Slower radar: tracks keep the tracker's own moving flag (m/s).");
+  FMCWTRACK_EGO_FIELD("moving_alpha", tracking.moving.alpha,
+                      "EMA gain of a track's moving evidence.");
+  FMCWTRACK_EGO_FIELD("moving_on_fraction", tracking.moving.on_fraction,
+                      "Smoothed evidence at which the moving flag turns on.");
+  FMCWTRACK_EGO_FIELD("moving_off_fraction", tracking.moving.off_fraction,
+                      "Smoothed evidence at which the moving flag turns off.");
+  FMCWTRACK_EGO_FIELD("moving_velocity_alpha", tracking.moving.velocity_alpha,
+                      "EMA gain of a track's ground velocity for the moving evidence.");
+  FMCWTRACK_EGO_FIELD("moving_ground_speed_mps", tracking.moving.moving_speed_mps,
+                      "Smoothed ground speed above which speed is moving evidence (m/s).");
+  FMCWTRACK_EGO_FIELD("doppler_sigma_mps", tracking.moving.doppler_sigma_mps,
+                      "Sigma of the Doppler consistency statistic D (m/s).");
+  FMCWTRACK_EGO_FIELD("doppler_veto", tracking.moving.doppler_veto,
+                      "D at or above: the track's speed is not moving evidence.");
+  FMCWTRACK_EGO_FIELD("activity_alpha", tracking.moving.activity_alpha,
+                      "EMA gain of a track's Doppler activity (mean compensated vr^2).");
+  FMCWTRACK_EGO_FIELD("activity_rms_mps", tracking.moving.activity_rms_mps,
+                      "RMS compensated Doppler above which a track is Doppler-active (m/s).");
+  p.def_property(
+      "filter_frame",
+      [](const EgoParams& q) {
+        return std::string(q.tracking.filter_frame == FilterFrame::kWorld ? "world" : "radar");
+      },
+      [](EgoParams& q, const std::string& v) {
+        if (v == "world")
+          q.tracking.filter_frame = FilterFrame::kWorld;
+        else if (v == "radar")
+          q.tracking.filter_frame = FilterFrame::kRadar;
+        else
+          raise_status(Status::invalid("filter_frame", "must be 'world' or 'radar'"));
+      },
+      "Where the tracker's filter lives for a moving radar: 'world' or 'radar'.");
 #undef FMCWTRACK_EGO_FIELD
   p.def(
-      "validate",
-      [](const Params& q) {
-        EgoMotionStage st;
-        check(st.configure({}, q), "EgoParams");
-      },
+      "validate", [](const EgoParams& q) { check(q.validate(), "EgoParams"); },
       "Raises StatusError naming the first invalid field.");
 
   m.def(
       "ego_estimate",
       [](const F64& x, const F64& y, const F64& v, const I64& offsets, const F64& times,
-         Params params) {
+         EgoParams ep) {
+        StageParams params = ep.motion;
         const std::size_t n = check_same(x, y, v);
         const std::size_t nf = check_offsets(offsets, n);
         if (times.ndim() != 1 || static_cast<std::size_t>(times.size()) != nf)
@@ -173,7 +207,8 @@ flat struct. Defaults are the C++ defaults; see docs/ego.md.)doc");
   m.def(
       "ego_separate_static",
       [](const F64& x, const F64& y, const F64& v, const I64& offsets, const F64& ego_vx,
-         const F64& ego_vy, const Params& params) {
+         const F64& ego_vy, const EgoParams& ep) {
+        const StageParams& params = ep.motion;
         const std::size_t n = check_same(x, y, v);
         const std::size_t nf = check_offsets(offsets, n);
         if (ego_vx.ndim() != 1 || ego_vy.ndim() != 1 ||

@@ -55,6 +55,17 @@ class EgoParams:
     filter_max_rejects: int = _D["filter_max_rejects"]
     estimate_from_radar: bool = _D["estimate_from_radar"]
     smooth: bool = _D["smooth"]
+    filter_frame: str = _D["filter_frame"]
+    moving_min_ego_speed_mps: float = _D["moving_min_ego_speed_mps"]
+    moving_alpha: float = _D["moving_alpha"]
+    moving_on_fraction: float = _D["moving_on_fraction"]
+    moving_off_fraction: float = _D["moving_off_fraction"]
+    moving_velocity_alpha: float = _D["moving_velocity_alpha"]
+    moving_ground_speed_mps: float = _D["moving_ground_speed_mps"]
+    doppler_sigma_mps: float = _D["doppler_sigma_mps"]
+    doppler_veto: float = _D["doppler_veto"]
+    activity_alpha: float = _D["activity_alpha"]
+    activity_rms_mps: float = _D["activity_rms_mps"]
 
     @classmethod
     def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "[ego]") -> EgoParams:
@@ -76,6 +87,8 @@ class EgoParams:
                 setattr(core, f.name, value)
             except TypeError:
                 raise FmcwtrackError(f"{f.name}: bad value {value!r}") from None
+            except _core.StatusError as e:
+                raise FmcwtrackError(str(e)) from None
         return core
 
 

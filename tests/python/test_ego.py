@@ -385,3 +385,13 @@ def test_cli_ego_writes_ego_csv(tmp_path, rng, capsys):
     )
     assert code == 2
     assert "ransac_iterations" in capsys.readouterr().err
+
+
+def test_params_filter_frame_and_moving_fields():
+    p = EgoParams.from_mapping({"filter_frame": "radar", "moving_alpha": 0.5}, "p.toml: [ego]")
+    assert p.to_core().filter_frame == "radar"
+    assert EgoParams().filter_frame == "world"
+    with pytest.raises(FmcwtrackError, match="filter_frame: must be 'world' or 'radar'"):
+        EgoParams.from_mapping({"filter_frame": "car"}, "p.toml: [ego]")
+    with pytest.raises(FmcwtrackError, match="moving_off_fraction"):
+        EgoParams.from_mapping({"moving_off_fraction": 0.9}, "p.toml: [ego]")

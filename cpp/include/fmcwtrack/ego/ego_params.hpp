@@ -1,0 +1,33 @@
+// EgoParams: every tunable of the ego-motion area in one struct (the `[ego]` table of a
+// parameter file): the per-frame stage (ego_motion.hpp) and what the pipeline does around the
+// tracker for a moving radar (ego_tracking.hpp).
+#pragma once
+
+#include <cstdint>
+
+#include "fmcwtrack/core/status.hpp"
+#include "fmcwtrack/ego/ego_motion.hpp"
+#include "fmcwtrack/ego/moving_flag.hpp"
+
+namespace fmcwtrack {
+
+// Where the tracker's Kalman filter lives when the radar moves (ego_tracking.hpp explains).
+enum class FilterFrame : std::uint8_t { kWorld = 0, kRadar = 1 };
+
+struct EgoTrackingParams {
+  FilterFrame filter_frame = FilterFrame::kWorld;
+  MovingTrackFlags::Params moving{};
+  float moving_min_ego_speed_mps = 0.5f;  // slower radar: the tracker's own moving flag
+
+  [[nodiscard]] Status validate() const;
+};
+
+struct EgoParams {
+  EgoMotionStage::Params motion{};
+  EgoTrackingParams tracking{};
+
+  // Checks every field; the Status names the first bad one.
+  [[nodiscard]] Status validate() const;
+};
+
+}  // namespace fmcwtrack
