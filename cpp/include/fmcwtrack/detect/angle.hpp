@@ -1,0 +1,83 @@
+// Step 8: azimuth from the virtual-array snapshot of one range-Doppler cell (already TDM phase
+// compensated). The virtual elements n = t*num_rx + r form a uniform linear array at lambda/2,
+// so element n of a plane wave from azimuth az carries exp(j*pi*n*sin(az)).
+//
+// Angle grid: `angle_bins` = P points uniform in sin(az): sin_i = 2*(i - P/2)/P, i < P (bin
+// P/2 is boresight). The FFT beamformer's power at bin i is exactly the P-point zero-padded FFT
+// of the snapshot (evaluated with precomputed steering vectors, which for 8 elements is cheaper
+// than an FFT call). Peaks are refined by a parabola through the dB values of the three bins
+// around the maximum.
+// Capon/MVDR: P(s) = 1 / (a(s)^H R^-1 a(s)) with R the element covariance of the range bin.
+// Equal-Doppler targets at one range are coherent, so R is spatially smoothed (subarrays of
+// `capon_subarray` elements) and forward-backward averaged before diagonal loading.
+// Multi-object beamforming: every local maximum within `multi_peak_db` of the strongest one
+// (at most `max_angles_per_cell`) whose azimuth lies within +-fov_deg is reported.
+#pragma once
+
+#include <complex>
+#include <vector>
+
+#include "fmcwtrack/core/status.hpp"
+#include "fmcwtrack/detect/fft.hpp"
+
+namespace fmcwtrack {
+
+enum class AngleMethod { kFft, kCapon };
+Status parse_angle_method(const char* name, AngleMethod* out);  // "fft", "capon"
+const char* angle_method_name(AngleMethod m);
+
+inline constexpr int kMaxElements = 16;  // virtual elements (kMaxTx * kMaxRx)
+
+struct AngleParams {
+  AngleMethod angle_method = AngleMethod::kFft;
+  int angle_bins = 64;          // zero-padded FFT length / angle grid size (even, >= elements)
+  double fov_deg = 70.0;        // azimuth field of view, +- [deg]
+  int max_angles_per_cell = 2;  // peaks reported per range-Doppler cell (>= 1)
+  double multi_peak_db = 6.0;   // a further peak is reported if within this of the strongest [dB]
+  double capon_loading = 0.01;  // diagonal loading, fraction of the mean element power
+  int capon_subarray = 0;       // spatial smoothing subarray size; 0 = elements - 2 (min 2)
+  bool capon_forward_backward = true;  // forward-backward averaging of the covariance
+};
+
+struct AnglePeak {
+  float sin_az = 0.0f;  // interpolated sin(azimuth), array frame (before azimuth_sign)
+  float rel_db = 0.0f;  // spectrum level relative to the strongest peak [dB, <= 0]
+  int bin = 0;          // grid bin of the peak
+};
+
+class AngleEstimator {
+ public:
+  Status configure(int elements, const AngleParams& params);
+
+  // FFT beamforming of snapshot y[0..elements). Returns the number of peaks written (<= max).
+  int estimate_fft(const cfloat* y, AnglePeak* out, int max_out) noexcept;
+  // Capon from the elements x elements row-major Hermitian covariance R.
+  int estimate_capon(const cfloat* R, AnglePeak* out, int max_out) noexcept;
+
+  // Spectra on the grid, in dB (for plots and tests): power of the FFT beam, and Capon's
+  // 1/(a^H R^-1 a). Return false if Capon's covariance is not positive definite.
+  void fft_spectrum(const cfloat* y, float* db) noexcept;
+  bool capon_spectrum(const cfloat* R, float* db) noexcept;
+
+  int bins() const noexcept { return params_.angle_bins; }
+  int elements() const noexcept { return V_; }
+  int subarray() const noexcept { return Ms_; }
+  float grid_sin(int i) const noexcept;
+  const AngleParams& params() const noexcept { return params_; }
+
+ private:
+  using cdouble = std::complex<double>;
+  int find_peaks(const float* db, AnglePeak* out, int max_out) noexcept;
+  bool prepare_capon(const cfloat* R) noexcept;  // fills rinv_
+  double capon_at(double s) const noexcept;
+
+  int V_ = 0, Ms_ = 0;
+  AngleParams params_;
+  float sin_limit_ = 1.0f;
+  std::vector<cfloat> steer_conj_;  // [i][n] conj(a_i[n]), n < V
+  std::vector<cdouble> steer_sub_;  // [i][n] a_i[n], n < Ms
+  std::vector<float> spec_;         // grid spectrum scratch
+  cdouble rinv_[kMaxElements * kMaxElements];
+};
+
+}  // namespace fmcwtrack

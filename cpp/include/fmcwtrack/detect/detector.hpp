@@ -1,0 +1,87 @@
+// The detection front end (the paper's Sec. II and III.A): raw cube -> range-Doppler map ->
+// CFAR -> max pooling -> TDM-MIMO phase compensation -> azimuth -> detections.
+//
+//   Detector det;
+//   FMCWTRACK_RETURN_IF_ERROR(det.configure(radar, DetectorParams{}, DetectorCapacity{}));
+//   DetectionFrame frame;  det.make_frame(&frame);   // sized once
+//   det.process(cube, count, &frame);                // per frame, no allocation
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "fmcwtrack/config/radar_config.hpp"
+#include "fmcwtrack/core/status.hpp"
+#include "fmcwtrack/detect/angle.hpp"
+#include "fmcwtrack/detect/cfar.hpp"
+#include "fmcwtrack/detect/detection.hpp"
+#include "fmcwtrack/detect/pooling.hpp"
+#include "fmcwtrack/detect/range_doppler.hpp"
+
+namespace fmcwtrack {
+
+struct DetectorParams {
+  RangeDopplerParams range_doppler;
+  CfarParams cfar;
+  PoolingParams pooling;
+  AngleParams angle;
+  bool tdm_compensation = true;  // TDM-MIMO Doppler phase compensation (step 7)
+  double min_range_m = 0.0;      // detections nearer than this are dropped [m]
+  double max_range_m = 0.0;      // and farther than this (0 = no limit) [m]
+};
+
+struct DetectorCapacity {
+  std::size_t max_peaks = 4096;       // pooled peaks kept per frame (strongest first)
+  std::size_t max_detections = 2048;  // detections per frame (strongest cells first)
+};
+
+Status validate_detector_params(const DetectorParams& p, const RadarConfig& radar);
+
+class Detector {
+ public:
+  Status configure(const RadarConfig& radar, const DetectorParams& params,
+                   const DetectorCapacity& capacity);
+
+  // Sizes `frame` for this detector's capacity (allocates; call once).
+  void make_frame(DetectionFrame* frame) const;
+
+  // One frame: `cube` of `count` complex samples in (chirp, rx, sample) order. Detections come
+  // strongest cell first. A wrong size or an unsized frame returns an error and writes nothing;
+  // non-finite samples are replaced by 0 and counted in the stats.
+  Status process(const cfloat* cube, std::size_t count, DetectionFrame* out) noexcept;
+
+  const RangeDoppler& range_doppler() const noexcept { return rd_; }
+  const std::uint8_t* cfar_mask() const noexcept { return hit_.data(); }  // [k][d], last frame
+  const float* noise() const noexcept { return noise_.data(); }           // [k][d], linear
+  const DetectorParams& params() const noexcept { return params_; }
+  const RadarConfig& radar() const noexcept { return radar_; }
+  AngleEstimator& angle() noexcept { return angle_; }
+  std::size_t cube_size() const noexcept { return rd_.shape().cube_size(); }
+
+ private:
+  struct Peak {
+    float power = 0.0f;
+    float noise = 0.0f;
+    std::int32_t k = 0, d = 0;
+  };
+  static bool stronger(const Peak& a, const Peak& b) noexcept;
+  const cfloat* covariance(int k) noexcept;  // [V][V] of range bin k (cached per frame)
+
+  RadarConfig radar_;
+  DetectorParams params_;
+  DetectorCapacity capacity_;
+  RangeDoppler rd_;
+  Cfar cfar_;
+  AngleEstimator angle_;
+  std::vector<std::uint8_t> hit_;
+  std::vector<float> noise_;
+  std::vector<Peak> peaks_;              // heap of the strongest, capacity max_peaks
+  std::vector<cfloat> cov_;              // [k][V][V]
+  std::vector<std::uint8_t> cov_ready_;  // per range bin, this frame
+  double range_res_ = 0.0, vel_res_ = 0.0;
+  int min_bin_ = 0, max_bin_ = 0;
+  bool configured_ = false;
+};
+
+}  // namespace fmcwtrack

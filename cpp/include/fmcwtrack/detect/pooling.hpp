@@ -1,0 +1,24 @@
+// Step 6: peak pooling, the paper's max pooling (Sec. III.A): a CFAR hit is kept only if it is
+// the maximum of the power map over its range x Doppler neighbourhood. Comparing against every
+// cell (not only hits) removes the sidelobe cells of a strong target, whose sampled values fall
+// monotonically away from the peak. Doppler wraps, range does not. Ties go to the lower index.
+#pragma once
+
+#include <cstdint>
+
+#include "fmcwtrack/core/status.hpp"
+
+namespace fmcwtrack {
+
+struct PoolingParams {
+  int pool_range = 5;    // neighbourhood size along range [bins, odd, >= 1]
+  int pool_doppler = 5;  // neighbourhood size along Doppler [bins, odd, >= 1]
+};
+
+Status validate_pooling_params(const PoolingParams& p, int range_bins, int doppler_bins);
+
+// True if cell (k, d) of the [N][L] map `power` is the maximum of its neighbourhood.
+bool is_pooled_peak(const float* power, int N, int L, int k, int d,
+                    const PoolingParams& p) noexcept;
+
+}  // namespace fmcwtrack

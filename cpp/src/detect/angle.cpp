@@ -1,0 +1,207 @@
+#include "fmcwtrack/detect/angle.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "fmcwtrack/core/units_and_frames.hpp"
+
+namespace fmcwtrack {
+
+Status parse_angle_method(const char* name, AngleMethod* out) {
+  if (std::strcmp(name, "fft") == 0) {
+    *out = AngleMethod::kFft;
+  } else if (std::strcmp(name, "capon") == 0) {
+    *out = AngleMethod::kCapon;
+  } else {
+    return Status::invalid("angle_method", "must be fft or capon");
+  }
+  return Status::ok();
+}
+
+const char* angle_method_name(AngleMethod m) { return m == AngleMethod::kFft ? "fft" : "capon"; }
+
+Status AngleEstimator::configure(int elements, const AngleParams& p) {
+  if (elements < 2 || elements > kMaxElements)
+    return Status::invalid("elements", "the virtual array needs 2 to 16 elements");
+  if (p.angle_bins < elements || p.angle_bins % 2 != 0 || p.angle_bins > 4096)
+    return Status::invalid("angle_bins", "must be even, >= the virtual elements and <= 4096");
+  if (!(p.fov_deg > 0.0 && p.fov_deg <= 90.0))
+    return Status::invalid("fov_deg", "must be in (0, 90]");
+  if (p.max_angles_per_cell < 1 || p.max_angles_per_cell > 16)
+    return Status::invalid("max_angles_per_cell", "must be in [1, 16]");
+  if (!(p.multi_peak_db >= 0.0) || !std::isfinite(p.multi_peak_db))
+    return Status::invalid("multi_peak_db", "must be >= 0");
+  if (!(p.capon_loading >= 0.0) || !std::isfinite(p.capon_loading))
+    return Status::invalid("capon_loading", "must be >= 0");
+  int ms = p.capon_subarray == 0 ? std::max(2, elements - 2) : p.capon_subarray;
+  if (ms < 2 || ms > elements)
+    return Status::invalid("capon_subarray", "must be 0 (auto) or in [2, elements]");
+  V_ = elements;
+  Ms_ = ms;
+  params_ = p;
+  sin_limit_ = static_cast<float>(std::sin(p.fov_deg * kPi / 180.0)) + 1e-6f;
+  const int P = p.angle_bins;
+  steer_conj_.assign(static_cast<std::size_t>(P) * V_, cfloat());
+  steer_sub_.assign(static_cast<std::size_t>(P) * Ms_, cdouble());
+  for (int i = 0; i < P; ++i) {
+    const double s = 2.0 * (i - P / 2) / P;
+    for (int n = 0; n < V_; ++n) {
+      const double ph = kPi * n * s;
+      steer_conj_[static_cast<std::size_t>(i) * V_ + n] =
+          cfloat(static_cast<float>(std::cos(ph)), static_cast<float>(-std::sin(ph)));
+      if (n < Ms_) steer_sub_[static_cast<std::size_t>(i) * Ms_ + n] = std::polar(1.0, ph);
+    }
+  }
+  spec_.assign(static_cast<std::size_t>(P), 0.0f);
+  return Status::ok();
+}
+
+float AngleEstimator::grid_sin(int i) const noexcept {
+  const int P = params_.angle_bins;
+  return static_cast<float>(2.0 * (i - P / 2) / P);
+}
+
+void AngleEstimator::fft_spectrum(const cfloat* y, float* db) noexcept {
+  const int P = params_.angle_bins;
+  for (int i = 0; i < P; ++i) {
+    const cfloat* a = steer_conj_.data() + static_cast<std::size_t>(i) * V_;
+    float re = 0.0f, im = 0.0f;
+    for (int n = 0; n < V_; ++n) {
+      re += a[n].real() * y[n].real() - a[n].imag() * y[n].imag();
+      im += a[n].real() * y[n].imag() + a[n].imag() * y[n].real();
+    }
+    const float pw = re * re + im * im;
+    db[i] = pw > 1e-30f ? 10.0f * std::log10(pw) : -300.0f;
+  }
+}
+
+int AngleEstimator::find_peaks(const float* db, AnglePeak* out, int max_out) noexcept {
+  const int P = params_.angle_bins;
+  // Local maxima (ties resolved toward the lower bin), strongest first.
+  int count = 0;
+  float best = -1e30f;
+  for (int i = 0; i < P; ++i) best = std::max(best, db[i]);
+  const float floor_db = best - static_cast<float>(params_.multi_peak_db);
+  AnglePeak cand[16];
+  int ncand = 0;
+  for (int i = 0; i < P; ++i) {
+    const float a = db[(i + P - 1) % P], b = db[i], c = db[(i + 1) % P];
+    if (!(b > a && b >= c) || b < floor_db) continue;
+    const float den = a - 2.0f * b + c;
+    float delta = den < 0.0f ? 0.5f * (a - c) / den : 0.0f;
+    delta = std::clamp(delta, -0.5f, 0.5f);
+    float s = 2.0f * (static_cast<float>(i - P / 2) + delta) / static_cast<float>(P);
+    if (s >= 1.0f) s -= 2.0f;
+    if (s < -1.0f) s += 2.0f;
+    AnglePeak pk;
+    pk.sin_az = s;
+    pk.rel_db = b - best;
+    pk.bin = i;
+    // Keep the strongest 16 candidates, sorted descending (insertion; bins break ties).
+    int pos = ncand < 16 ? ncand++ : 15;
+    if (pos == 15 && ncand == 16 && cand[15].rel_db >= pk.rel_db) continue;
+    while (pos > 0 && cand[pos - 1].rel_db < pk.rel_db) {
+      cand[pos] = cand[pos - 1];
+      --pos;
+    }
+    cand[pos] = pk;
+  }
+  for (int j = 0; j < ncand && count < max_out && count < params_.max_angles_per_cell; ++j) {
+    if (std::fabs(cand[j].sin_az) > sin_limit_) continue;
+    out[count++] = cand[j];
+  }
+  return count;
+}
+
+int AngleEstimator::estimate_fft(const cfloat* y, AnglePeak* out, int max_out) noexcept {
+  fft_spectrum(y, spec_.data());
+  return find_peaks(spec_.data(), out, max_out);
+}
+
+bool AngleEstimator::prepare_capon(const cfloat* R) noexcept {
+  using Mat = Eigen::Matrix<cdouble, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxElements, kMaxElements>;
+  const int M = Ms_, Q = V_ - Ms_ + 1;
+  Mat Rs = Mat::Zero(M, M);
+  for (int q = 0; q < Q; ++q)
+    for (int i = 0; i < M; ++i)
+      for (int j = 0; j < M; ++j) Rs(i, j) += cdouble(R[(q + i) * V_ + (q + j)]);
+  Rs /= static_cast<double>(Q);
+  if (params_.capon_forward_backward) {
+    Mat fb(M, M);
+    for (int i = 0; i < M; ++i)
+      for (int j = 0; j < M; ++j) fb(i, j) = 0.5 * (Rs(i, j) + std::conj(Rs(M - 1 - i, M - 1 - j)));
+    Rs = fb;
+  }
+  double tr = 0.0;
+  for (int i = 0; i < M; ++i) tr += Rs(i, i).real();
+  if (!(tr > 0.0) || !std::isfinite(tr)) return false;
+  const double load = params_.capon_loading * tr / M + 1e-12 * tr / M;
+  for (int i = 0; i < M; ++i) Rs(i, i) += load;
+  Eigen::LLT<Mat> llt(Rs);
+  if (llt.info() != Eigen::Success) return false;
+  const Mat inv = llt.solve(Mat::Identity(M, M));
+  for (int i = 0; i < M; ++i)
+    for (int j = 0; j < M; ++j) rinv_[i * M + j] = inv(i, j);
+  return true;
+}
+
+double AngleEstimator::capon_at(double s) const noexcept {
+  const int M = Ms_;
+  cdouble a[kMaxElements];
+  const cdouble step = std::polar(1.0, kPi * s);
+  a[0] = 1.0;
+  for (int n = 1; n < M; ++n) a[n] = a[n - 1] * step;
+  double q = 0.0;
+  for (int i = 0; i < M; ++i) {
+    cdouble row = 0.0;
+    for (int j = 0; j < M; ++j) row += rinv_[i * M + j] * a[j];
+    q += (std::conj(a[i]) * row).real();
+  }
+  return q > 0.0 ? 1.0 / q : 0.0;
+}
+
+bool AngleEstimator::capon_spectrum(const cfloat* R, float* db) noexcept {
+  const int P = params_.angle_bins, M = Ms_;
+  if (!prepare_capon(R)) {
+    for (int i = 0; i < P; ++i) db[i] = -300.0f;
+    return false;
+  }
+  for (int i = 0; i < P; ++i) {
+    const cdouble* a = steer_sub_.data() + static_cast<std::size_t>(i) * M;
+    double q = 0.0;
+    for (int r = 0; r < M; ++r) {
+      cdouble row = 0.0;
+      for (int c = 0; c < M; ++c) row += rinv_[r * M + c] * a[c];
+      q += (std::conj(a[r]) * row).real();
+    }
+    db[i] = q > 0.0 ? static_cast<float>(-10.0 * std::log10(q)) : -300.0f;
+  }
+  return true;
+}
+
+int AngleEstimator::estimate_capon(const cfloat* R, AnglePeak* out, int max_out) noexcept {
+  if (!capon_spectrum(R, spec_.data())) return 0;
+  const int n = find_peaks(spec_.data(), out, max_out);
+  // Capon peaks are sharp: refine each with a parabola on a grid a quarter bin wide.
+  const double h = 0.5 / params_.angle_bins;
+  for (int j = 0; j < n; ++j) {
+    const double s0 = out[j].sin_az;
+    const double a = 10.0 * std::log10(std::max(capon_at(s0 - h), 1e-300));
+    const double b = 10.0 * std::log10(std::max(capon_at(s0), 1e-300));
+    const double c = 10.0 * std::log10(std::max(capon_at(s0 + h), 1e-300));
+    const double den = a - 2.0 * b + c;
+    if (den < 0.0) {
+      const double delta = std::clamp(0.5 * (a - c) / den, -1.0, 1.0);
+      double s = s0 + delta * h;
+      if (s >= 1.0) s -= 2.0;
+      if (s < -1.0) s += 2.0;
+      out[j].sin_az = static_cast<float>(s);
+    }
+  }
+  return n;
+}
+
+}  // namespace fmcwtrack

@@ -1,0 +1,390 @@
+#include "fmcwtrack/detect/cfar.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace fmcwtrack {
+
+Status parse_cfar_type(const char* name, CfarType* out) {
+  if (std::strcmp(name, "ca") == 0) {
+    *out = CfarType::kCa;
+  } else if (std::strcmp(name, "go") == 0) {
+    *out = CfarType::kGo;
+  } else if (std::strcmp(name, "so") == 0) {
+    *out = CfarType::kSo;
+  } else if (std::strcmp(name, "os") == 0) {
+    *out = CfarType::kOs;
+  } else {
+    return Status::invalid("cfar_type", "must be one of ca, go, so, os");
+  }
+  return Status::ok();
+}
+
+Status parse_cfar_mode(const char* name, CfarMode* out) {
+  if (std::strcmp(name, "2d") == 0) {
+    *out = CfarMode::kTwoD;
+  } else if (std::strcmp(name, "cross") == 0) {
+    *out = CfarMode::kCross;
+  } else {
+    return Status::invalid("cfar_mode", "must be 2d or cross");
+  }
+  return Status::ok();
+}
+
+Status parse_cfar_threshold(const char* name, CfarThreshold* out) {
+  if (std::strcmp(name, "pfa") == 0) {
+    *out = CfarThreshold::kPfa;
+  } else if (std::strcmp(name, "offset") == 0) {
+    *out = CfarThreshold::kOffsetDb;
+  } else {
+    return Status::invalid("cfar_threshold", "must be pfa or offset");
+  }
+  return Status::ok();
+}
+
+const char* cfar_type_name(CfarType t) {
+  switch (t) {
+    case CfarType::kCa:
+      return "ca";
+    case CfarType::kGo:
+      return "go";
+    case CfarType::kSo:
+      return "so";
+    case CfarType::kOs:
+      return "os";
+  }
+  return "?";
+}
+const char* cfar_mode_name(CfarMode m) { return m == CfarMode::kTwoD ? "2d" : "cross"; }
+const char* cfar_threshold_name(CfarThreshold t) {
+  return t == CfarThreshold::kPfa ? "pfa" : "offset";
+}
+
+Status validate_cfar_params(const CfarParams& p, int range_bins, int doppler_bins) {
+  if (p.cfar_guard_range < 0) return Status::invalid("cfar_guard_range", "must be >= 0");
+  if (p.cfar_guard_doppler < 0) return Status::invalid("cfar_guard_doppler", "must be >= 0");
+  if (p.cfar_window_range <= p.cfar_guard_range)
+    return Status::invalid("cfar_guard_range", "must be smaller than cfar_window_range");
+  if (p.cfar_window_doppler <= p.cfar_guard_doppler)
+    return Status::invalid("cfar_guard_doppler", "must be smaller than cfar_window_doppler");
+  if (2 * p.cfar_window_range + 1 > range_bins)
+    return Status::invalid("cfar_window_range", "window is longer than the range axis");
+  if (2 * p.cfar_window_doppler + 1 > doppler_bins)
+    return Status::invalid("cfar_window_doppler", "window is longer than the Doppler axis");
+  if (!(p.cfar_pfa > 0.0 && p.cfar_pfa < 1.0))
+    return Status::invalid("cfar_pfa", "must be in (0, 1)");
+  if (!std::isfinite(p.cfar_threshold_db))
+    return Status::invalid("cfar_threshold_db", "must be finite");
+  if (!(p.cfar_os_rank > 0.0 && p.cfar_os_rank <= 1.0))
+    return Status::invalid("cfar_os_rank", "must be in (0, 1]");
+  return Status::ok();
+}
+
+// P(X > tau*Z) for X ~ Gamma(K), Z ~ Gamma(M), M = cells*K, tau = scale/cells. For integer K:
+// (1+tau)^-M * sum_{i<K} C(M+i-1, i) (tau/(1+tau))^i.
+double ca_cfar_pfa(double scale, int cells, int shape) {
+  if (cells <= 0 || shape <= 0) return 1.0;
+  const double tau = scale / cells;
+  const double M = static_cast<double>(cells) * shape;
+  const double lq = std::log(tau / (1.0 + tau));
+  const double base = -M * std::log1p(tau) - std::lgamma(M);
+  double sum = 0.0;
+  for (int i = 0; i < shape; ++i) {
+    const double lt = base + std::lgamma(M + i) - std::lgamma(i + 1.0) + (i > 0 ? i * lq : 0.0);
+    sum += std::exp(lt);
+  }
+  return sum;
+}
+
+double ca_cfar_scale(double pfa, int cells, int shape) {
+  double lo = 0.0, hi = 1.0;
+  while (ca_cfar_pfa(hi, cells, shape) > pfa && hi < 1e12) hi *= 2.0;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (ca_cfar_pfa(mid, cells, shape) > pfa) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return hi;
+}
+
+Status Cfar::configure(int range_bins, int doppler_bins, int elements, const CfarParams& params) {
+  FMCWTRACK_RETURN_IF_ERROR(validate_cfar_params(params, range_bins, doppler_bins));
+  if (elements < 1) return Status::invalid("elements", "must be >= 1");
+  N_ = range_bins;
+  L_ = doppler_bins;
+  K_ = elements;
+  params_ = params;
+  const int wr = params.cfar_window_range, gr = params.cfar_guard_range;
+  const int wd = params.cfar_window_doppler, gd = params.cfar_guard_doppler;
+  const int max_cells = (2 * wr + 1) * (2 * wd + 1);
+  scale_by_cells_.assign(static_cast<std::size_t>(max_cells) + 1, 0.0);
+  // Every training count that can occur (range edges cut the window).
+  std::vector<char> used(scale_by_cells_.size(), 0);
+  for (int k = 0; k < N_; ++k) {
+    const int rows_out = std::min(N_, k + wr + 1) - std::max(0, k - wr);
+    const int rows_g = std::min(N_, k + gr + 1) - std::max(0, k - gr);
+    const int lead = std::max(0, k - gr) - std::max(0, k - wr);
+    const int lag = std::min(N_, k + wr + 1) - std::min(N_, k + gr + 1);
+    int total, half_a, half_b;
+    if (params.cfar_mode == CfarMode::kTwoD) {
+      total = rows_out * (2 * wd + 1) - rows_g * (2 * gd + 1);
+      const int own_row = 2 * (wd - gd);
+      half_a = (std::max(0, k) - std::max(0, k - wr)) * (2 * wd + 1) -
+               (k - std::max(0, k - gr)) * (2 * gd + 1) + own_row / 2;
+      half_b = total - half_a;
+    } else {
+      total = lead + lag;
+      half_a = lead;
+      half_b = lag;
+    }
+    for (int c : {total, half_a, half_b}) {
+      if (c > 0 && c <= max_cells) used[static_cast<std::size_t>(c)] = 1;
+    }
+  }
+  const int dcells = 2 * (wd - gd);
+  used[static_cast<std::size_t>(dcells)] = 1;
+  used[static_cast<std::size_t>(dcells / 2)] = 1;
+  for (std::size_t c = 1; c < used.size(); ++c) {
+    if (!used[c]) continue;
+    scale_by_cells_[c] = params.cfar_threshold == CfarThreshold::kPfa
+                             ? ca_cfar_scale(params.cfar_pfa, static_cast<int>(c), K_)
+                             : std::pow(10.0, params.cfar_threshold_db / 10.0);
+  }
+  const std::size_t map = static_cast<std::size_t>(N_) * static_cast<std::size_t>(L_);
+  const std::size_t pre = static_cast<std::size_t>(N_ + 1) * static_cast<std::size_t>(L_);
+  row_out_.assign(map, 0.0);
+  row_guard_.assign(map, 0.0);
+  prefix_out_.assign(pre, 0.0);
+  prefix_guard_.assign(pre, 0.0);
+  prefix_power_.assign(pre, 0.0);
+  row_prefix_.assign(static_cast<std::size_t>(L_ + 2 * wd + 1), 0.0);
+  os_buf_.assign(static_cast<std::size_t>(max_cells), 0.0f);
+  noise_range_.assign(map, 0.0f);
+  return Status::ok();
+}
+
+double Cfar::scale_for(int cells) const noexcept {
+  if (cells <= 0 || static_cast<std::size_t>(cells) >= scale_by_cells_.size()) return 0.0;
+  return scale_by_cells_[static_cast<std::size_t>(cells)];
+}
+
+float Cfar::os_value(float* buf, int count) const noexcept {
+  if (count <= 0) return 0.0f;
+  int r = static_cast<int>(params_.cfar_os_rank * count) - 1;
+  r = std::clamp(r, 0, count - 1);
+  std::nth_element(buf, buf + r, buf + count);
+  return buf[r];
+}
+
+std::size_t Cfar::process(const float* power, std::uint8_t* hit, float* noise) noexcept {
+  if (N_ == 0) return 0;
+  return params_.cfar_mode == CfarMode::kTwoD ? process_2d(power, hit, noise)
+                                              : process_cross(power, hit, noise);
+}
+
+// Circular Doppler window sums of one row: out[d] = sum_{|j|<=w} p[d+j], guard likewise.
+static void doppler_sums(const float* p, int L, int w, int g, double* ext_prefix, double* out,
+                         double* guard) noexcept {
+  const int E = L + 2 * w;
+  ext_prefix[0] = 0.0;
+  for (int j = 0; j < E; ++j) {
+    int src = (j - w) % L;
+    if (src < 0) src += L;
+    ext_prefix[j + 1] = ext_prefix[j] + static_cast<double>(p[src]);
+  }
+  // Cell d sits at extended index d + w.
+  for (int d = 0; d < L; ++d) {
+    out[d] = ext_prefix[d + 2 * w + 1] - ext_prefix[d];
+    guard[d] = ext_prefix[d + w + g + 1] - ext_prefix[d + w - g];
+  }
+}
+
+std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise) noexcept {
+  const int L = L_, N = N_;
+  const int wr = params_.cfar_window_range, gr = params_.cfar_guard_range;
+  const int wd = params_.cfar_window_doppler, gd = params_.cfar_guard_doppler;
+  const auto Ls = static_cast<std::size_t>(L);
+  for (int k = 0; k < N; ++k) {
+    doppler_sums(power + k * Ls, L, wd, gd, row_prefix_.data(), row_out_.data() + k * Ls,
+                 row_guard_.data() + k * Ls);
+  }
+  for (std::size_t d = 0; d < Ls; ++d) {
+    prefix_out_[d] = 0.0;
+    prefix_guard_[d] = 0.0;
+  }
+  for (int k = 0; k < N; ++k) {
+    const double* ro = row_out_.data() + k * Ls;
+    const double* rg = row_guard_.data() + k * Ls;
+    const double* po = prefix_out_.data() + k * Ls;
+    const double* pg = prefix_guard_.data() + k * Ls;
+    double* no = prefix_out_.data() + (k + 1) * Ls;
+    double* ng = prefix_guard_.data() + (k + 1) * Ls;
+    for (std::size_t d = 0; d < Ls; ++d) {
+      no[d] = po[d] + ro[d];
+      ng[d] = pg[d] + rg[d];
+    }
+  }
+  const int row_cells = 2 * wd + 1, guard_cells = 2 * gd + 1;
+  const int own_train = row_cells - guard_cells;
+  std::size_t hits = 0;
+  for (int k = 0; k < N; ++k) {
+    const int o_lo = std::max(0, k - wr), o_hi = std::min(N, k + wr + 1);
+    const int g_lo = std::max(0, k - gr), g_hi = std::min(N, k + gr + 1);
+    const int total = (o_hi - o_lo) * row_cells - (g_hi - g_lo) * guard_cells;
+    const int near_cells = (k - o_lo) * row_cells - (k - g_lo) * guard_cells + own_train / 2;
+    const int far_cells = total - near_cells;
+    const double s_total = scale_for(total);
+    const double s_near = scale_for(near_cells), s_far = scale_for(far_cells);
+    for (int d = 0; d < L; ++d) {
+      const auto idx = static_cast<std::size_t>(k) * Ls + static_cast<std::size_t>(d);
+      auto col = [&](const std::vector<double>& pre, int lo, int hi) {
+        return pre[static_cast<std::size_t>(hi) * Ls + static_cast<std::size_t>(d)] -
+               pre[static_cast<std::size_t>(lo) * Ls + static_cast<std::size_t>(d)];
+      };
+      double est = 0.0, scale = s_total;
+      if (params_.cfar_type == CfarType::kOs) {
+        int c = 0;
+        for (int i = o_lo; i < o_hi; ++i) {
+          const bool grow = i >= g_lo && i < g_hi;
+          for (int j = -wd; j <= wd; ++j) {
+            if (grow && j >= -gd && j <= gd) continue;
+            int dd = (d + j) % L;
+            if (dd < 0) dd += L;
+            os_buf_[static_cast<std::size_t>(c++)] =
+                power[static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(dd)];
+          }
+        }
+        est = os_value(os_buf_.data(), c);
+      } else {
+        const double sum = col(prefix_out_, o_lo, o_hi) - col(prefix_guard_, g_lo, g_hi);
+        if (params_.cfar_type == CfarType::kCa) {
+          est = total > 0 ? sum / total : 0.0;
+        } else {
+          const double own = 0.5 * (row_out_[idx] - row_guard_[idx]);
+          const double s_n = col(prefix_out_, o_lo, k) - col(prefix_guard_, g_lo, k) + own;
+          const double s_f = sum - s_n;
+          const double m_n = near_cells > 0 ? s_n / near_cells : -1.0;
+          const double m_f = far_cells > 0 ? s_f / far_cells : -1.0;
+          const bool pick_near =
+              m_f < 0.0 || (m_n >= 0.0 && ((params_.cfar_type == CfarType::kGo) == (m_n >= m_f)));
+          est = pick_near ? m_n : m_f;
+          scale = pick_near ? s_near : s_far;
+        }
+      }
+      noise[idx] = static_cast<float>(est);
+      const bool h = scale > 0.0 && static_cast<double>(power[idx]) > scale * est;
+      hit[idx] = h ? 1 : 0;
+      hits += h ? 1u : 0u;
+    }
+  }
+  return hits;
+}
+
+void Cfar::range_intervals(int k, int window, int guard, Interval* lead,
+                           Interval* lag) const noexcept {
+  lead->lo = std::max(0, k - window);
+  lead->hi = std::max(0, k - guard);
+  lag->lo = std::min(N_, k + guard + 1);
+  lag->hi = std::min(N_, k + window + 1);
+}
+
+std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* noise) noexcept {
+  const int L = L_, N = N_;
+  const int wr = params_.cfar_window_range, gr = params_.cfar_guard_range;
+  const int wd = params_.cfar_window_doppler, gd = params_.cfar_guard_doppler;
+  const auto Ls = static_cast<std::size_t>(L);
+  const CfarType type = params_.cfar_type;
+  // Pass 1: range axis, from prefix sums over range (double: no cancellation next to strong
+  // targets).
+  for (std::size_t d = 0; d < Ls; ++d) prefix_power_[d] = 0.0;
+  for (int k = 0; k < N; ++k) {
+    const float* p = power + k * Ls;
+    const double* prev = prefix_power_.data() + k * Ls;
+    double* next = prefix_power_.data() + (k + 1) * Ls;
+    for (std::size_t d = 0; d < Ls; ++d) next[d] = prev[d] + static_cast<double>(p[d]);
+  }
+  std::size_t hits = 0;
+  for (int k = 0; k < N; ++k) {
+    Interval lead, lag;
+    range_intervals(k, wr, gr, &lead, &lag);
+    const int nl = lead.hi - lead.lo, ng = lag.hi - lag.lo;
+    const double s_all = scale_for(nl + ng), s_l = scale_for(nl), s_g = scale_for(ng);
+    for (int d = 0; d < L; ++d) {
+      const auto idx = static_cast<std::size_t>(k) * Ls + static_cast<std::size_t>(d);
+      double est, scale = s_all;
+      if (type == CfarType::kOs) {
+        int c = 0;
+        for (int i = lead.lo; i < lead.hi; ++i)
+          os_buf_[static_cast<std::size_t>(c++)] = power[static_cast<std::size_t>(i) * Ls + d];
+        for (int i = lag.lo; i < lag.hi; ++i)
+          os_buf_[static_cast<std::size_t>(c++)] = power[static_cast<std::size_t>(i) * Ls + d];
+        est = os_value(os_buf_.data(), c);
+      } else {
+        const double sl = prefix_power_[static_cast<std::size_t>(lead.hi) * Ls + d] -
+                          prefix_power_[static_cast<std::size_t>(lead.lo) * Ls + d];
+        const double sg = prefix_power_[static_cast<std::size_t>(lag.hi) * Ls + d] -
+                          prefix_power_[static_cast<std::size_t>(lag.lo) * Ls + d];
+        if (type == CfarType::kCa) {
+          est = (sl + sg) / (nl + ng);
+        } else {
+          const double ml = nl > 0 ? sl / nl : -1.0, mg = ng > 0 ? sg / ng : -1.0;
+          const bool pick_lead = mg < 0.0 || (ml >= 0.0 && ((type == CfarType::kGo) == (ml >= mg)));
+          est = pick_lead ? ml : mg;
+          scale = pick_lead ? s_l : s_g;
+        }
+      }
+      noise_range_[idx] = static_cast<float>(est);
+      hit[idx] = (scale > 0.0 && static_cast<double>(power[idx]) > scale * est) ? 1 : 0;
+    }
+  }
+  // Pass 2: Doppler axis (wrapping), only where the range test passed.
+  const int dcells = 2 * (wd - gd);
+  const double sd_all = scale_for(dcells), sd_half = scale_for(dcells / 2);
+  const int half = wd - gd;
+  for (int k = 0; k < N; ++k) {
+    const float* p = power + k * Ls;
+    double* ext = row_prefix_.data();
+    const int E = L + 2 * wd;
+    ext[0] = 0.0;
+    for (int j = 0; j < E; ++j) {
+      int src = (j - wd) % L;
+      if (src < 0) src += L;
+      ext[j + 1] = ext[j] + static_cast<double>(p[src]);
+    }
+    for (int d = 0; d < L; ++d) {
+      const auto idx = static_cast<std::size_t>(k) * Ls + static_cast<std::size_t>(d);
+      double est, scale = sd_all;
+      if (type == CfarType::kOs) {
+        int c = 0;
+        for (int j = gd + 1; j <= wd; ++j) {
+          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d - j + L) % L)];
+          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d + j) % L)];
+        }
+        est = os_value(os_buf_.data(), c);
+      } else {
+        const double sl = ext[d + wd - gd] - ext[d];
+        const double sg = ext[d + 2 * wd + 1] - ext[d + wd + gd + 1];
+        if (type == CfarType::kCa) {
+          est = (sl + sg) / dcells;
+        } else {
+          const double ml = sl / half, mg = sg / half;
+          est = (type == CfarType::kGo) ? std::max(ml, mg) : std::min(ml, mg);
+          scale = sd_half;
+        }
+      }
+      noise[idx] = static_cast<float>(0.5 * (est + static_cast<double>(noise_range_[idx])));
+      if (hit[idx] != 0) {
+        const bool h = static_cast<double>(p[d]) > scale * est;
+        hit[idx] = h ? 1 : 0;
+        hits += h ? 1u : 0u;
+      }
+    }
+  }
+  return hits;
+}
+
+}  // namespace fmcwtrack

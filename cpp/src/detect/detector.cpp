@@ -1,0 +1,212 @@
+#include "fmcwtrack/detect/detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "fmcwtrack/core/units_and_frames.hpp"
+
+namespace fmcwtrack {
+
+Status validate_detector_params(const DetectorParams& p, const RadarConfig& radar) {
+  FMCWTRACK_RETURN_IF_ERROR(
+      validate_cfar_params(p.cfar, radar.samples_per_chirp, radar.loops_per_frame));
+  FMCWTRACK_RETURN_IF_ERROR(
+      validate_pooling_params(p.pooling, radar.samples_per_chirp, radar.loops_per_frame));
+  if (!(p.min_range_m >= 0.0) || !std::isfinite(p.min_range_m))
+    return Status::invalid("min_range_m", "must be >= 0");
+  if (!(p.max_range_m >= 0.0) || !std::isfinite(p.max_range_m))
+    return Status::invalid("max_range_m", "must be >= 0 (0 = no limit)");
+  if (p.max_range_m > 0.0 && p.max_range_m <= p.min_range_m)
+    return Status::invalid("max_range_m", "must be larger than min_range_m");
+  return Status::ok();
+}
+
+Status Detector::configure(const RadarConfig& radar, const DetectorParams& params,
+                           const DetectorCapacity& capacity) {
+  configured_ = false;
+  FMCWTRACK_RETURN_IF_ERROR(radar.validate());
+  if (radar.num_tx * radar.num_rx > kMaxElements)
+    return Status::invalid("num_rx", "at most 16 virtual elements");
+  FMCWTRACK_RETURN_IF_ERROR(validate_detector_params(params, radar));
+  if (capacity.max_peaks < 1) return Status::invalid("max_peaks", "must be >= 1");
+  if (capacity.max_detections < 1) return Status::invalid("max_detections", "must be >= 1");
+  FMCWTRACK_RETURN_IF_ERROR(rd_.configure(radar, params.range_doppler));
+  const RangeDopplerShape& s = rd_.shape();
+  FMCWTRACK_RETURN_IF_ERROR(cfar_.configure(s.samples, s.loops, s.elements, params.cfar));
+  FMCWTRACK_RETURN_IF_ERROR(angle_.configure(s.elements, params.angle));
+  radar_ = radar;
+  params_ = params;
+  capacity_ = capacity;
+  hit_.assign(s.map_size(), 0);
+  noise_.assign(s.map_size(), 0.0f);
+  peaks_.clear();
+  peaks_.reserve(capacity.max_peaks);
+  const auto V = static_cast<std::size_t>(s.elements);
+  cov_.assign(static_cast<std::size_t>(s.samples) * V * V, cfloat());
+  cov_ready_.assign(static_cast<std::size_t>(s.samples), 0);
+  range_res_ = radar.range_resolution_m();
+  vel_res_ = radar.velocity_resolution_m_per_s();
+  min_bin_ = static_cast<int>(std::ceil(params.min_range_m / range_res_ - 1e-9));
+  max_bin_ =
+      params.max_range_m > 0.0
+          ? std::min(s.samples - 1, static_cast<int>(std::floor(params.max_range_m / range_res_)))
+          : s.samples - 1;
+  configured_ = true;
+  return Status::ok();
+}
+
+void Detector::make_frame(DetectionFrame* frame) const {
+  frame->detections.reset_capacity(capacity_.max_detections);
+  frame->stats = DetectionStats{};
+}
+
+bool Detector::stronger(const Peak& a, const Peak& b) noexcept {
+  if (a.power != b.power) return a.power > b.power;
+  if (a.k != b.k) return a.k < b.k;
+  return a.d < b.d;
+}
+
+const cfloat* Detector::covariance(int k) noexcept {
+  const RangeDopplerShape& s = rd_.shape();
+  const int V = s.elements, L = s.loops;
+  cfloat* R = cov_.data() + static_cast<std::size_t>(k) * V * V;
+  if (cov_ready_[static_cast<std::size_t>(k)]) return R;
+  // Over the chirps of range bin k: by Parseval, sum over Doppler bins of Y Y^H equals L times
+  // the sum over loops of the (Doppler-windowed) range-FFT snapshots x x^H.
+  const cfloat* Y = rd_.spectrum() + static_cast<std::size_t>(k) * V * L;
+  for (int i = 0; i < V; ++i) {
+    const cfloat* yi = Y + static_cast<std::size_t>(i) * L;
+    for (int j = i; j < V; ++j) {
+      const cfloat* yj = Y + static_cast<std::size_t>(j) * L;
+      float re = 0.0f, im = 0.0f;
+      for (int d = 0; d < L; ++d) {
+        re += yi[d].real() * yj[d].real() + yi[d].imag() * yj[d].imag();
+        im += yi[d].imag() * yj[d].real() - yi[d].real() * yj[d].imag();
+      }
+      const float inv = 1.0f / static_cast<float>(L);
+      R[i * V + j] = cfloat(re * inv, im * inv);
+      R[j * V + i] = cfloat(re * inv, -im * inv);
+    }
+  }
+  cov_ready_[static_cast<std::size_t>(k)] = 1;
+  return R;
+}
+
+static float parabolic_offset(float a, float b, float c) noexcept {
+  const float den = a - 2.0f * b + c;
+  if (!(den < 0.0f)) return 0.0f;
+  return std::clamp(0.5f * (a - c) / den, -0.5f, 0.5f);
+}
+
+Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* out) noexcept {
+  if (!configured_) return Status(StatusCode::kNotConfigured, "detector", "not configured");
+  if (out == nullptr || out->detections.capacity() == 0)
+    return Status::invalid("frame", "output frame is not sized (call make_frame)");
+  out->detections.clear();
+  out->stats = DetectionStats{};
+  DetectionStats& st = out->stats;
+  std::size_t bad = 0;
+  FMCWTRACK_RETURN_IF_ERROR(rd_.process(cube, count, &bad));
+  st.nonfinite_samples = static_cast<std::uint32_t>(bad);
+  const RangeDopplerShape& s = rd_.shape();
+  const int N = s.samples, L = s.loops, V = s.elements, R = s.num_rx, T = s.num_tx;
+  const float* power = rd_.power();
+  const float* db = rd_.power_db();
+  st.cfar_hits = static_cast<std::uint32_t>(cfar_.process(power, hit_.data(), noise_.data()));
+
+  // Step 6: pooling, keeping the strongest max_peaks in a heap whose top is the weakest.
+  peaks_.clear();
+  const std::size_t cap = capacity_.max_peaks;
+  std::uint32_t npeaks = 0;
+  for (int k = min_bin_; k <= max_bin_; ++k) {
+    const std::uint8_t* hrow = hit_.data() + static_cast<std::size_t>(k) * L;
+    for (int d = 0; d < L; ++d) {
+      if (!hrow[d] || !is_pooled_peak(power, N, L, k, d, params_.pooling)) continue;
+      ++npeaks;
+      const std::size_t idx = static_cast<std::size_t>(k) * L + static_cast<std::size_t>(d);
+      Peak p{power[idx], noise_[idx], k, d};
+      if (peaks_.size() < cap) {
+        peaks_.push_back(p);
+        std::push_heap(peaks_.begin(), peaks_.end(), stronger);
+      } else {
+        st.overflow = true;
+        if (stronger(p, peaks_.front())) {
+          std::pop_heap(peaks_.begin(), peaks_.end(), stronger);
+          peaks_.back() = p;
+          std::push_heap(peaks_.begin(), peaks_.end(), stronger);
+        }
+      }
+    }
+  }
+  st.peaks = npeaks;
+  st.peaks_kept = static_cast<std::uint32_t>(peaks_.size());
+  std::sort(peaks_.begin(), peaks_.end(), stronger);
+
+  std::fill(cov_ready_.begin(), cov_ready_.end(), std::uint8_t{0});
+  const bool capon = params_.angle.angle_method == AngleMethod::kCapon;
+  const float az_sign = radar_.azimuth_sign < 0 ? -1.0f : 1.0f;
+  cfloat comp[kMaxTx];
+  cfloat y[kMaxElements];
+  cfloat Rc[kMaxElements * kMaxElements];
+  AnglePeak ap[16];
+  for (const Peak& p : peaks_) {
+    const int k = p.k, d = p.d;
+    const float* row = db + static_cast<std::size_t>(k) * L;
+    // Sub-bin range and Doppler: parabolas through the dB values around the peak.
+    float dk = 0.0f;
+    if (k > 0 && k < N - 1) dk = parabolic_offset(db[(k - 1) * L + d], row[d], db[(k + 1) * L + d]);
+    const float dd = parabolic_offset(row[(d + L - 1) % L], row[d], row[(d + 1) % L]);
+    float sd = static_cast<float>(signed_doppler_bin(d, L)) + dd;
+    // Keep the interpolated bin inside [-L/2, L/2): this is what makes the compensation right
+    // on both sides of the Doppler wrap.
+    if (sd >= 0.5f * static_cast<float>(L)) sd -= static_cast<float>(L);
+    if (sd < -0.5f * static_cast<float>(L)) sd += static_cast<float>(L);
+    // Step 7: slot t transmits t chirps later: its elements carry exp(j*2*pi*t*sd/(L*T)).
+    for (int t = 0; t < T; ++t) {
+      const double ph =
+          params_.tdm_compensation ? -2.0 * kPi * t * sd / (static_cast<double>(L) * T) : 0.0;
+      comp[t] = cfloat(static_cast<float>(std::cos(ph)), static_cast<float>(std::sin(ph)));
+    }
+    int nang;
+    if (capon) {
+      const cfloat* Rk = covariance(k);
+      for (int i = 0; i < V; ++i)
+        for (int j = 0; j < V; ++j)
+          Rc[i * V + j] = Rk[i * V + j] * comp[i / R] * std::conj(comp[j / R]);
+      nang = angle_.estimate_capon(Rc, ap, 16);
+      if (nang == 0) ++st.capon_failures;
+    } else {
+      const cfloat* Y = rd_.spectrum() + static_cast<std::size_t>(k) * V * L;
+      for (int n = 0; n < V; ++n) y[n] = Y[static_cast<std::size_t>(n) * L + d] * comp[n / R];
+      nang = angle_.estimate_fft(y, ap, 16);
+    }
+    const float range = (static_cast<float>(k) + dk) * static_cast<float>(range_res_);
+    const float vel = sd * static_cast<float>(vel_res_);
+    const float noise_db = p.noise > 0.0f ? 10.0f * std::log10(p.noise) : kFloorDb;
+    bool full = false;
+    for (int a = 0; a < nang; ++a) {
+      Detection det;
+      det.range_m = range;
+      det.azimuth_rad = az_sign * std::asin(std::clamp(ap[a].sin_az, -1.0f, 1.0f));
+      polar_to_xy(range, det.azimuth_rad, &det.x_m, &det.y_m);
+      det.velocity_mps = vel;
+      det.amplitude_db = row[d] + ap[a].rel_db;
+      det.snr_db = row[d] - noise_db;
+      det.range_bin = k;
+      det.doppler_bin = signed_doppler_bin(d, L);
+      det.angle_bin = ap[a].bin;
+      if (!out->detections.push_back(det)) {
+        full = true;
+        break;
+      }
+    }
+    if (full) {
+      st.overflow = true;
+      break;
+    }
+  }
+  st.detections = static_cast<std::uint32_t>(out->detections.size());
+  return Status::ok();
+}
+
+}  // namespace fmcwtrack

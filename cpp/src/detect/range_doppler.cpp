@@ -1,0 +1,144 @@
+#include "fmcwtrack/detect/range_doppler.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace fmcwtrack {
+
+void power_to_db(const float* power, std::size_t n, float* db) noexcept {
+  // 10*log10(p) = (10/log2(10)) * (e + log2(m)), with p = m * 2^e, m in [sqrt(1/2), sqrt(2)),
+  // and ln(m) = 2*atanh(y), y = (m-1)/(m+1), |y| < 0.172: four odd terms reach float precision.
+  constexpr float kDbPerLn = 4.3429448190325175f;  // 10 / ln(10)
+  constexpr float kLn2 = 0.69314718055994531f;
+  for (std::size_t i = 0; i < n; ++i) {
+    float p = power[i];
+    p = p > 1e-30f ? p : 1e-30f;
+    std::uint32_t bits;
+    std::memcpy(&bits, &p, sizeof bits);
+    // Exponent relative to sqrt(1/2): shift the mantissa by 0x3f3504f3 (sqrt(1/2)).
+    const std::uint32_t off = bits - 0x3f3504f3u;
+    const auto e = static_cast<float>(static_cast<std::int32_t>(off) >> 23);
+    const std::uint32_t mbits = (off & 0x007fffffu) + 0x3f3504f3u;
+    float m;
+    std::memcpy(&m, &mbits, sizeof m);
+    const float y = (m - 1.0f) / (m + 1.0f);
+    const float y2 = y * y;
+    const float ln_m = 2.0f * y * (1.0f + y2 * (1.0f / 3.0f + y2 * (0.2f + y2 * (1.0f / 7.0f))));
+    const float v = kDbPerLn * (e * kLn2 + ln_m);
+    db[i] = power[i] > 0.0f ? v : kFloorDb;
+  }
+}
+
+Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParams& params) {
+  configured_ = false;
+  FMCWTRACK_RETURN_IF_ERROR(radar.validate());
+  shape_.samples = radar.samples_per_chirp;
+  shape_.loops = radar.loops_per_frame;
+  shape_.num_tx = radar.num_tx;
+  shape_.num_rx = radar.num_rx;
+  shape_.elements = radar.num_tx * radar.num_rx;
+  if (shape_.loops < 4) return Status::invalid("loops_per_frame", "needs at least 4 loops");
+  if (shape_.samples < 4) return Status::invalid("samples_per_chirp", "needs at least 4 samples");
+  params_ = params;
+  const int N = shape_.samples, L = shape_.loops, V = shape_.elements;
+  range_window_.assign(static_cast<std::size_t>(N), 0.0f);
+  doppler_window_.assign(static_cast<std::size_t>(L), 0.0f);
+  make_window(params.range_window, N, range_window_.data());
+  make_window(params.doppler_window, L, doppler_window_.data());
+  windowed_.assign(shape_.cube_size(), cfloat(0.0f, 0.0f));
+  spectrum_.assign(shape_.cube_size(), cfloat(0.0f, 0.0f));
+  mean_.assign(static_cast<std::size_t>(V) * static_cast<std::size_t>(N), cfloat(0.0f, 0.0f));
+  power_.assign(shape_.map_size(), 0.0f);
+  power_db_.assign(shape_.map_size(), kFloorDb);
+
+  // Range FFT: windowed (l, n, s) -> spectrum (k, n, l), transposing on the way out.
+  FftBatch range;
+  range.length = N;
+  range.in_stride = 1;
+  range.out_stride = static_cast<std::ptrdiff_t>(V) * L;
+  range.count0 = V;
+  range.in_dist0 = N;
+  range.out_dist0 = L;
+  range.count1 = L;
+  range.in_dist1 = static_cast<std::ptrdiff_t>(V) * N;
+  range.out_dist1 = 1;
+  FMCWTRACK_RETURN_IF_ERROR(range_fft_.configure(range, windowed_.data(), spectrum_.data()));
+  // Doppler FFT: in place along the contiguous loop axis of (k, n, l).
+  FftBatch doppler;
+  doppler.length = L;
+  doppler.count0 = N * V;
+  doppler.in_dist0 = L;
+  doppler.out_dist0 = L;
+  FMCWTRACK_RETURN_IF_ERROR(doppler_fft_.configure(doppler, spectrum_.data(), spectrum_.data()));
+  configured_ = true;
+  return Status::ok();
+}
+
+Status RangeDoppler::transform(const cfloat* cube, std::size_t count,
+                               std::size_t* nonfinite) noexcept {
+  if (!configured_) return Status(StatusCode::kNotConfigured, "detector", "not configured");
+  if (cube == nullptr || count != shape_.cube_size())
+    return Status::invalid("cube", "size does not match chirps x rx x samples of the config");
+  const int N = shape_.samples, L = shape_.loops, V = shape_.elements;
+  const float* wr = range_window_.data();
+  const float* wd = doppler_window_.data();
+  std::size_t bad = 0;
+  // Pass 1: sanitise into the windowed buffer (range window applied) and count non-finite.
+  for (int l = 0; l < L; ++l) {
+    for (int n = 0; n < V; ++n) {
+      const std::size_t row = (static_cast<std::size_t>(l) * V + static_cast<std::size_t>(n)) *
+                              static_cast<std::size_t>(N);
+      const float* src = reinterpret_cast<const float*>(cube + row);
+      float* dst = reinterpret_cast<float*>(windowed_.data() + row);
+      const float w_l = params_.static_clutter_removal ? 1.0f : wd[l];
+      for (int s = 0; s < N; ++s) {
+        const float re = src[2 * s], im = src[2 * s + 1];
+        const bool ok = std::isfinite(re) && std::isfinite(im);
+        bad += ok ? 0u : 1u;
+        const float w = wr[s] * w_l;
+        dst[2 * s] = ok ? re * w : 0.0f;
+        dst[2 * s + 1] = ok ? im * w : 0.0f;
+      }
+    }
+  }
+  if (params_.static_clutter_removal) {
+    // Mean over loops per (element, sample) commutes with the range FFT, so subtracting it here
+    // equals subtracting the mean over chirps per range bin and element.
+    std::fill(mean_.begin(), mean_.end(), cfloat(0.0f, 0.0f));
+    const std::size_t plane = static_cast<std::size_t>(V) * static_cast<std::size_t>(N);
+    for (int l = 0; l < L; ++l) {
+      const cfloat* src = windowed_.data() + static_cast<std::size_t>(l) * plane;
+      for (std::size_t i = 0; i < plane; ++i) mean_[i] += src[i];
+    }
+    const float inv = 1.0f / static_cast<float>(L);
+    for (auto& m : mean_) m *= inv;
+    for (int l = 0; l < L; ++l) {
+      cfloat* dst = windowed_.data() + static_cast<std::size_t>(l) * plane;
+      const float w = wd[l];
+      for (std::size_t i = 0; i < plane; ++i) dst[i] = (dst[i] - mean_[i]) * w;
+    }
+  }
+  range_fft_.execute();
+  doppler_fft_.execute();
+  if (nonfinite != nullptr) *nonfinite = bad;
+  return Status::ok();
+}
+
+Status RangeDoppler::process(const cfloat* cube, std::size_t count,
+                             std::size_t* nonfinite) noexcept {
+  FMCWTRACK_RETURN_IF_ERROR(transform(cube, count, nonfinite));
+  const int N = shape_.samples, L = shape_.loops, V = shape_.elements;
+  for (int k = 0; k < N; ++k) {
+    float* p = power_.data() + static_cast<std::size_t>(k) * L;
+    const cfloat* base = spectrum_.data() + static_cast<std::size_t>(k) * V * L;
+    for (int d = 0; d < L; ++d) p[d] = 0.0f;
+    for (int n = 0; n < V; ++n) {
+      const float* row = reinterpret_cast<const float*>(base + static_cast<std::size_t>(n) * L);
+      for (int d = 0; d < L; ++d) p[d] += row[2 * d] * row[2 * d] + row[2 * d + 1] * row[2 * d + 1];
+    }
+  }
+  power_to_db(power_.data(), power_.size(), power_db_.data());
+  return Status::ok();
+}
+
+}  // namespace fmcwtrack

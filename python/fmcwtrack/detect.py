@@ -1,0 +1,198 @@
+"""The detection front end: raw cube -> structured array of detections (C++ core, bound).
+
+``Detector(config, params)`` is configured once; ``process(cube)`` runs one frame. The stage
+functions (``range_doppler``, ``cfar``, ``angle_spectrum``, ``estimate_angles``) run one step on
+numpy arrays, for plots and tests. Parameters: ``DetectParams``, whose defaults are those of the
+C++ ``DetectorParams`` / ``DetectorCapacity`` structs; see docs/detect.md for the table.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .errors import FmcwtrackError
+from .params import from_mapping, load_params_file
+
+DETECTION_DTYPE: np.dtype = _core.DETECTION_DTYPE
+"""Fields of a detection: range [m], azimuth [rad], x, y [m], velocity [m/s], amplitude [dB],
+snr [dB] (float32), range_bin, doppler_bin (signed), angle_bin (int32)."""
+
+_PARAM_NAMES = (
+    "range_window",
+    "doppler_window",
+    "static_clutter_removal",
+    "cfar_type",
+    "cfar_mode",
+    "cfar_window_range",
+    "cfar_guard_range",
+    "cfar_window_doppler",
+    "cfar_guard_doppler",
+    "cfar_threshold",
+    "cfar_pfa",
+    "cfar_threshold_db",
+    "cfar_os_rank",
+    "pool_range",
+    "pool_doppler",
+    "angle_method",
+    "angle_bins",
+    "fov_deg",
+    "max_angles_per_cell",
+    "multi_peak_db",
+    "capon_loading",
+    "capon_subarray",
+    "capon_forward_backward",
+    "tdm_compensation",
+    "min_range_m",
+    "max_range_m",
+)
+_CAPACITY_NAMES = ("max_peaks", "max_detections")
+
+
+def _make_params_class():
+    core, cap = _core.DetectorParams(), _core.DetectorCapacity()
+    fields = [
+        (n, type(getattr(core, n)), dataclasses.field(default=getattr(core, n)))
+        for n in _PARAM_NAMES
+    ]
+    fields += [(n, int, dataclasses.field(default=int(getattr(cap, n)))) for n in _CAPACITY_NAMES]
+    cls = dataclasses.make_dataclass("DetectParams", fields, frozen=True, kw_only=True)
+    cls.__module__ = __name__
+    cls.__doc__ = (
+        "Tunables of the detection chain (frozen, keyword-only). Defaults come from the C++ "
+        "structs; ``DetectParams.from_toml(path)`` reads the ``[detect]`` table."
+    )
+    return cls
+
+
+DetectParams = _make_params_class()
+
+
+def _to_core(params) -> tuple[Any, Any]:
+    core, cap = _core.DetectorParams(), _core.DetectorCapacity()
+    for n in _PARAM_NAMES:
+        setattr(core, n, getattr(params, n))
+    for n in _CAPACITY_NAMES:
+        value = getattr(params, n)
+        if value < 1:
+            raise FmcwtrackError(f"DetectParams: {n}: must be >= 1")
+        setattr(cap, n, value)
+    return core, cap
+
+
+def _from_mapping(cls, mapping, where: str = "[detect]"):
+    return from_mapping(cls, mapping, where)
+
+
+def _from_toml(cls, path: str | os.PathLike):
+    data = load_params_file(path)
+    return from_mapping(cls, data.get("detect", {}), f"{path}: [detect]")
+
+
+DetectParams.from_mapping = classmethod(_from_mapping)
+DetectParams.from_toml = classmethod(_from_toml)
+DetectParams.to_core = _to_core
+
+
+def _params(params):
+    if params is None:
+        return DetectParams()
+    if isinstance(params, dict):
+        return DetectParams.from_mapping(params)
+    if not isinstance(params, DetectParams):
+        raise TypeError("params must be a DetectParams, a dict or None")
+    return params
+
+
+class Detector:
+    """Range/Doppler FFT, CFAR, max pooling, TDM compensation and beamforming, per frame.
+
+    ``process(cube)`` takes a complex64 ``(chirp, rx, sample)`` cube (C-contiguous; other
+    layouts are an error) and returns a structured array of ``DETECTION_DTYPE``, strongest cell
+    first. ``stats`` describes the last frame (CFAR hits, peaks before and after capacity,
+    overflow, non-finite samples). ``range_doppler_map()`` is a read-only zero-copy view of the
+    last frame's (range, Doppler) map in dB, valid until the next ``process``.
+    """
+
+    def __init__(self, config, params: DetectParams | dict | None = None):
+        self.config = config
+        self.params = _params(params)
+        core, cap = self.params.to_core()
+        self._det = _core.Detector(config, core, cap)
+
+    def process(self, cube: np.ndarray) -> np.ndarray:
+        if not isinstance(cube, np.ndarray):
+            raise TypeError("cube must be a numpy array")
+        return self._det.process(cube)
+
+    @property
+    def stats(self) -> dict:
+        return self._det.stats
+
+    def range_doppler_map(self) -> np.ndarray:
+        return self._det.range_doppler_map()
+
+    def power_map(self) -> np.ndarray:
+        return self._det.power_map()
+
+    def spectrum(self) -> np.ndarray:
+        """Read-only view of the complex (range, element, Doppler) spectrum of the last frame."""
+        return self._det.spectrum()
+
+    def cfar_mask(self) -> np.ndarray:
+        return self._det.cfar_mask().astype(bool)
+
+    def noise_map(self) -> np.ndarray:
+        return self._det.noise_map()
+
+
+def doppler_bins(loops: int) -> np.ndarray:
+    """Signed Doppler bin of each index of the (unshifted) Doppler axis."""
+    d = np.arange(loops)
+    return np.where(d < loops // 2, d, d - loops)
+
+
+def angle_grid(params: DetectParams | None = None) -> np.ndarray:
+    """sin(azimuth) of each angle bin (array frame, before azimuth_sign)."""
+    p = _params(params).angle_bins
+    return 2.0 * (np.arange(p) - p // 2) / p
+
+
+def range_doppler(config, cube: np.ndarray, params: DetectParams | None = None):
+    """Steps 1-4 alone: returns (spectrum (range, element, Doppler) complex64, power map dB)."""
+    rd = _core.RangeDoppler(config, _params(params).to_core()[0])
+    rd.process(cube)
+    return np.array(rd.spectrum()), np.array(rd.power_db())
+
+
+def cfar(power: np.ndarray, elements: int, params: DetectParams | None = None):
+    """CFAR alone on a linear (range, Doppler) power map -> (hit mask, noise estimate)."""
+    return _core.cfar(np.asarray(power, np.float32), int(elements), _params(params).to_core()[0])
+
+
+def angle_spectrum(data: np.ndarray, params: DetectParams | None = None) -> np.ndarray:
+    """FFT beam power in dB of a snapshot ``(V,)``, or Capon spectrum of a covariance ``(V, V)``,
+    on ``angle_grid(params)``."""
+    return _core.angle_spectrum(np.asarray(data, np.complex64), _params(params).to_core()[0])
+
+
+def estimate_angles(data: np.ndarray, params: DetectParams | None = None) -> list:
+    """Angle peaks [(sin_az, rel_db, bin)] of a snapshot (FFT) or covariance (Capon)."""
+    return _core.estimate_angles(np.asarray(data, np.complex64), _params(params).to_core()[0])
+
+
+__all__ = [
+    "DETECTION_DTYPE",
+    "DetectParams",
+    "Detector",
+    "angle_grid",
+    "angle_spectrum",
+    "cfar",
+    "doppler_bins",
+    "estimate_angles",
+    "range_doppler",
+]
