@@ -65,6 +65,12 @@ float AngleEstimator::grid_sin(int i) const noexcept {
 }
 
 void AngleEstimator::fft_spectrum(const cfloat* y, float* db) noexcept {
+  fft_power(y, db);
+  const int P = params_.angle_bins;
+  for (int i = 0; i < P; ++i) db[i] = db[i] > 1e-30f ? 10.0f * std::log10(db[i]) : -300.0f;
+}
+
+void AngleEstimator::fft_power(const cfloat* y, float* lin) noexcept {
   const int P = params_.angle_bins;
   for (int i = 0; i < P; ++i) {
     const cfloat* a = steer_conj_.data() + static_cast<std::size_t>(i) * V_;
@@ -73,42 +79,47 @@ void AngleEstimator::fft_spectrum(const cfloat* y, float* db) noexcept {
       re += a[n].real() * y[n].real() - a[n].imag() * y[n].imag();
       im += a[n].real() * y[n].imag() + a[n].imag() * y[n].real();
     }
-    const float pw = re * re + im * im;
-    db[i] = pw > 1e-30f ? 10.0f * std::log10(pw) : -300.0f;
+    lin[i] = re * re + im * im;
   }
 }
 
-int AngleEstimator::find_peaks(const float* db, AnglePeak* out, int max_out) noexcept {
+static float lin_db(float p) noexcept { return p > 1e-30f ? 10.0f * std::log10(p) : -300.0f; }
+
+int AngleEstimator::find_peaks(const float* lin, AnglePeak* out, int max_out) noexcept {
   const int P = params_.angle_bins;
-  // Local maxima (ties resolved toward the lower bin), strongest first.
-  int count = 0;
-  float best = -1e30f;
-  for (int i = 0; i < P; ++i) best = std::max(best, db[i]);
-  const float floor_db = best - static_cast<float>(params_.multi_peak_db);
+  float best = 0.0f;
+  for (int i = 0; i < P; ++i) best = std::max(best, lin[i]);
+  if (!(best > 0.0f)) return 0;
+  const float floor_lin = best * static_cast<float>(std::pow(10.0, -params_.multi_peak_db / 10.0));
+  const float best_db = lin_db(best);
+  // Local maxima (ties toward the lower bin) above the floor; the strongest 16, sorted.
   AnglePeak cand[16];
   int ncand = 0;
   for (int i = 0; i < P; ++i) {
-    const float a = db[(i + P - 1) % P], b = db[i], c = db[(i + 1) % P];
-    if (!(b > a && b >= c) || b < floor_db) continue;
-    const float den = a - 2.0f * b + c;
-    float delta = den < 0.0f ? 0.5f * (a - c) / den : 0.0f;
+    const float b = lin[i];
+    if (b < floor_lin) continue;
+    const float a = lin[(i + P - 1) % P], c = lin[(i + 1) % P];
+    if (!(b > a && b >= c)) continue;
+    const float la = lin_db(a), lb = lin_db(b), lc = lin_db(c);
+    const float den = la - 2.0f * lb + lc;
+    float delta = den < 0.0f ? 0.5f * (la - lc) / den : 0.0f;
     delta = std::clamp(delta, -0.5f, 0.5f);
-    float s = 2.0f * (static_cast<float>(i - P / 2) + delta) / static_cast<float>(P);
-    if (s >= 1.0f) s -= 2.0f;
-    if (s < -1.0f) s += 2.0f;
+    float sn = 2.0f * (static_cast<float>(i - P / 2) + delta) / static_cast<float>(P);
+    if (sn >= 1.0f) sn -= 2.0f;
+    if (sn < -1.0f) sn += 2.0f;
     AnglePeak pk;
-    pk.sin_az = s;
-    pk.rel_db = b - best;
+    pk.sin_az = sn;
+    pk.rel_db = lb - best_db;
     pk.bin = i;
-    // Keep the strongest 16 candidates, sorted descending (insertion; bins break ties).
+    if (ncand == 16 && cand[15].rel_db >= pk.rel_db) continue;
     int pos = ncand < 16 ? ncand++ : 15;
-    if (pos == 15 && ncand == 16 && cand[15].rel_db >= pk.rel_db) continue;
     while (pos > 0 && cand[pos - 1].rel_db < pk.rel_db) {
       cand[pos] = cand[pos - 1];
       --pos;
     }
     cand[pos] = pk;
   }
+  int count = 0;
   for (int j = 0; j < ncand && count < max_out && count < params_.max_angles_per_cell; ++j) {
     if (std::fabs(cand[j].sin_az) > sin_limit_) continue;
     out[count++] = cand[j];
@@ -117,7 +128,7 @@ int AngleEstimator::find_peaks(const float* db, AnglePeak* out, int max_out) noe
 }
 
 int AngleEstimator::estimate_fft(const cfloat* y, AnglePeak* out, int max_out) noexcept {
-  fft_spectrum(y, spec_.data());
+  fft_power(y, spec_.data());
   return find_peaks(spec_.data(), out, max_out);
 }
 
@@ -143,47 +154,51 @@ bool AngleEstimator::prepare_capon(const cfloat* R) noexcept {
   Eigen::LLT<Mat> llt(Rs);
   if (llt.info() != Eigen::Success) return false;
   const Mat inv = llt.solve(Mat::Identity(M, M));
-  for (int i = 0; i < M; ++i)
-    for (int j = 0; j < M; ++j) rinv_[i * M + j] = inv(i, j);
+  // For a ULA, a^H R^-1 a = c_0 + 2 Re sum_{m>0} c_m exp(j pi s m), with c_m the sum of the m-th
+  // superdiagonal of R^-1: O(M) per angle instead of O(M^2).
+  for (int m = 0; m < M; ++m) {
+    cdouble c = 0.0;
+    for (int i = 0; i + m < M; ++i) c += inv(i, i + m);
+    lag_re_[m] = c.real();
+    lag_im_[m] = c.imag();
+  }
   return true;
 }
 
 double AngleEstimator::capon_at(double s) const noexcept {
   const int M = Ms_;
-  cdouble a[kMaxElements];
-  const cdouble step = std::polar(1.0, kPi * s);
-  a[0] = 1.0;
-  for (int n = 1; n < M; ++n) a[n] = a[n - 1] * step;
-  double q = 0.0;
-  for (int i = 0; i < M; ++i) {
-    cdouble row = 0.0;
-    for (int j = 0; j < M; ++j) row += rinv_[i * M + j] * a[j];
-    q += (std::conj(a[i]) * row).real();
+  double q = lag_re_[0];
+  for (int m = 1; m < M; ++m) {
+    const double ph = kPi * s * m;
+    q += 2.0 * (lag_re_[m] * std::cos(ph) - lag_im_[m] * std::sin(ph));
   }
   return q > 0.0 ? 1.0 / q : 0.0;
 }
 
 bool AngleEstimator::capon_spectrum(const cfloat* R, float* db) noexcept {
+  const bool ok = capon_power(R, db);
+  const int P = params_.angle_bins;
+  for (int i = 0; i < P; ++i) db[i] = lin_db(db[i]);
+  return ok;
+}
+
+bool AngleEstimator::capon_power(const cfloat* R, float* lin) noexcept {
   const int P = params_.angle_bins, M = Ms_;
   if (!prepare_capon(R)) {
-    for (int i = 0; i < P; ++i) db[i] = -300.0f;
+    for (int i = 0; i < P; ++i) lin[i] = 0.0f;
     return false;
   }
   for (int i = 0; i < P; ++i) {
     const cdouble* a = steer_sub_.data() + static_cast<std::size_t>(i) * M;
-    double q = 0.0;
-    for (int r = 0; r < M; ++r) {
-      cdouble row = 0.0;
-      for (int c = 0; c < M; ++c) row += rinv_[r * M + c] * a[c];
-      q += (std::conj(a[r]) * row).real();
-    }
-    db[i] = q > 0.0 ? static_cast<float>(-10.0 * std::log10(q)) : -300.0f;
+    double q = lag_re_[0];
+    for (int m = 1; m < M; ++m) q += 2.0 * (lag_re_[m] * a[m].real() - lag_im_[m] * a[m].imag());
+    lin[i] = q > 0.0 ? static_cast<float>(1.0 / q) : 0.0f;
   }
   return true;
 }
 
 int AngleEstimator::estimate_capon(const cfloat* R, AnglePeak* out, int max_out) noexcept {
-  if (!capon_spectrum(R, spec_.data())) return 0;
+  if (!capon_power(R, spec_.data())) return 0;
   const int n = find_peaks(spec_.data(), out, max_out);
   // Capon peaks are sharp: refine each with a parabola on a grid a quarter bin wide.
   const double h = 0.5 / params_.angle_bins;

@@ -147,7 +147,7 @@ Status Cfar::configure(int range_bins, int doppler_bins, int elements, const Cfa
   }
   const int dcells = 2 * (wd - gd);
   used[static_cast<std::size_t>(dcells)] = 1;
-  used[static_cast<std::size_t>(dcells / 2)] = 1;
+  used[static_cast<std::size_t>(dcells / 2)] = 1;  // GO/SO halves along Doppler
   for (std::size_t c = 1; c < used.size(); ++c) {
     if (!used[c]) continue;
     scale_by_cells_[c] = params.cfar_threshold == CfarThreshold::kPfa
@@ -160,7 +160,9 @@ Status Cfar::configure(int range_bins, int doppler_bins, int elements, const Cfa
   row_guard_.assign(map, 0.0);
   prefix_out_.assign(pre, 0.0);
   prefix_guard_.assign(pre, 0.0);
-  prefix_power_.assign(pre, 0.0);
+  lead_.assign(static_cast<std::size_t>(L_), 0.0f);
+  lag_.assign(static_cast<std::size_t>(L_), 0.0f);
+  ext_.assign(static_cast<std::size_t>(L_ + 2 * wd), 0.0f);
   row_prefix_.assign(static_cast<std::size_t>(L_ + 2 * wd + 1), 0.0);
   os_buf_.assign(static_cast<std::size_t>(max_cells), 0.0f);
   noise_range_.assign(map, 0.0f);
@@ -298,90 +300,118 @@ std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* no
   const int wd = params_.cfar_window_doppler, gd = params_.cfar_guard_doppler;
   const auto Ls = static_cast<std::size_t>(L);
   const CfarType type = params_.cfar_type;
-  // Pass 1: range axis, from prefix sums over range (double: no cancellation next to strong
-  // targets).
-  for (std::size_t d = 0; d < Ls; ++d) prefix_power_[d] = 0.0;
-  for (int k = 0; k < N; ++k) {
-    const float* p = power + k * Ls;
-    const double* prev = prefix_power_.data() + k * Ls;
-    double* next = prefix_power_.data() + (k + 1) * Ls;
-    for (std::size_t d = 0; d < Ls; ++d) next[d] = prev[d] + static_cast<double>(p[d]);
-  }
-  std::size_t hits = 0;
+  float* sl = lead_.data();
+  float* sg = lag_.data();
+  // Pass 1: range axis. Direct sums of the (few) training rows, vectorised along Doppler: no
+  // running-sum cancellation next to strong targets.
   for (int k = 0; k < N; ++k) {
     Interval lead, lag;
     range_intervals(k, wr, gr, &lead, &lag);
     const int nl = lead.hi - lead.lo, ng = lag.hi - lag.lo;
-    const double s_all = scale_for(nl + ng), s_l = scale_for(nl), s_g = scale_for(ng);
-    for (int d = 0; d < L; ++d) {
-      const auto idx = static_cast<std::size_t>(k) * Ls + static_cast<std::size_t>(d);
-      double est, scale = s_all;
-      if (type == CfarType::kOs) {
+    const float s_all = static_cast<float>(scale_for(nl + ng));
+    const float s_l = static_cast<float>(scale_for(nl)), s_g = static_cast<float>(scale_for(ng));
+    const float* p = power + static_cast<std::size_t>(k) * Ls;
+    float* nr = noise_range_.data() + static_cast<std::size_t>(k) * Ls;
+    std::uint8_t* h = hit + static_cast<std::size_t>(k) * Ls;
+    if (type == CfarType::kOs) {
+      for (int d = 0; d < L; ++d) {
         int c = 0;
         for (int i = lead.lo; i < lead.hi; ++i)
-          os_buf_[static_cast<std::size_t>(c++)] = power[static_cast<std::size_t>(i) * Ls + d];
+          os_buf_[static_cast<std::size_t>(c++)] =
+              power[static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d)];
         for (int i = lag.lo; i < lag.hi; ++i)
-          os_buf_[static_cast<std::size_t>(c++)] = power[static_cast<std::size_t>(i) * Ls + d];
-        est = os_value(os_buf_.data(), c);
-      } else {
-        const double sl = prefix_power_[static_cast<std::size_t>(lead.hi) * Ls + d] -
-                          prefix_power_[static_cast<std::size_t>(lead.lo) * Ls + d];
-        const double sg = prefix_power_[static_cast<std::size_t>(lag.hi) * Ls + d] -
-                          prefix_power_[static_cast<std::size_t>(lag.lo) * Ls + d];
-        if (type == CfarType::kCa) {
-          est = (sl + sg) / (nl + ng);
-        } else {
-          const double ml = nl > 0 ? sl / nl : -1.0, mg = ng > 0 ? sg / ng : -1.0;
-          const bool pick_lead = mg < 0.0 || (ml >= 0.0 && ((type == CfarType::kGo) == (ml >= mg)));
-          est = pick_lead ? ml : mg;
-          scale = pick_lead ? s_l : s_g;
-        }
+          os_buf_[static_cast<std::size_t>(c++)] =
+              power[static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d)];
+        nr[d] = os_value(os_buf_.data(), c);
+        h[d] = p[d] > s_all * nr[d] ? 1 : 0;
       }
-      noise_range_[idx] = static_cast<float>(est);
-      hit[idx] = (scale > 0.0 && static_cast<double>(power[idx]) > scale * est) ? 1 : 0;
+      continue;
+    }
+    for (int d = 0; d < L; ++d) sl[d] = sg[d] = 0.0f;
+    for (int i = lead.lo; i < lead.hi; ++i) {
+      const float* r = power + static_cast<std::size_t>(i) * Ls;
+      for (int d = 0; d < L; ++d) sl[d] += r[d];
+    }
+    for (int i = lag.lo; i < lag.hi; ++i) {
+      const float* r = power + static_cast<std::size_t>(i) * Ls;
+      for (int d = 0; d < L; ++d) sg[d] += r[d];
+    }
+    if (type == CfarType::kCa || nl == 0 || ng == 0) {
+      const float inv = 1.0f / static_cast<float>(nl + ng);
+      for (int d = 0; d < L; ++d) {
+        nr[d] = (sl[d] + sg[d]) * inv;
+        h[d] = p[d] > s_all * nr[d] ? 1 : 0;
+      }
+      if (type != CfarType::kCa) {
+        // One half is cut off by the range edge: GO and SO both use the remaining half.
+        const float s_one = nl > 0 ? s_l : s_g;
+        for (int d = 0; d < L; ++d) h[d] = p[d] > s_one * nr[d] ? 1 : 0;
+      }
+    } else {
+      const float il = 1.0f / static_cast<float>(nl), ig = 1.0f / static_cast<float>(ng);
+      const bool go = type == CfarType::kGo;
+      for (int d = 0; d < L; ++d) {
+        const float ml = sl[d] * il, mg = sg[d] * ig;
+        const bool pick_lead = go ? ml >= mg : ml <= mg;
+        nr[d] = pick_lead ? ml : mg;
+        h[d] = p[d] > (pick_lead ? s_l : s_g) * nr[d] ? 1 : 0;
+      }
     }
   }
-  // Pass 2: Doppler axis (wrapping), only where the range test passed.
-  const int dcells = 2 * (wd - gd);
-  const double sd_all = scale_for(dcells), sd_half = scale_for(dcells / 2);
-  const int half = wd - gd;
+  // Pass 2: Doppler axis (wrapping) on an extended copy of each row.
+  const int dcells = 2 * (wd - gd), half = wd - gd;
+  const float sd_all = static_cast<float>(scale_for(dcells));
+  const float sd_half = static_cast<float>(scale_for(half));
+  float* ext = ext_.data();
+  std::size_t hits = 0;
   for (int k = 0; k < N; ++k) {
-    const float* p = power + k * Ls;
-    double* ext = row_prefix_.data();
-    const int E = L + 2 * wd;
-    ext[0] = 0.0;
-    for (int j = 0; j < E; ++j) {
+    const float* p = power + static_cast<std::size_t>(k) * Ls;
+    for (int j = 0; j < L + 2 * wd; ++j) {
       int src = (j - wd) % L;
       if (src < 0) src += L;
-      ext[j + 1] = ext[j] + static_cast<double>(p[src]);
+      ext[j] = p[src];
     }
-    for (int d = 0; d < L; ++d) {
-      const auto idx = static_cast<std::size_t>(k) * Ls + static_cast<std::size_t>(d);
-      double est, scale = sd_all;
-      if (type == CfarType::kOs) {
+    float* nz = noise + static_cast<std::size_t>(k) * Ls;
+    const float* nr = noise_range_.data() + static_cast<std::size_t>(k) * Ls;
+    std::uint8_t* h = hit + static_cast<std::size_t>(k) * Ls;
+    if (type == CfarType::kOs) {
+      for (int d = 0; d < L; ++d) {
         int c = 0;
         for (int j = gd + 1; j <= wd; ++j) {
-          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d - j + L) % L)];
-          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d + j) % L)];
+          os_buf_[static_cast<std::size_t>(c++)] = ext[d + wd - j];
+          os_buf_[static_cast<std::size_t>(c++)] = ext[d + wd + j];
         }
-        est = os_value(os_buf_.data(), c);
+        const float est = os_value(os_buf_.data(), c);
+        nz[d] = 0.5f * (est + nr[d]);
+        h[d] = (h[d] != 0 && p[d] > sd_all * est) ? 1 : 0;
+        hits += h[d];
+      }
+      continue;
+    }
+    for (int d = 0; d < L; ++d) sl[d] = sg[d] = 0.0f;
+    for (int j = gd + 1; j <= wd; ++j) {
+      const float* a = ext + wd - j;
+      const float* b = ext + wd + j;
+      for (int d = 0; d < L; ++d) {
+        sl[d] += a[d];
+        sg[d] += b[d];
+      }
+    }
+    const float inv_all = 1.0f / static_cast<float>(dcells),
+                inv_half = 1.0f / static_cast<float>(half);
+    for (int d = 0; d < L; ++d) {
+      float est, scale;
+      if (type == CfarType::kCa) {
+        est = (sl[d] + sg[d]) * inv_all;
+        scale = sd_all;
       } else {
-        const double sl = ext[d + wd - gd] - ext[d];
-        const double sg = ext[d + 2 * wd + 1] - ext[d + wd + gd + 1];
-        if (type == CfarType::kCa) {
-          est = (sl + sg) / dcells;
-        } else {
-          const double ml = sl / half, mg = sg / half;
-          est = (type == CfarType::kGo) ? std::max(ml, mg) : std::min(ml, mg);
-          scale = sd_half;
-        }
+        const float ml = sl[d] * inv_half, mg = sg[d] * inv_half;
+        est = type == CfarType::kGo ? std::max(ml, mg) : std::min(ml, mg);
+        scale = sd_half;
       }
-      noise[idx] = static_cast<float>(0.5 * (est + static_cast<double>(noise_range_[idx])));
-      if (hit[idx] != 0) {
-        const bool h = static_cast<double>(p[d]) > scale * est;
-        hit[idx] = h ? 1 : 0;
-        hits += h ? 1u : 0u;
-      }
+      nz[d] = 0.5f * (est + nr[d]);
+      h[d] = (h[d] != 0 && p[d] > scale * est) ? 1 : 0;
+      hits += h[d];
     }
   }
   return hits;

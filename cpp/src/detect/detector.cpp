@@ -74,16 +74,34 @@ const cfloat* Detector::covariance(int k) noexcept {
   // Over the chirps of range bin k: by Parseval, sum over Doppler bins of Y Y^H equals L times
   // the sum over loops of the (Doppler-windowed) range-FFT snapshots x x^H.
   const cfloat* Y = rd_.spectrum() + static_cast<std::size_t>(k) * V * L;
+  // Eight independent partial sums per pair (fixed order: deterministic) let the compiler
+  // vectorise what would otherwise be a strictly sequential float reduction.
+  constexpr int kLanes = 8;
+  const float inv = 1.0f / static_cast<float>(L);
   for (int i = 0; i < V; ++i) {
-    const cfloat* yi = Y + static_cast<std::size_t>(i) * L;
+    const float* fi = reinterpret_cast<const float*>(Y + static_cast<std::size_t>(i) * L);
     for (int j = i; j < V; ++j) {
-      const cfloat* yj = Y + static_cast<std::size_t>(j) * L;
-      float re = 0.0f, im = 0.0f;
-      for (int d = 0; d < L; ++d) {
-        re += yi[d].real() * yj[d].real() + yi[d].imag() * yj[d].imag();
-        im += yi[d].imag() * yj[d].real() - yi[d].real() * yj[d].imag();
+      const float* fj = reinterpret_cast<const float*>(Y + static_cast<std::size_t>(j) * L);
+      float ar[kLanes] = {}, ai[kLanes] = {};
+      int d0 = 0;
+      for (; d0 + kLanes <= L; d0 += kLanes) {
+        for (int u = 0; u < kLanes; ++u) {
+          const int d = d0 + u;
+          const float xr = fi[2 * d], xi = fi[2 * d + 1], yr = fj[2 * d], yi = fj[2 * d + 1];
+          ar[u] += xr * yr + xi * yi;
+          ai[u] += xi * yr - xr * yi;
+        }
       }
-      const float inv = 1.0f / static_cast<float>(L);
+      for (int d = d0; d < L; ++d) {
+        const float xr = fi[2 * d], xi = fi[2 * d + 1], yr = fj[2 * d], yi = fj[2 * d + 1];
+        ar[0] += xr * yr + xi * yi;
+        ai[0] += xi * yr - xr * yi;
+      }
+      float re = 0.0f, im = 0.0f;
+      for (int u = 0; u < kLanes; ++u) {
+        re += ar[u];
+        im += ai[u];
+      }
       R[i * V + j] = cfloat(re * inv, im * inv);
       R[j * V + i] = cfloat(re * inv, -im * inv);
     }
@@ -91,6 +109,8 @@ const cfloat* Detector::covariance(int k) noexcept {
   cov_ready_[static_cast<std::size_t>(k)] = 1;
   return R;
 }
+
+static float to_db(float p) noexcept { return p > 0.0f ? 10.0f * std::log10(p) : kFloorDb; }
 
 static float parabolic_offset(float a, float b, float c) noexcept {
   const float den = a - 2.0f * b + c;
@@ -111,7 +131,6 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
   const RangeDopplerShape& s = rd_.shape();
   const int N = s.samples, L = s.loops, V = s.elements, R = s.num_rx, T = s.num_tx;
   const float* power = rd_.power();
-  const float* db = rd_.power_db();
   st.cfar_hits = static_cast<std::uint32_t>(cfar_.process(power, hit_.data(), noise_.data()));
 
   // Step 6: pooling, keeping the strongest max_peaks in a heap whose top is the weakest.
@@ -151,11 +170,14 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
   AnglePeak ap[16];
   for (const Peak& p : peaks_) {
     const int k = p.k, d = p.d;
-    const float* row = db + static_cast<std::size_t>(k) * L;
+    const float* row = power + static_cast<std::size_t>(k) * L;
+    const float cell_db = to_db(row[d]);
     // Sub-bin range and Doppler: parabolas through the dB values around the peak.
     float dk = 0.0f;
-    if (k > 0 && k < N - 1) dk = parabolic_offset(db[(k - 1) * L + d], row[d], db[(k + 1) * L + d]);
-    const float dd = parabolic_offset(row[(d + L - 1) % L], row[d], row[(d + 1) % L]);
+    if (k > 0 && k < N - 1)
+      dk = parabolic_offset(to_db(power[(k - 1) * L + d]), cell_db, to_db(power[(k + 1) * L + d]));
+    const float dd =
+        parabolic_offset(to_db(row[(d + L - 1) % L]), cell_db, to_db(row[(d + 1) % L]));
     float sd = static_cast<float>(signed_doppler_bin(d, L)) + dd;
     // Keep the interpolated bin inside [-L/2, L/2): this is what makes the compensation right
     // on both sides of the Doppler wrap.
@@ -190,8 +212,8 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
       det.azimuth_rad = az_sign * std::asin(std::clamp(ap[a].sin_az, -1.0f, 1.0f));
       polar_to_xy(range, det.azimuth_rad, &det.x_m, &det.y_m);
       det.velocity_mps = vel;
-      det.amplitude_db = row[d] + ap[a].rel_db;
-      det.snr_db = row[d] - noise_db;
+      det.amplitude_db = cell_db + ap[a].rel_db;
+      det.snr_db = cell_db - noise_db;
       det.range_bin = k;
       det.doppler_bin = signed_doppler_bin(d, L);
       det.angle_bin = ap[a].bin;

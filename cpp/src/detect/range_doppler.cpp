@@ -44,6 +44,8 @@ Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParam
   range_window_.assign(static_cast<std::size_t>(N), 0.0f);
   doppler_window_.assign(static_cast<std::size_t>(L), 0.0f);
   make_window(params.range_window, N, range_window_.data());
+  range_window2_.assign(2 * static_cast<std::size_t>(N), 0.0f);
+  for (int i = 0; i < N; ++i) range_window2_[2 * i] = range_window2_[2 * i + 1] = range_window_[i];
   make_window(params.doppler_window, L, doppler_window_.data());
   windowed_.assign(shape_.cube_size(), cfloat(0.0f, 0.0f));
   spectrum_.assign(shape_.cube_size(), cfloat(0.0f, 0.0f));
@@ -51,25 +53,26 @@ Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParam
   power_.assign(shape_.map_size(), 0.0f);
   power_db_.assign(shape_.map_size(), kFloorDb);
 
-  // Range FFT: windowed (l, n, s) -> spectrum (k, n, l), transposing on the way out.
+  // Range FFT in place along the contiguous samples of (l, n, s); then the Doppler FFT reads
+  // along loops (stride V*N) and writes the contiguous Doppler rows of (k, n, d). Writing the
+  // transpose from the range FFT instead is ~5x slower (scattered stores).
   FftBatch range;
   range.length = N;
-  range.in_stride = 1;
-  range.out_stride = static_cast<std::ptrdiff_t>(V) * L;
-  range.count0 = V;
+  range.count0 = L * V;
   range.in_dist0 = N;
-  range.out_dist0 = L;
-  range.count1 = L;
-  range.in_dist1 = static_cast<std::ptrdiff_t>(V) * N;
-  range.out_dist1 = 1;
-  FMCWTRACK_RETURN_IF_ERROR(range_fft_.configure(range, windowed_.data(), spectrum_.data()));
-  // Doppler FFT: in place along the contiguous loop axis of (k, n, l).
+  range.out_dist0 = N;
+  FMCWTRACK_RETURN_IF_ERROR(range_fft_.configure(range, windowed_.data(), windowed_.data()));
   FftBatch doppler;
   doppler.length = L;
-  doppler.count0 = N * V;
-  doppler.in_dist0 = L;
+  doppler.in_stride = static_cast<std::ptrdiff_t>(V) * N;
+  doppler.out_stride = 1;
+  doppler.count0 = V;
+  doppler.in_dist0 = N;
   doppler.out_dist0 = L;
-  FMCWTRACK_RETURN_IF_ERROR(doppler_fft_.configure(doppler, spectrum_.data(), spectrum_.data()));
+  doppler.count1 = N;
+  doppler.in_dist1 = 1;
+  doppler.out_dist1 = static_cast<std::ptrdiff_t>(V) * L;
+  FMCWTRACK_RETURN_IF_ERROR(doppler_fft_.configure(doppler, windowed_.data(), spectrum_.data()));
   configured_ = true;
   return Status::ok();
 }
@@ -77,27 +80,40 @@ Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParam
 Status RangeDoppler::transform(const cfloat* cube, std::size_t count,
                                std::size_t* nonfinite) noexcept {
   if (!configured_) return Status(StatusCode::kNotConfigured, "detector", "not configured");
+  db_ready_ = false;
   if (cube == nullptr || count != shape_.cube_size())
     return Status::invalid("cube", "size does not match chirps x rx x samples of the config");
   const int N = shape_.samples, L = shape_.loops, V = shape_.elements;
-  const float* wr = range_window_.data();
   const float* wd = doppler_window_.data();
   std::size_t bad = 0;
-  // Pass 1: sanitise into the windowed buffer (range window applied) and count non-finite.
+  const float* wr2 = range_window2_.data();
+  // Pass 1: windowed copy (range window, and the Doppler window unless the clutter mean must be
+  // removed first). The finiteness test is an integer OR over the exponent bits so the loop
+  // vectorises; a row holding NaN/Inf is redone sample by sample, zeroing those samples.
   for (int l = 0; l < L; ++l) {
+    const float w_l = params_.static_clutter_removal ? 1.0f : wd[l];
     for (int n = 0; n < V; ++n) {
-      const std::size_t row = (static_cast<std::size_t>(l) * V + static_cast<std::size_t>(n)) *
+      const std::size_t row = (static_cast<std::size_t>(l) * static_cast<std::size_t>(V) +
+                               static_cast<std::size_t>(n)) *
                               static_cast<std::size_t>(N);
       const float* src = reinterpret_cast<const float*>(cube + row);
       float* dst = reinterpret_cast<float*>(windowed_.data() + row);
-      const float w_l = params_.static_clutter_removal ? 1.0f : wd[l];
-      for (int s = 0; s < N; ++s) {
-        const float re = src[2 * s], im = src[2 * s + 1];
-        const bool ok = std::isfinite(re) && std::isfinite(im);
-        bad += ok ? 0u : 1u;
-        const float w = wr[s] * w_l;
-        dst[2 * s] = ok ? re * w : 0.0f;
-        dst[2 * s + 1] = ok ? im * w : 0.0f;
+      std::uint32_t special = 0;
+      for (int i = 0; i < 2 * N; ++i) {
+        std::uint32_t bits;
+        std::memcpy(&bits, src + i, sizeof bits);
+        special |= static_cast<std::uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+        dst[i] = src[i] * (wr2[i] * w_l);
+      }
+      if (special != 0) {
+        for (int i = 0; i < N; ++i) {
+          const bool ok = std::isfinite(src[2 * i]) && std::isfinite(src[2 * i + 1]);
+          if (!ok) {
+            ++bad;
+            dst[2 * i] = 0.0f;
+            dst[2 * i + 1] = 0.0f;
+          }
+        }
       }
     }
   }
@@ -137,8 +153,16 @@ Status RangeDoppler::process(const cfloat* cube, std::size_t count,
       for (int d = 0; d < L; ++d) p[d] += row[2 * d] * row[2 * d] + row[2 * d + 1] * row[2 * d + 1];
     }
   }
-  power_to_db(power_.data(), power_.size(), power_db_.data());
+  db_ready_ = false;
   return Status::ok();
+}
+
+const float* RangeDoppler::power_db() noexcept {
+  if (!db_ready_) {
+    power_to_db(power_.data(), power_.size(), power_db_.data());
+    db_ready_ = true;
+  }
+  return power_db_.data();
 }
 
 }  // namespace fmcwtrack

@@ -67,17 +67,20 @@ class AngleEstimator {
 
  private:
   using cdouble = std::complex<double>;
-  int find_peaks(const float* db, AnglePeak* out, int max_out) noexcept;
-  bool prepare_capon(const cfloat* R) noexcept;  // fills rinv_
+  int find_peaks(const float* lin, AnglePeak* out, int max_out) noexcept;
+  void fft_power(const cfloat* y, float* lin) noexcept;
+  bool capon_power(const cfloat* R, float* lin) noexcept;
+  bool prepare_capon(const cfloat* R) noexcept;  // fills lag_re_/lag_im_
   double capon_at(double s) const noexcept;
 
   int V_ = 0, Ms_ = 0;
   AngleParams params_;
   float sin_limit_ = 1.0f;
-  std::vector<cfloat> steer_conj_;  // [i][n] conj(a_i[n]), n < V
-  std::vector<cdouble> steer_sub_;  // [i][n] a_i[n], n < Ms
-  std::vector<float> spec_;         // grid spectrum scratch
-  cdouble rinv_[kMaxElements * kMaxElements];
+  std::vector<cfloat> steer_conj_;    // [i][n] conj(a_i[n]), n < V
+  std::vector<cdouble> steer_sub_;    // [i][n] a_i[n], n < Ms
+  std::vector<float> spec_;           // grid spectrum scratch
+  double lag_re_[kMaxElements] = {};  // superdiagonal sums of R^-1 (see prepare_capon)
+  double lag_im_[kMaxElements] = {};
 };
 
 }  // namespace fmcwtrack

@@ -87,8 +87,9 @@ class Cfar {
   std::vector<double> row_guard_;
   std::vector<double> prefix_out_;  // [(k+1)][d]: prefix over range of row_out_
   std::vector<double> prefix_guard_;
-  std::vector<double> prefix_power_;  // [(k+1)][d]: prefix over range of power
-  std::vector<double> row_prefix_;    // one extended Doppler row prefix (wrap)
+  std::vector<double> prefix_power_;     // [(k+1)][d]: prefix over range of power
+  std::vector<double> row_prefix_;       // one extended Doppler row prefix (wrap)
+  std::vector<float> lead_, lag_, ext_;  // cross mode scratch rows
   std::vector<float> os_buf_;
   std::vector<float> noise_range_;  // [k][d] cross mode: range-axis noise
 };

@@ -52,6 +52,7 @@ class Detector {
   Status process(const cfloat* cube, std::size_t count, DetectionFrame* out) noexcept;
 
   const RangeDoppler& range_doppler() const noexcept { return rd_; }
+  RangeDoppler& range_doppler() noexcept { return rd_; }
   const std::uint8_t* cfar_mask() const noexcept { return hit_.data(); }  // [k][d], last frame
   const float* noise() const noexcept { return noise_.data(); }           // [k][d], linear
   const DetectorParams& params() const noexcept { return params_; }

@@ -57,7 +57,9 @@ class RangeDoppler {
   const RangeDopplerParams& params() const noexcept { return params_; }
   const cfloat* spectrum() const noexcept { return spectrum_.data(); }  // [k][n][d]
   const float* power() const noexcept { return power_.data(); }         // [k][d], linear
-  const float* power_db() const noexcept { return power_db_.data(); }   // [k][d], dB
+  // [k][d] in dB, computed on first request after each process() (process() itself does not
+  // need it), then valid until the next process().
+  const float* power_db() noexcept;
   const float* range_window() const noexcept { return range_window_.data(); }
   const float* doppler_window() const noexcept { return doppler_window_.data(); }
 
@@ -70,11 +72,13 @@ class RangeDoppler {
   RangeDopplerParams params_;
   std::vector<float> range_window_;
   std::vector<float> doppler_window_;
-  std::vector<cfloat> windowed_;  // (loop, element, sample)
+  std::vector<cfloat> windowed_;  // (loop, element, sample), then range FFT in place
   std::vector<cfloat> spectrum_;  // (range, element, Doppler)
   std::vector<cfloat> mean_;      // (element, sample): clutter mean over loops
   std::vector<float> power_;
   std::vector<float> power_db_;
+  std::vector<float> range_window2_;  // range window, each value twice (re, im)
+  bool db_ready_ = false;
   BatchFft range_fft_;
   BatchFft doppler_fft_;
   bool configured_ = false;
