@@ -9,12 +9,16 @@ from hypothesis import strategies as st
 
 import fmcwtrack
 from fmcwtrack import _core
-from fmcwtrack.detect import DetectParams, Detector, angle_grid, cfar, doppler_bins
+from fmcwtrack.detect import Detector, DetectParams, angle_grid, cfar, doppler_bins
 from fmcwtrack.sim.adc import scatterers, synthesize_cube
 
 FOUR = [(6.0, 0.0, 0.0), (12.3, 1.5, 20.0), (18.7, -2.2, -30.0), (25.1, 0.6, 10.0)]
-WINDOWS = {"hann": np.hanning, "hamming": np.hamming, "blackman": np.blackman,
-           "rectangular": np.ones}
+WINDOWS = {
+    "hann": np.hanning,
+    "hamming": np.hamming,
+    "blackman": np.blackman,
+    "rectangular": np.ones,
+}
 
 
 def cube_for(cfg, targets, snr_db=20.0, seed=0, noise=1.0):
@@ -53,8 +57,9 @@ def match(dets, cfg, targets):
 @pytest.mark.parametrize("clutter", [False, True])
 def test_spectrum_matches_numpy_fft(radar, window, clutter):
     cube = cube_for(radar, FOUR[:3], snr_db=10.0, seed=1)
-    det = Detector(radar, dict(range_window=window, doppler_window=window,
-                               static_clutter_removal=clutter))
+    det = Detector(
+        radar, dict(range_window=window, doppler_window=window, static_clutter_removal=clutter)
+    )
     det.process(cube)
     ours = det.spectrum()
     ref = numpy_spectrum(radar, cube, window, window, clutter)
@@ -141,8 +146,10 @@ def test_tdm_compensation_on_both_sides_of_the_doppler_wrap(radar, method):
     # Without the compensation the slot-1 elements carry ~pi/2 of Doppler phase: far off.
     raw = Detector(radar, dict(angle_method=method, tdm_compensation=False))
     dets = raw.process(cube_for(radar, targets, seed=4))
-    errs = [abs(np.rad2deg(m["azimuth"]).min() - az) if m.size else 90.0
-            for (_, _, az), m in zip(targets, match(dets, radar, targets), strict=True)]
+    errs = [
+        abs(np.rad2deg(m["azimuth"]).min() - az) if m.size else 90.0
+        for (_, _, az), m in zip(targets, match(dets, radar, targets), strict=True)
+    ]
     assert min(errs) > 3.0
 
 
@@ -188,7 +195,9 @@ def test_ca_cfar_scale_matches_closed_forms():
 
     for n in (8, 16, 32):
         # Single square-law cell: the textbook alpha = N (Pfa^(-1/N) - 1).
-        assert _core.ca_cfar_scale(1e-5, n, 1) == pytest.approx(n * (1e-5 ** (-1 / n) - 1), rel=1e-9)
+        assert _core.ca_cfar_scale(1e-5, n, 1) == pytest.approx(
+            n * (1e-5 ** (-1 / n) - 1), rel=1e-9
+        )
         # V-element sum: X/(X+Z) ~ Beta(V, N*V) for X ~ Gamma(V), Z ~ Gamma(N*V).
         for v in (2, 8):
             scale = _core.ca_cfar_scale(1e-4, n, v)
@@ -197,14 +206,19 @@ def test_ca_cfar_scale_matches_closed_forms():
 
 
 @settings(max_examples=30, deadline=None)
-@given(scale=st.floats(1e-6, 1e6), seed=st.integers(0, 1000),
-       kind=st.sampled_from(["ca", "go", "so", "os"]), mode=st.sampled_from(["2d", "cross"]))
+@given(
+    scale=st.floats(1e-6, 1e6),
+    seed=st.integers(0, 1000),
+    kind=st.sampled_from(["ca", "go", "so", "os"]),
+    mode=st.sampled_from(["2d", "cross"]),
+)
 def test_cfar_is_scale_invariant(scale, seed, kind, mode):
     rng = np.random.default_rng(seed)
     power = rng.gamma(8.0, 1.0, (64, 32)).astype(np.float32)
     power[20, 5] *= 30.0
-    p = DetectParams(cfar_type=kind, cfar_mode=mode, cfar_window_range=6, cfar_window_doppler=6,
-                     cfar_pfa=1e-2)
+    p = DetectParams(
+        cfar_type=kind, cfar_mode=mode, cfar_window_range=6, cfar_window_doppler=6, cfar_pfa=1e-2
+    )
     m1, n1 = cfar(power, 8, p)
     m2, n2 = cfar(power * np.float32(scale), 8, p)
     # Only cells within float rounding of the threshold may differ.
@@ -216,9 +230,15 @@ def test_cfar_is_scale_invariant(scale, seed, kind, mode):
 def test_cfar_doppler_wraps_and_range_does_not():
     power = np.ones((40, 32), np.float32)
     power[10, 0] = 1000.0  # a target at Doppler bin 0 raises the noise of bins 30, 31 (wrap)
-    p = DetectParams(cfar_mode="cross", cfar_window_range=4, cfar_guard_range=1,
-                     cfar_window_doppler=4, cfar_guard_doppler=1, cfar_threshold="offset",
-                     cfar_threshold_db=3.0)
+    p = DetectParams(
+        cfar_mode="cross",
+        cfar_window_range=4,
+        cfar_guard_range=1,
+        cfar_window_doppler=4,
+        cfar_guard_doppler=1,
+        cfar_threshold="offset",
+        cfar_threshold_db=3.0,
+    )
     mask, noise = cfar(power, 1, p)
     assert mask[10, 0] and mask.sum() == 1
     assert noise[10, 28] > 10 and noise[10, 27] < 2  # bins 28..30 train on bin 0 across the wrap
@@ -250,9 +270,12 @@ def test_detection_fields_and_helpers(radar):
     for name in ("range_bin", "doppler_bin", "angle_bin"):
         assert dets.dtype[name] == np.int32
     assert (np.diff(dets["amplitude"]) <= 1e-3).all()  # strongest cell first
-    np.testing.assert_allclose(dets["range"] / radar.range_resolution_m, dets["range_bin"], atol=0.5)
-    np.testing.assert_allclose(dets["velocity"] / radar.velocity_resolution_m_per_s,
-                               dets["doppler_bin"], atol=0.5)
+    np.testing.assert_allclose(
+        dets["range"] / radar.range_resolution_m, dets["range_bin"], atol=0.5
+    )
+    np.testing.assert_allclose(
+        dets["velocity"] / radar.velocity_resolution_m_per_s, dets["doppler_bin"], atol=0.5
+    )
     grid = angle_grid()
     np.testing.assert_allclose(np.sin(dets["azimuth"]), grid[dets["angle_bin"]], atol=1 / 32)
     assert list(doppler_bins(8)) == [0, 1, 2, 3, -4, -3, -2, -1]

@@ -16,15 +16,28 @@ ORDER = 20
 
 
 def add_arguments(p):
-    p.add_argument("capture", metavar="CAPTURE", help="DCA1000 raw capture (.bin) or packet capture (.pcap)")
-    p.add_argument("--cfg", metavar="RADAR.cfg", help="TI mmWave SDK CLI config (default: built-in AWR1642)")
+    p.add_argument(
+        "capture", metavar="CAPTURE", help="DCA1000 raw capture (.bin) or packet capture (.pcap)"
+    )
+    p.add_argument(
+        "--cfg", metavar="RADAR.cfg", help="TI mmWave SDK CLI config (default: built-in AWR1642)"
+    )
     p.add_argument("--params", metavar="P.toml", help="parameter file; its [detect] table is used")
     p.add_argument("-o", "--output", metavar="detections.csv", required=True, help="output CSV")
     swap = p.add_mutually_exclusive_group()
-    swap.add_argument("--iq-swap", dest="iq_swap", action="store_true", default=None,
-                      help="samples are Q before I (overrides the config)")
-    swap.add_argument("--no-iq-swap", dest="iq_swap", action="store_false",
-                      help="samples are I before Q (overrides the config)")
+    swap.add_argument(
+        "--iq-swap",
+        dest="iq_swap",
+        action="store_true",
+        default=None,
+        help="samples are Q before I (overrides the config)",
+    )
+    swap.add_argument(
+        "--no-iq-swap",
+        dest="iq_swap",
+        action="store_false",
+        help="samples are I before Q (overrides the config)",
+    )
 
 
 def detect_capture(capture, config, params=None, progress: bool = False):
@@ -37,8 +50,14 @@ def detect_capture(capture, config, params=None, progress: bool = False):
 
     det = Detector(config, params)
     parts = []
-    frames = tqdm(capture, total=len(capture), unit="frame", file=sys.stderr,
-                  disable=not progress, desc="detect")
+    frames = tqdm(
+        capture,
+        total=len(capture),
+        unit="frame",
+        file=sys.stderr,
+        disable=not progress,
+        desc="detect",
+    )
     for index, cube in enumerate(frames):
         d = det.process(cube)
         out = np.zeros(d.size, DETECTIONS_DTYPE)
