@@ -210,6 +210,7 @@ void register_detect(py::module_& m) {
   FT_FIELD(capon_loading, angle.capon_loading);
   FT_FIELD(capon_subarray, angle.capon_subarray);
   FT_FIELD(capon_forward_backward, angle.capon_forward_backward);
+  FT_FIELD(capon_doppler_span, angle.capon_doppler_span);
   FT_FIELD(tdm_compensation, tdm_compensation);
   FT_FIELD(min_range_m, min_range_m);
   FT_FIELD(max_range_m, max_range_m);

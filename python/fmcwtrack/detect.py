@@ -46,6 +46,7 @@ _PARAM_NAMES = (
     "capon_loading",
     "capon_subarray",
     "capon_forward_backward",
+    "capon_doppler_span",
     "tdm_compensation",
     "min_range_m",
     "max_range_m",

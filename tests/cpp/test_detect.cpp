@@ -80,7 +80,8 @@ std::vector<cfloat> synthesize(const RadarConfig& cfg, const std::vector<Target>
     const double beat = cfg.slope_hz_per_s * 2.0 * t.range_m / kSpeedOfLight / cfg.sample_rate_hz;
     const double sin_az = std::sin(t.azimuth_deg * kPi / 180.0) * cfg.azimuth_sign;
     std::vector<cd> fast(static_cast<std::size_t>(N));
-    for (int s = 0; s < N; ++s) fast[static_cast<std::size_t>(s)] = std::polar(1.0, 2.0 * kPi * beat * s);
+    for (int s = 0; s < N; ++s)
+      fast[static_cast<std::size_t>(s)] = std::polar(1.0, 2.0 * kPi * beat * s);
     for (int m = 0; m < M; ++m) {
       const int slot = m % cfg.num_tx;
       const double slow = 4.0 * kPi * cfg.start_freq_hz *
@@ -101,8 +102,10 @@ std::vector<cfloat> synthesize(const RadarConfig& cfg, const std::vector<Target>
   return out;
 }
 
-const std::vector<Target> kFour = {
-    {6.0, 0.0, 0.0, 10.0}, {12.3, 1.5, 20.0, 10.0}, {18.7, -2.2, -30.0, 10.0}, {25.1, 0.6, 10.0, 10.0}};
+const std::vector<Target> kFour = {{6.0, 0.0, 0.0, 10.0},
+                                   {12.3, 1.5, 20.0, 10.0},
+                                   {18.7, -2.2, -30.0, 10.0},
+                                   {25.1, 0.6, 10.0, 10.0}};
 
 void expect_four(const RadarConfig& cfg, const DetectionFrame& f, double az_tol_deg) {
   ASSERT_EQ(f.detections.size(), 4u);
@@ -114,7 +117,8 @@ void expect_four(const RadarConfig& cfg, const DetectionFrame& f, double az_tol_
         continue;
       ++found;
       EXPECT_LE(std::fabs(d.range_m - t.range_m), 0.3 * cfg.range_resolution_m());
-      EXPECT_LE(std::fabs(d.velocity_mps - t.velocity_mps), 0.5 * cfg.velocity_resolution_m_per_s());
+      EXPECT_LE(std::fabs(d.velocity_mps - t.velocity_mps),
+                0.5 * cfg.velocity_resolution_m_per_s());
       EXPECT_LE(std::fabs(d.azimuth_rad * 180.0 / kPi - t.azimuth_deg), az_tol_deg);
     }
     EXPECT_EQ(found, 1) << "target at " << t.range_m << " m";

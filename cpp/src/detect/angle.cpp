@@ -1,7 +1,5 @@
 #include "fmcwtrack/detect/angle.hpp"
 
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -132,45 +130,103 @@ int AngleEstimator::estimate_fft(const cfloat* y, AnglePeak* out, int max_out) n
   return find_peaks(spec_.data(), out, max_out);
 }
 
+namespace {
+// Plain complex double arithmetic (std::complex's operators check for NaN/Inf and call
+// __muldc3/__divdc3, which dominates tiny matrix work).
+struct Cx {
+  double re = 0.0, im = 0.0;
+};
+inline Cx mul(Cx a, Cx b) { return {a.re * b.re - a.im * b.im, a.re * b.im + a.im * b.re}; }
+inline Cx mul_conj(Cx a, Cx b) { return {a.re * b.re + a.im * b.im, a.im * b.re - a.re * b.im}; }
+}  // namespace
+
 bool AngleEstimator::prepare_capon(const cfloat* R) noexcept {
-  using Mat = Eigen::Matrix<cdouble, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxElements, kMaxElements>;
   const int M = Ms_, Q = V_ - Ms_ + 1;
-  Mat Rs = Mat::Zero(M, M);
-  for (int q = 0; q < Q; ++q)
-    for (int i = 0; i < M; ++i)
-      for (int j = 0; j < M; ++j) Rs(i, j) += cdouble(R[(q + i) * V_ + (q + j)]);
-  Rs /= static_cast<double>(Q);
+  Cx A[kMaxElements][kMaxElements];
+  // Spatial smoothing over the Q subarrays, then forward-backward averaging.
+  for (int i = 0; i < M; ++i)
+    for (int j = 0; j < M; ++j) {
+      Cx acc;
+      for (int q = 0; q < Q; ++q) {
+        const cfloat v = R[(q + i) * V_ + (q + j)];
+        acc.re += v.real();
+        acc.im += v.imag();
+      }
+      A[i][j] = {acc.re / Q, acc.im / Q};
+    }
   if (params_.capon_forward_backward) {
-    Mat fb(M, M);
+    Cx B[kMaxElements][kMaxElements];
     for (int i = 0; i < M; ++i)
-      for (int j = 0; j < M; ++j) fb(i, j) = 0.5 * (Rs(i, j) + std::conj(Rs(M - 1 - i, M - 1 - j)));
-    Rs = fb;
+      for (int j = 0; j < M; ++j) {
+        const Cx& f = A[i][j];
+        const Cx& b = A[M - 1 - i][M - 1 - j];
+        B[i][j] = {0.5 * (f.re + b.re), 0.5 * (f.im - b.im)};
+      }
+    std::memcpy(A, B, sizeof A);
   }
   double tr = 0.0;
-  for (int i = 0; i < M; ++i) tr += Rs(i, i).real();
+  for (int i = 0; i < M; ++i) tr += A[i][i].re;
   if (!(tr > 0.0) || !std::isfinite(tr)) return false;
-  const double load = params_.capon_loading * tr / M + 1e-12 * tr / M;
-  for (int i = 0; i < M; ++i) Rs(i, i) += load;
-  Eigen::LLT<Mat> llt(Rs);
-  if (llt.info() != Eigen::Success) return false;
-  const Mat inv = llt.solve(Mat::Identity(M, M));
+  const double load = (params_.capon_loading + 1e-12) * tr / M;
+  for (int i = 0; i < M; ++i) A[i][i].re += load;
+  // Cholesky A = L L^H (real positive diagonal), then L^-1, then R^-1 = L^-H L^-1.
+  Cx Lm[kMaxElements][kMaxElements] = {};
+  for (int j = 0; j < M; ++j) {
+    double d = A[j][j].re;
+    for (int k = 0; k < j; ++k) d -= Lm[j][k].re * Lm[j][k].re + Lm[j][k].im * Lm[j][k].im;
+    if (!(d > 0.0)) return false;
+    const double ljj = std::sqrt(d);
+    Lm[j][j] = {ljj, 0.0};
+    for (int i = j + 1; i < M; ++i) {
+      Cx sum = A[i][j];
+      for (int k = 0; k < j; ++k) {
+        const Cx t = mul_conj(Lm[i][k], Lm[j][k]);
+        sum.re -= t.re;
+        sum.im -= t.im;
+      }
+      Lm[i][j] = {sum.re / ljj, sum.im / ljj};
+    }
+  }
+  Cx Li[kMaxElements][kMaxElements] = {};
+  for (int j = 0; j < M; ++j) {
+    Li[j][j] = {1.0 / Lm[j][j].re, 0.0};
+    for (int i = j + 1; i < M; ++i) {
+      Cx sum;
+      for (int k = j; k < i; ++k) {
+        const Cx t = mul(Lm[i][k], Li[k][j]);
+        sum.re += t.re;
+        sum.im += t.im;
+      }
+      Li[i][j] = {-sum.re / Lm[i][i].re, -sum.im / Lm[i][i].re};
+    }
+  }
   // For a ULA, a^H R^-1 a = c_0 + 2 Re sum_{m>0} c_m exp(j pi s m), with c_m the sum of the m-th
   // superdiagonal of R^-1: O(M) per angle instead of O(M^2).
   for (int m = 0; m < M; ++m) {
-    cdouble c = 0.0;
-    for (int i = 0; i + m < M; ++i) c += inv(i, i + m);
-    lag_re_[m] = c.real();
-    lag_im_[m] = c.imag();
+    Cx c;
+    for (int a = 0; a + m < M; ++a) {
+      const int b = a + m;
+      for (int k = b; k < M; ++k) {  // (R^-1)_ab = sum_k conj(Li[k][a]) Li[k][b]
+        const Cx t = mul_conj(Li[k][b], Li[k][a]);
+        c.re += t.re;
+        c.im += t.im;
+      }
+    }
+    lag_re_[m] = c.re;
+    lag_im_[m] = c.im;
   }
   return true;
 }
 
 double AngleEstimator::capon_at(double s) const noexcept {
   const int M = Ms_;
-  double q = lag_re_[0];
+  const double c1 = std::cos(kPi * s), s1 = std::sin(kPi * s);
+  double q = lag_re_[0], cr = 1.0, ci = 0.0;
   for (int m = 1; m < M; ++m) {
-    const double ph = kPi * s * m;
-    q += 2.0 * (lag_re_[m] * std::cos(ph) - lag_im_[m] * std::sin(ph));
+    const double nr = cr * c1 - ci * s1;
+    ci = cr * s1 + ci * c1;
+    cr = nr;
+    q += 2.0 * (lag_re_[m] * cr - lag_im_[m] * ci);
   }
   return q > 0.0 ? 1.0 / q : 0.0;
 }

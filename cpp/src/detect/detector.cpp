@@ -16,6 +16,8 @@ Status validate_detector_params(const DetectorParams& p, const RadarConfig& rada
     return Status::invalid("min_range_m", "must be >= 0");
   if (!(p.max_range_m >= 0.0) || !std::isfinite(p.max_range_m))
     return Status::invalid("max_range_m", "must be >= 0 (0 = no limit)");
+  if (p.angle.capon_doppler_span < 0 || 2 * p.angle.capon_doppler_span + 1 > radar.loops_per_frame)
+    return Status::invalid("capon_doppler_span", "must be in [0, (loops_per_frame - 1) / 2]");
   if (p.max_range_m > 0.0 && p.max_range_m <= p.min_range_m)
     return Status::invalid("max_range_m", "must be larger than min_range_m");
   return Status::ok();
@@ -110,6 +112,31 @@ const cfloat* Detector::covariance(int k) noexcept {
   return R;
 }
 
+void Detector::local_covariance(int k, int d, int span, cfloat* out) const noexcept {
+  const RangeDopplerShape& s = rd_.shape();
+  const int V = s.elements, L = s.loops;
+  const cfloat* Y = rd_.spectrum() + static_cast<std::size_t>(k) * V * L;
+  float re[kMaxElements * kMaxElements] = {}, im[kMaxElements * kMaxElements] = {};
+  for (int j = -span; j <= span; ++j) {
+    int dd = (d + j) % L;
+    if (dd < 0) dd += L;
+    cfloat y[kMaxElements];
+    for (int n = 0; n < V; ++n)
+      y[n] = Y[static_cast<std::size_t>(n) * L + static_cast<std::size_t>(dd)];
+    for (int a = 0; a < V; ++a)
+      for (int b = a; b < V; ++b) {
+        re[a * V + b] += y[a].real() * y[b].real() + y[a].imag() * y[b].imag();
+        im[a * V + b] += y[a].imag() * y[b].real() - y[a].real() * y[b].imag();
+      }
+  }
+  const float inv = 1.0f / static_cast<float>(2 * span + 1);
+  for (int a = 0; a < V; ++a)
+    for (int b = a; b < V; ++b) {
+      out[a * V + b] = cfloat(re[a * V + b] * inv, im[a * V + b] * inv);
+      out[b * V + a] = cfloat(re[a * V + b] * inv, -im[a * V + b] * inv);
+    }
+}
+
 static float to_db(float p) noexcept { return p > 0.0f ? 10.0f * std::log10(p) : kFloorDb; }
 
 static float parabolic_offset(float a, float b, float c) noexcept {
@@ -191,7 +218,14 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
     }
     int nang;
     if (capon) {
-      const cfloat* Rk = covariance(k);
+      cfloat local[kMaxElements * kMaxElements];
+      const int span = params_.angle.capon_doppler_span;
+      const cfloat* Rk = local;
+      if (span > 0) {
+        local_covariance(k, d, span, local);
+      } else {
+        Rk = covariance(k);
+      }
       for (int i = 0; i < V; ++i)
         for (int j = 0; j < V; ++j)
           Rc[i * V + j] = Rk[i * V + j] * comp[i / R] * std::conj(comp[j / R]);

@@ -7,7 +7,8 @@
 // of the snapshot (evaluated with precomputed steering vectors, which for 8 elements is cheaper
 // than an FFT call). Peaks are refined by a parabola through the dB values of the three bins
 // around the maximum.
-// Capon/MVDR: P(s) = 1 / (a(s)^H R^-1 a(s)) with R the element covariance of the range bin.
+// Capon/MVDR: P(s) = 1 / (a(s)^H R^-1 a(s)) with R the element covariance of the range bin
+// (see capon_doppler_span).
 // Equal-Doppler targets at one range are coherent, so R is spatially smoothed (subarrays of
 // `capon_subarray` elements) and forward-backward averaged before diagonal loading.
 // Multi-object beamforming: every local maximum within `multi_peak_db` of the strongest one
@@ -37,6 +38,11 @@ struct AngleParams {
   double capon_loading = 0.01;  // diagonal loading, fraction of the mean element power
   int capon_subarray = 0;       // spatial smoothing subarray size; 0 = elements - 2 (min 2)
   bool capon_forward_backward = true;  // forward-backward averaging of the covariance
+  // Capon snapshots: the Doppler bins within +-span of the detection (the chirps of the range
+  // bin band-passed around the detection's velocity, so that targets at the same range but
+  // other velocities do not show up as extra angles); 0 = all Doppler bins, i.e. every chirp
+  // of the range bin (by Parseval). [bins]
+  int capon_doppler_span = 4;
 };
 
 struct AnglePeak {

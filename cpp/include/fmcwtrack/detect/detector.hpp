@@ -68,6 +68,8 @@ class Detector {
   };
   static bool stronger(const Peak& a, const Peak& b) noexcept;
   const cfloat* covariance(int k) noexcept;  // [V][V] of range bin k (cached per frame)
+  // [V][V] over Doppler bins d-span..d+span of range bin k, into out.
+  void local_covariance(int k, int d, int span, cfloat* out) const noexcept;
 
   RadarConfig radar_;
   DetectorParams params_;
