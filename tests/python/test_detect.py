@@ -228,10 +228,7 @@ def test_cfar_is_scale_invariant(scale, seed, kind, mode):
 
 
 def test_cfar_doppler_wraps_and_range_does_not():
-    power = np.ones((40, 32), np.float32)
-    power[10, 0] = 1000.0  # a target at Doppler bin 0 raises the noise of bins 30, 31 (wrap)
-    p = DetectParams(
-        cfar_mode="cross",
+    kw = dict(
         cfar_window_range=4,
         cfar_guard_range=1,
         cfar_window_doppler=4,
@@ -239,11 +236,26 @@ def test_cfar_doppler_wraps_and_range_does_not():
         cfar_threshold="offset",
         cfar_threshold_db=3.0,
     )
-    mask, noise = cfar(power, 1, p)
+    power = np.ones((40, 32), np.float32)
+    power[10, 0] = 1000.0
+    mask, noise = cfar(power, 1, DetectParams(cfar_mode="2d", **kw))
     assert mask[10, 0] and mask.sum() == 1
     assert noise[10, 28] > 10 and noise[10, 27] < 2  # bins 28..30 train on bin 0 across the wrap
-    mask, noise = cfar(np.ones((40, 32), np.float32), 1, p)
-    assert np.isfinite(noise).all() and noise[0].min() == pytest.approx(1.0)  # edge: cut window
+    # Cross mode: a weaker cell 3 bins across the wrap is masked by the strong one...
+    power[10, 29] = 30.0
+    mask, _ = cfar(power, 1, DetectParams(cfar_mode="cross", **kw))
+    assert mask[10, 0] and not mask[10, 29]
+    # ...but passes on its own.
+    power[10, 0] = 1.0
+    mask, _ = cfar(power, 1, DetectParams(cfar_mode="cross", **kw))
+    assert mask[10, 29] and mask.sum() == 1
+    # Range does not wrap: at the first and last bins the window is cut, never wrapped.
+    power = np.ones((40, 32), np.float32)
+    power[39, 5] = 1000.0
+    for mode in ("2d", "cross"):
+        mask, noise = cfar(power, 1, DetectParams(cfar_mode=mode, **kw))
+        assert mask[39, 5] and np.isfinite(noise).all()
+        assert noise[0, 5] == pytest.approx(1.0) and noise[2, 5] == pytest.approx(1.0)
 
 
 def test_pooling_keeps_one_peak_per_neighbourhood(radar):

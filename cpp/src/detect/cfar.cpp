@@ -162,7 +162,6 @@ Status Cfar::configure(int range_bins, int doppler_bins, int elements, const Cfa
   prefix_guard_.assign(pre, 0.0);
   lead_.assign(static_cast<std::size_t>(L_), 0.0f);
   lag_.assign(static_cast<std::size_t>(L_), 0.0f);
-  ext_.assign(static_cast<std::size_t>(L_ + 2 * wd), 0.0f);
   row_prefix_.assign(static_cast<std::size_t>(L_ + 2 * wd + 1), 0.0);
   os_buf_.assign(static_cast<std::size_t>(max_cells), 0.0f);
   noise_range_.assign(map, 0.0f);
@@ -358,59 +357,45 @@ std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* no
       }
     }
   }
-  // Pass 2: Doppler axis (wrapping) on an extended copy of each row.
+  // Pass 2: Doppler axis (wrapping), only at cells that passed along range (a few percent).
   const int dcells = 2 * (wd - gd), half = wd - gd;
   const float sd_all = static_cast<float>(scale_for(dcells));
   const float sd_half = static_cast<float>(scale_for(half));
-  float* ext = ext_.data();
+  const float inv_all = 1.0f / static_cast<float>(dcells);
+  const float inv_half = 1.0f / static_cast<float>(half);
   std::size_t hits = 0;
   for (int k = 0; k < N; ++k) {
     const float* p = power + static_cast<std::size_t>(k) * Ls;
-    for (int j = 0; j < L + 2 * wd; ++j) {
-      int src = (j - wd) % L;
-      if (src < 0) src += L;
-      ext[j] = p[src];
-    }
-    float* nz = noise + static_cast<std::size_t>(k) * Ls;
-    const float* nr = noise_range_.data() + static_cast<std::size_t>(k) * Ls;
     std::uint8_t* h = hit + static_cast<std::size_t>(k) * Ls;
-    if (type == CfarType::kOs) {
-      for (int d = 0; d < L; ++d) {
+    std::memcpy(noise + static_cast<std::size_t>(k) * Ls,
+                noise_range_.data() + static_cast<std::size_t>(k) * Ls, Ls * sizeof(float));
+    for (int d = 0; d < L; ++d) {
+      if (h[d] == 0) continue;
+      float est, scale;
+      if (type == CfarType::kOs) {
         int c = 0;
         for (int j = gd + 1; j <= wd; ++j) {
-          os_buf_[static_cast<std::size_t>(c++)] = ext[d + wd - j];
-          os_buf_[static_cast<std::size_t>(c++)] = ext[d + wd + j];
+          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d - j + L) % L)];
+          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d + j) % L)];
         }
-        const float est = os_value(os_buf_.data(), c);
-        nz[d] = 0.5f * (est + nr[d]);
-        h[d] = (h[d] != 0 && p[d] > sd_all * est) ? 1 : 0;
-        hits += h[d];
-      }
-      continue;
-    }
-    for (int d = 0; d < L; ++d) sl[d] = sg[d] = 0.0f;
-    for (int j = gd + 1; j <= wd; ++j) {
-      const float* a = ext + wd - j;
-      const float* b = ext + wd + j;
-      for (int d = 0; d < L; ++d) {
-        sl[d] += a[d];
-        sg[d] += b[d];
-      }
-    }
-    const float inv_all = 1.0f / static_cast<float>(dcells),
-                inv_half = 1.0f / static_cast<float>(half);
-    for (int d = 0; d < L; ++d) {
-      float est, scale;
-      if (type == CfarType::kCa) {
-        est = (sl[d] + sg[d]) * inv_all;
+        est = os_value(os_buf_.data(), c);
         scale = sd_all;
       } else {
-        const float ml = sl[d] * inv_half, mg = sg[d] * inv_half;
-        est = type == CfarType::kGo ? std::max(ml, mg) : std::min(ml, mg);
-        scale = sd_half;
+        float a = 0.0f, b = 0.0f;
+        for (int j = gd + 1; j <= wd; ++j) {
+          a += p[static_cast<std::size_t>((d - j + L) % L)];
+          b += p[static_cast<std::size_t>((d + j) % L)];
+        }
+        if (type == CfarType::kCa) {
+          est = (a + b) * inv_all;
+          scale = sd_all;
+        } else {
+          const float ml = a * inv_half, mg = b * inv_half;
+          est = type == CfarType::kGo ? std::max(ml, mg) : std::min(ml, mg);
+          scale = sd_half;
+        }
       }
-      nz[d] = 0.5f * (est + nr[d]);
-      h[d] = (h[d] != 0 && p[d] > scale * est) ? 1 : 0;
+      h[d] = p[d] > scale * est ? 1 : 0;
       hits += h[d];
     }
   }

@@ -65,7 +65,8 @@ class Cfar {
   Status configure(int range_bins, int doppler_bins, int elements, const CfarParams& params);
 
   // power: [range][doppler] linear. Writes hit[k*L+d] (0/1) and noise[k*L+d] (the noise
-  // estimate, linear) for every cell. Returns the number of hits.
+  // estimate, linear; in kCross mode the range-axis estimate) for every cell. Returns the
+  // number of hits.
   std::size_t process(const float* power, std::uint8_t* hit, float* noise) noexcept;
 
   const CfarParams& params() const noexcept { return params_; }
@@ -87,9 +88,9 @@ class Cfar {
   std::vector<double> row_guard_;
   std::vector<double> prefix_out_;  // [(k+1)][d]: prefix over range of row_out_
   std::vector<double> prefix_guard_;
-  std::vector<double> prefix_power_;     // [(k+1)][d]: prefix over range of power
-  std::vector<double> row_prefix_;       // one extended Doppler row prefix (wrap)
-  std::vector<float> lead_, lag_, ext_;  // cross mode scratch rows
+  std::vector<double> prefix_power_;  // [(k+1)][d]: prefix over range of power
+  std::vector<double> row_prefix_;    // one extended Doppler row prefix (wrap)
+  std::vector<float> lead_, lag_;     // cross mode scratch rows
   std::vector<float> os_buf_;
   std::vector<float> noise_range_;  // [k][d] cross mode: range-axis noise
 };
