@@ -17,13 +17,15 @@ import os
 import pathlib
 import sys
 
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")  # one core, before numpy is imported
+
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parents[1] / "python"))
 
-from _common import emit, measure, parser, row  # noqa: E402  (sets the thread env first)
-
 import numpy as np  # noqa: E402
+from _common import emit, measure, parser, row  # noqa: E402
 
 import fmcwtrack  # noqa: E402
 from fmcwtrack import _core  # noqa: E402
@@ -44,7 +46,7 @@ def scene(cfg, count, seed=0):
 
 def openradar_chain():
     """OpenRadar (pip install openradar, imported as mmwave), as in its own demo."""
-    np.complex = complex  # removed in NumPy 2; gen_steering_vec still uses it
+    np.complex = complex  # noqa: NPY001 - removed in NumPy 2; gen_steering_vec uses it
     import mmwave.dsp as dsp
     from mmwave.dsp.utils import Window
 
@@ -106,8 +108,10 @@ def main() -> int:
     stats = det_fft.stats
     det_capon.process(cube)
     cstats = det_capon.stats
-    desc = (f"AWR1642 frame, {stats['cfar_hits']} CFAR hits -> {stats['peaks']} peaks -> "
-            f"{stats['detections']} detections")
+    desc = (
+        f"AWR1642 frame, {stats['cfar_hits']} CFAR hits -> {stats['peaks']} peaks -> "
+        f"{stats['detections']} detections"
+    )
 
     t_bare = measure(lambda: bare.transform(cube), repeat=repeat)
     t_fft = measure(lambda: det_fft.process(cube), repeat=repeat)
@@ -116,32 +120,60 @@ def main() -> int:
         chain, chain_name = openradar_chain()
         chain(cube)
     except Exception as e:  # noqa: BLE001 - any failure of the optional peer means "stand in"
-        print(f"OpenRadar unavailable ({type(e).__name__}: {e}); using the numpy stand-in",
-              file=sys.stderr)
+        print(
+            f"OpenRadar unavailable ({type(e).__name__}: {e}); using the numpy stand-in",
+            file=sys.stderr,
+        )
         chain, chain_name = numpy_chain()
     n_chain = len(chain(cube)[0])
     t_chain = measure(lambda: chain(cube), repeat=max(3, repeat // 10))
 
     rng = np.random.default_rng(1)
-    sc50 = scatterers(rng.uniform(1, 30, 50), rng.uniform(-8, 8, 50),
-                      rng.uniform(-1, 1, 50), rng.standard_normal(50) + 1j)
-    t_syn = measure(lambda: synthesize_cube(cfg, sc50, noise_std=1.0, rng=rng),
-                    repeat=max(3, repeat // 4))
+    sc50 = scatterers(
+        rng.uniform(1, 30, 50),
+        rng.uniform(-8, 8, 50),
+        rng.uniform(-1, 1, 50),
+        rng.standard_normal(50) + 1j,
+    )
+    t_syn = measure(
+        lambda: synthesize_cube(cfg, sc50, noise_std=1.0, rng=rng), repeat=max(3, repeat // 4)
+    )
 
     rows = [
-        row("detect: process() FFT beamforming", desc, t_fft,
-            "bare windowed FFTW range+Doppler FFT (same cube)", t_bare,
+        row(
+            "detect: process() FFT beamforming",
+            desc,
+            t_fft,
+            "bare windowed FFTW range+Doppler FFT (same cube)",
+            t_bare,
             goal="<= 1.5 ms and ratio >= 0.5 (within 2x)",
             met=t_fft["median_ms"] <= 1.5 and t_bare["median_ms"] / t_fft["median_ms"] >= 0.5,
-            note=f"FFT backend: {_core.fft_backend}"),
-        row("detect: process() vs OpenRadar", desc, t_fft, chain_name, t_chain,
-            goal="ratio >= 10", met=t_chain["median_ms"] / t_fft["median_ms"] >= 10,
-            note=f"{n_chain} CFAR detections in the reference chain"),
-        row("detect: process() Capon on every detected range bin",
+            note=f"FFT backend: {_core.fft_backend}",
+        ),
+        row(
+            "detect: process() vs OpenRadar",
+            desc,
+            t_fft,
+            chain_name,
+            t_chain,
+            goal="ratio >= 10",
+            met=t_chain["median_ms"] / t_fft["median_ms"] >= 10,
+            note=f"{n_chain} CFAR detections in the reference chain",
+        ),
+        row(
+            "detect: process() Capon on every detected range bin",
             f"same frame, {cstats['peaks']} peaks -> {cstats['detections']} detections",
-            t_capon, goal="<= 3 ms", met=t_capon["median_ms"] <= 3.0),
-        row("sim: synthesize_cube, 50 scatterers + noise", "AWR1642 frame", t_syn,
-            goal="<= 50 ms", met=t_syn["median_ms"] <= 50.0),
+            t_capon,
+            goal="<= 3 ms",
+            met=t_capon["median_ms"] <= 3.0,
+        ),
+        row(
+            "sim: synthesize_cube, 50 scatterers + noise",
+            "AWR1642 frame",
+            t_syn,
+            goal="<= 50 ms",
+            met=t_syn["median_ms"] <= 50.0,
+        ),
     ]
     emit(rows, args, extra={"threads": os.environ.get("OMP_NUM_THREADS")})
     return 0
