@@ -32,6 +32,22 @@ from fmcwtrack import _core  # noqa: E402
 from fmcwtrack.sim.adc import scatterers, synthesize_cube  # noqa: E402
 
 
+def interleaved(fns, repeat):
+    """measure()-style dicts for each of ``fns``, timed round-robin."""
+    import statistics
+    import time
+
+    for fn in fns:
+        fn()
+    times = [[] for _ in fns]
+    for _ in range(repeat):
+        for fn, t in zip(fns, times, strict=True):
+            t0 = time.perf_counter()
+            fn()
+            t.append((time.perf_counter() - t0) * 1e3)
+    return [{"median_ms": statistics.median(t), "min_ms": min(t), "n": len(t)} for t in times]
+
+
 def scene(cfg, count, seed=0):
     rng = np.random.default_rng(seed)
     vmax = cfg.max_velocity_m_per_s
@@ -98,7 +114,7 @@ def numpy_chain():
 
 def main() -> int:
     args = parser(__doc__).parse_args()
-    repeat = 5 if args.quick else 60
+    repeat = 5 if args.quick else 200
     cfg = fmcwtrack.RadarConfig.default()
     cube = scene(cfg, 60 if args.quick else 270)
     det_fft = fmcwtrack.Detector(cfg, dict(angle_method="fft"))
@@ -113,9 +129,15 @@ def main() -> int:
         f"{stats['detections']} detections"
     )
 
-    t_bare = measure(lambda: bare.transform(cube), repeat=repeat)
-    t_fft = measure(lambda: det_fft.process(cube), repeat=repeat)
-    t_capon = measure(lambda: det_capon.process(cube), repeat=repeat)
+    # Interleaved, so that the load of other jobs on a shared machine hits all three alike.
+    t_bare, t_fft, t_capon = interleaved(
+        [
+            lambda: bare.transform(cube),
+            lambda: det_fft.process(cube),
+            lambda: det_capon.process(cube),
+        ],
+        repeat=repeat,
+    )
     try:
         chain, chain_name = openradar_chain()
         chain(cube)
