@@ -303,3 +303,49 @@ def test_amplitude_is_db_of_integrated_cell_power(radar):
         cells[key] = max(cells.get(key, -1e9), float(d["amplitude"]))
     for (k, dbin), amp in cells.items():
         assert amp == pytest.approx(10 * np.log10(power[k, dbin]), abs=1e-3)
+
+
+def test_stage_range_doppler_matches_detector(radar):
+    from fmcwtrack.detect import range_doppler
+
+    cube = cube_for(radar, FOUR, seed=13)
+    det = Detector(radar)
+    det.process(cube)
+    spec, db = range_doppler(radar, cube)
+    assert np.array_equal(spec, det.spectrum())
+    assert np.array_equal(db, det.range_doppler_map())
+
+
+def test_fft_angle_spectrum_is_the_zero_padded_fft():
+    from fmcwtrack.detect import angle_spectrum, estimate_angles
+
+    rng = np.random.default_rng(14)
+    y = (rng.standard_normal(8) + 1j * rng.standard_normal(8)).astype(np.complex64)
+    ours = angle_spectrum(y)
+    ref = np.abs(np.fft.fft(y.astype(complex), 64)) ** 2  # bin q <-> sin = 2q/64
+    ref = np.fft.fftshift(ref)  # grid index i <-> sin = 2(i - 32)/64
+    np.testing.assert_allclose(ours, 10 * np.log10(ref), atol=1e-3)
+    s = np.sin(np.deg2rad(23.0))
+    y = np.exp(1j * np.pi * np.arange(8) * s).astype(np.complex64)
+    (peak,) = estimate_angles(y)
+    assert peak[0] == pytest.approx(s, abs=0.01) and peak[1] == 0.0
+
+
+def test_capon_spectrum_matches_a_numpy_mvdr():
+    from fmcwtrack.detect import angle_spectrum
+
+    rng = np.random.default_rng(15)
+    x = rng.standard_normal((8, 40)) + 1j * rng.standard_normal((8, 40))
+    r = (x @ x.conj().T / 40).astype(np.complex64)
+    p = DetectParams(angle_method="capon", capon_subarray=6, capon_loading=0.05)
+    ours = angle_spectrum(r, p)
+    # Independent reference: smoothing over 3 subarrays, forward-backward, loading, MVDR.
+    rs = sum(r[q : q + 6, q : q + 6].astype(complex) for q in range(3)) / 3
+    j = np.eye(6)[::-1]
+    rs = 0.5 * (rs + j @ rs.conj() @ j)
+    rs += 0.05 * np.trace(rs).real / 6 * np.eye(6)
+    inv = np.linalg.inv(rs)
+    sn = angle_grid(p)
+    a = np.exp(1j * np.pi * np.arange(6)[:, None] * sn[None, :])
+    ref = 1.0 / np.einsum("ik,ij,jk->k", a.conj(), inv, a).real
+    np.testing.assert_allclose(ours, 10 * np.log10(ref), atol=1e-3)

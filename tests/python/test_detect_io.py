@@ -212,3 +212,19 @@ def test_cli_detect_writes_the_detections_schema(tmp_path, radar, capsys):
     assert main(["detect", str(cap), "--params", str(params), "-o", str(tmp_path / "x.csv")]) == 2
     assert "cfar_guard_range" in capsys.readouterr().err
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_cli_iq_swap_flag_reads_swapped_captures(tmp_path, radar):
+    cube = four_cube(radar, 4)
+    cap = tmp_path / "swapped.bin"
+    write_dca1000(cap, [cube], radar, iq_swap=True)
+    good, bad = tmp_path / "good.csv", tmp_path / "bad.csv"
+    assert main(["detect", str(cap), "--iq-swap", "-o", str(good)]) == 0
+    assert main(["detect", str(cap), "--no-iq-swap", "-o", str(bad)]) == 0
+    got = read_detections(good)
+    assert got.size == 4
+    np.testing.assert_allclose(
+        np.sort(got["range"]), np.sort(Detector(radar).process(cube)["range"]), atol=0.02
+    )
+    swapped = read_detections(bad)  # unswapped reading sees j*conj(cube): another scene
+    assert not np.allclose(np.sort(swapped["velocity"]), np.sort(got["velocity"]), atol=0.05)
