@@ -47,8 +47,8 @@ class Detector {
   void make_frame(DetectionFrame* frame) const;
 
   // One frame: `cube` of `count` complex samples in (chirp, rx, sample) order. Detections come
-  // strongest cell first. A wrong size or an unsized frame returns an error and writes nothing;
-  // non-finite samples are replaced by 0 and counted in the stats.
+  // strongest cell first. A wrong size returns an error and leaves `out` empty (an unsized
+  // frame is an error too); non-finite samples are replaced by 0 and counted in the stats.
   Status process(const cfloat* cube, std::size_t count, DetectionFrame* out) noexcept;
 
   const RangeDoppler& range_doppler() const noexcept { return rd_; }
