@@ -4,7 +4,7 @@
 namespace fmcwtrack {
 
 struct Plot {
-  float x_m = 0.0f;           // radar frame (core/units_and_frames.hpp)
+  float x_m = 0.0f;  // radar frame (core/units_and_frames.hpp)
   float y_m = 0.0f;
   float amplitude_db = 0.0f;  // A
   float velocity_mps = 0.0f;  // V, radial, positive receding (ego-compensated when moving)

@@ -1,0 +1,347 @@
+#include "fmcwtrack/cluster/dbscan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fmcwtrack {
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+constexpr std::int32_t kUnassigned = -2;
+
+bool finite_plot(const Plot& p) noexcept {
+  return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.amplitude_db) &&
+         std::isfinite(p.velocity_mps);
+}
+
+// >= 0 and not NaN (infinity allowed: a gate that never closes).
+bool non_negative(float v) noexcept { return v >= 0.0f; }
+bool finite_non_negative(float v) noexcept { return std::isfinite(v) && v >= 0.0f; }
+
+}  // namespace
+
+Status ClusterParams::validate() const noexcept {
+  if (!std::isfinite(eps_m) || !(eps_m > 0.0f))
+    return Status::invalid("eps_m", "must be > 0 and finite");
+  if (min_pts < 1) return Status::invalid("min_pts", "must be >= 1");
+  if (!non_negative(amplitude_threshold_db))
+    return Status::invalid("amplitude_threshold_db", "must be >= 0");
+  if (!non_negative(velocity_threshold_mps))
+    return Status::invalid("velocity_threshold_mps", "must be >= 0");
+  if (mode != ClusterMode::kPaper && mode != ClusterMode::kStandard)
+    return Status::invalid("mode", "must be paper or standard");
+  if (gate_reference != GateReference::kReaching && gate_reference != GateReference::kSeed)
+    return Status::invalid("gate_reference", "must be reaching or seed");
+  if (mode == ClusterMode::kPaper && amplitude_gate && amplitude_threshold_db == 0.0f)
+    return Status::invalid("amplitude_threshold_db",
+                           "must be > 0 while amplitude_gate is on (a zero gate joins nothing)");
+  if (mode == ClusterMode::kPaper && velocity_gate && velocity_threshold_mps == 0.0f)
+    return Status::invalid("velocity_threshold_mps",
+                           "must be > 0 while velocity_gate is on (a zero gate joins nothing)");
+  if (min_strong_cluster_size < 1)
+    return Status::invalid("min_strong_cluster_size", "must be >= 1");
+  if (!finite_non_negative(velocity_scale_s))
+    return Status::invalid("velocity_scale_s", "must be >= 0 and finite");
+  if (!finite_non_negative(min_box_range_m))
+    return Status::invalid("min_box_range_m", "must be >= 0 and finite");
+  if (!finite_non_negative(min_box_azimuth_rad))
+    return Status::invalid("min_box_azimuth_rad", "must be >= 0 and finite");
+  return Status::ok();
+}
+
+Status Clusterer::configure(const ClusterCapacity& capacity, const ClusterParams& params) {
+  configured_ = false;
+  if (capacity.max_plots < 1) return Status::invalid("max_plots", "must be >= 1");
+  if (capacity.max_clusters < 1) return Status::invalid("max_clusters", "must be >= 1");
+  FMCWTRACK_RETURN_IF_ERROR(params.validate());
+  FMCWTRACK_RETURN_IF_ERROR(grid_.configure(capacity.max_plots));
+  const std::size_t n = capacity.max_plots;
+  wx_.assign(n, 0.0);
+  wy_.assign(n, 0.0);
+  worig_.assign(n, 0);
+  sx_.assign(n, 0.0);
+  sy_.assign(n, 0.0);
+  sz_.assign(n, 0.0);
+  sv_.assign(n, 0.0f);
+  sa_.assign(n, 0.0f);
+  core_.assign(n, 0);
+  label_.assign(n, -1);
+  claimer_.assign(n, kNone);
+  claim_d2_.assign(n, 0.0);
+  stack_.assign(n, 0);
+  seeds_.assign(n, 0);
+  cluster_size_.assign(n, 0);
+  remap_.assign(n, kUnassigned);
+  acc_.assign(capacity.max_clusters, FeatureAccumulator());
+  capacity_ = capacity;
+  params_ = params;
+  configured_ = true;
+  return Status::ok();
+}
+
+Status Clusterer::set_params(const ClusterParams& params) noexcept {
+  FMCWTRACK_RETURN_IF_ERROR(params.validate());
+  params_ = params;
+  return Status::ok();
+}
+
+bool Clusterer::gates_pass(std::uint32_t a, std::uint32_t ref) const noexcept {
+  if (use_vgate_ && !(std::fabs(static_cast<double>(sv_[a]) - sv_[ref]) <
+                      static_cast<double>(params_.velocity_threshold_mps)))
+    return false;
+  if (use_agate_ && !(std::fabs(static_cast<double>(sa_[a]) - sa_[ref]) <
+                      static_cast<double>(params_.amplitude_threshold_db)))
+    return false;
+  return true;
+}
+
+bool Clusterer::key_less(std::uint32_t a, std::uint32_t b) const noexcept {
+  if (sx_[a] != sx_[b]) return sx_[a] < sx_[b];
+  if (sy_[a] != sy_[b]) return sy_[a] < sy_[b];
+  if (sv_[a] != sv_[b]) return sv_[a] < sv_[b];
+  return sa_[a] < sa_[b];
+}
+
+// Canonical seed order: amplitude descending, then (x, y, V) ascending, then input order (which
+// only separates identical plots, so it cannot change the partition).
+bool Clusterer::seed_before(std::uint32_t a, std::uint32_t b) const noexcept {
+  if (sa_[a] != sa_[b]) return sa_[a] > sa_[b];
+  if (key_less(a, b)) return true;
+  if (key_less(b, a)) return false;
+  return worig_[grid_.order()[a]] < worig_[grid_.order()[b]];
+}
+
+// A non-core plot q, within eps of `from` and through the gates, is offered to `label`.
+void Clusterer::consider_border(std::uint32_t q, std::uint32_t from, double d2,
+                                std::int32_t label) noexcept {
+  if (label_[q] < 0) {
+    label_[q] = label;
+    claimer_[q] = from;
+    claim_d2_[q] = d2;
+    return;
+  }
+  if (label_[q] < steal_from_ || claimer_[q] == q) return;  // earlier phase, or a seed
+  if (d2 < claim_d2_[q] || (d2 == claim_d2_[q] && key_less(from, claimer_[q]))) {
+    label_[q] = label;
+    claimer_[q] = from;
+    claim_d2_[q] = d2;
+  }
+}
+
+void Clusterer::grow_core_cluster(std::uint32_t seed, std::int32_t label) noexcept {
+  const bool seed_ref = use_seed_ref_;
+  std::size_t top = 0;
+  label_[seed] = label;
+  claimer_[seed] = seed;
+  claim_d2_[seed] = 0.0;
+  stack_[top++] = seed;
+  while (top > 0) {
+    const std::uint32_t p = stack_[--top];
+    const std::uint32_t ref = seed_ref ? seed : p;
+    const double px = sx_[p], py = sy_[p], pz = sz_[p];
+    int ncells = 0;
+    const std::uint32_t* cells = grid_.neighbour_cells(grid_.cell_of(p), &ncells);
+    for (int c = 0; c < ncells; ++c) {
+      const std::uint32_t end = grid_.cell_end(cells[c]);
+      for (std::uint32_t t = grid_.cell_begin(cells[c]); t < end; ++t) {
+        if (t == p) continue;
+        const double dx = sx_[t] - px, dy = sy_[t] - py, dz = sz_[t] - pz;
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 > eps2_) continue;
+        if (core_[t]) {
+          if (label_[t] >= 0 || !gates_pass(t, ref)) continue;
+          label_[t] = label;
+          claimer_[t] = t;
+          claim_d2_[t] = 0.0;
+          stack_[top++] = t;
+        } else if (gates_pass(t, ref)) {
+          consider_border(t, p, d2, label);
+        }
+      }
+    }
+  }
+}
+
+void Clusterer::grow_strong_cluster(std::uint32_t seed, std::int32_t label) noexcept {
+  label_[seed] = label;
+  claimer_[seed] = seed;
+  claim_d2_[seed] = 0.0;
+  const double px = sx_[seed], py = sy_[seed], pz = sz_[seed];
+  int ncells = 0;
+  const std::uint32_t* cells = grid_.neighbour_cells(grid_.cell_of(seed), &ncells);
+  for (int c = 0; c < ncells; ++c) {
+    const std::uint32_t end = grid_.cell_end(cells[c]);
+    for (std::uint32_t t = grid_.cell_begin(cells[c]); t < end; ++t) {
+      if (t == seed || core_[t]) continue;
+      const double dx = sx_[t] - px, dy = sy_[t] - py, dz = sz_[t] - pz;
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 > eps2_ || !gates_pass(t, seed)) continue;
+      consider_border(t, seed, d2, label);
+    }
+  }
+}
+
+Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) noexcept {
+  if (!configured_) return Status(StatusCode::kNotConfigured, "clusterer", "configure() first");
+  if (out == nullptr) return Status::invalid("out", "is null");
+  if (n > 0 && plots == nullptr) return Status::invalid("plots", "is null");
+  if (out->labels.capacity() < capacity_.max_plots ||
+      out->features.capacity() < capacity_.max_clusters)
+    return Status::invalid("out", "reserve() it with the clusterer's capacity first");
+
+  const bool paper = params_.mode == ClusterMode::kPaper;
+  use_vgate_ = paper && params_.velocity_gate;
+  use_agate_ = paper && params_.amplitude_gate;
+  use_amp_rule_ = paper && params_.amplitude_noise_rule;
+  use_seed_ref_ =
+      paper && (use_vgate_ || use_agate_) && params_.gate_reference == GateReference::kSeed;
+  const double eps = params_.eps_m;
+  eps2_ = eps * eps;
+  alpha_ = params_.velocity_scale_s;
+  const std::size_t min_pts = static_cast<std::size_t>(params_.min_pts);
+
+  ClusterStats& st = out->stats;
+  st = ClusterStats();
+  out->features.clear();
+  st.input_plots = n;
+  const std::size_t m = n < capacity_.max_plots ? n : capacity_.max_plots;
+  if (m < n) {
+    st.plot_overflow = true;
+    st.plots_dropped = n - m;
+  }
+  out->labels.resize_within_capacity(m);
+  std::int32_t* labels = out->labels.data();
+
+  // Finite plots, in input order, and the frame's mean amplitude.
+  std::size_t nw = 0;
+  double sum_a = 0.0;
+  for (std::size_t i = 0; i < m; ++i) {
+    labels[i] = -1;
+    const Plot& p = plots[i];
+    if (!finite_plot(p)) {
+      ++st.skipped_nonfinite;
+      continue;
+    }
+    wx_[nw] = p.x_m;
+    wy_[nw] = p.y_m;
+    worig_[nw] = static_cast<std::uint32_t>(i);
+    sum_a += p.amplitude_db;
+    ++nw;
+  }
+  st.processed_plots = nw;
+  if (nw == 0) return Status::ok();
+  const double mean_a = sum_a / static_cast<double>(nw);
+  st.mean_amplitude_db = static_cast<float>(mean_a);
+
+  if (!grid_.build(wx_.data(), wy_.data(), nw, eps * (1.0 + GridIndex::kCellMargin)))
+    return Status::invalid("eps_m", "grid build failed");  // unreachable: validated
+  const std::uint32_t* order = grid_.order();
+  for (std::size_t s = 0; s < nw; ++s) {
+    const std::uint32_t w = order[s];
+    const Plot& p = plots[worig_[w]];
+    sx_[s] = wx_[w];
+    sy_[s] = wy_[w];
+    sz_[s] = alpha_ * static_cast<double>(p.velocity_mps);
+    sv_[s] = p.velocity_mps;
+    sa_[s] = p.amplitude_db;
+    label_[s] = -1;
+    claimer_[s] = kNone;
+  }
+
+  // Core points: |N(p)| >= min_pts, p included; counting stops at min_pts.
+  std::size_t num_core = 0;
+  for (std::uint32_t s = 0; s < nw; ++s) {
+    const double px = sx_[s], py = sy_[s], pz = sz_[s];
+    int ncells = 0;
+    const std::uint32_t* cells = grid_.neighbour_cells(grid_.cell_of(s), &ncells);
+    std::size_t count = 0;
+    for (int c = 0; c < ncells && count < min_pts; ++c) {
+      const std::uint32_t end = grid_.cell_end(cells[c]);
+      for (std::uint32_t t = grid_.cell_begin(cells[c]); t < end; ++t) {
+        const double dx = sx_[t] - px, dy = sy_[t] - py, dz = sz_[t] - pz;
+        if (dx * dx + dy * dy + dz * dz <= eps2_ && ++count >= min_pts) break;
+      }
+    }
+    core_[s] = count >= min_pts ? 1 : 0;
+    num_core += core_[s];
+  }
+  st.core_plots = num_core;
+
+  // Phase 1: clusters grown from core points.
+  std::int32_t next = 0;
+  steal_from_ = 0;
+  if (use_seed_ref_) {
+    std::size_t ns = 0;
+    for (std::uint32_t s = 0; s < nw; ++s)
+      if (core_[s]) seeds_[ns++] = s;
+    std::sort(seeds_.begin(), seeds_.begin() + static_cast<std::ptrdiff_t>(ns),
+              [this](std::uint32_t a, std::uint32_t b) { return seed_before(a, b); });
+    for (std::size_t k = 0; k < ns; ++k)
+      if (label_[seeds_[k]] < 0) grow_core_cluster(seeds_[k], next++);
+  } else {
+    for (std::uint32_t s = 0; s < nw; ++s)
+      if (core_[s] && label_[s] < 0) grow_core_cluster(s, next++);
+  }
+  const std::int32_t first_strong = next;
+
+  // Phase 2 (noise judgment): free, sparse plots with A >= mean A seed clusters of their own.
+  if (use_amp_rule_) {
+    std::size_t ns = 0;
+    for (std::uint32_t s = 0; s < nw; ++s)
+      if (!core_[s] && label_[s] < 0 && static_cast<double>(sa_[s]) >= mean_a) seeds_[ns++] = s;
+    std::sort(seeds_.begin(), seeds_.begin() + static_cast<std::ptrdiff_t>(ns),
+              [this](std::uint32_t a, std::uint32_t b) { return seed_before(a, b); });
+    steal_from_ = first_strong;
+    for (std::size_t k = 0; k < ns; ++k)
+      if (label_[seeds_[k]] < 0) grow_strong_cluster(seeds_[k], next++);
+  }
+
+  // Sizes; strong clusters below the minimum become noise.
+  for (std::int32_t k = 0; k < next; ++k) {
+    cluster_size_[static_cast<std::size_t>(k)] = 0;
+    remap_[static_cast<std::size_t>(k)] = kUnassigned;
+  }
+  for (std::size_t s = 0; s < nw; ++s)
+    if (label_[s] >= 0) ++cluster_size_[static_cast<std::size_t>(label_[s])];
+  for (std::int32_t k = first_strong; k < next; ++k) {
+    if (cluster_size_[static_cast<std::size_t>(k)] < params_.min_strong_cluster_size) {
+      remap_[static_cast<std::size_t>(k)] = -1;
+      ++st.dissolved_clusters;
+    }
+  }
+
+  // Output labels, numbered by first plot in input order; clusters beyond capacity dropped.
+  const auto max_clusters = static_cast<std::int32_t>(capacity_.max_clusters);
+  const std::uint32_t* position = grid_.position();
+  std::int32_t next_out = 0;
+  for (std::size_t w = 0; w < nw; ++w) {
+    const std::int32_t l = label_[position[w]];
+    std::int32_t out_label = -1;
+    if (l >= 0) {
+      std::int32_t& r = remap_[static_cast<std::size_t>(l)];
+      if (r == kUnassigned) r = next_out++;
+      out_label = r;
+    }
+    if (out_label >= max_clusters) {
+      ++st.plots_in_dropped_clusters;
+      out_label = -1;
+    } else if (out_label < 0) {
+      ++st.noise_plots;
+    }
+    labels[worig_[w]] = out_label;
+  }
+  const std::int32_t kept = next_out < max_clusters ? next_out : max_clusters;
+  if (next_out > max_clusters) {
+    st.cluster_overflow = true;
+    st.clusters_dropped = static_cast<std::size_t>(next_out - max_clusters);
+  }
+  st.clusters = static_cast<std::size_t>(kept);
+
+  out->features.resize_within_capacity(static_cast<std::size_t>(kept));
+  compute_features(plots, labels, m, static_cast<std::size_t>(kept), params_.feature_params(),
+                   acc_.data(), out->features.data());
+  return Status::ok();
+}
+
+}  // namespace fmcwtrack
