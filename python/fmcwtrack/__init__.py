@@ -13,3 +13,4 @@ from .errors import FmcwtrackError
 __version__ = _core.__version__
 
 __all__ = ["FmcwtrackError", "RadarConfig", "__version__"]
+from .cluster import ClusterParams, cluster  # noqa: E402
