@@ -71,7 +71,7 @@ class ClusterParams:
         try:
             return from_mapping(cls, mapping, where)
         except _core.StatusError as e:
-            raise FmcwtrackError(f"{where}: {e}") from None
+            raise FmcwtrackError(f"{where}: {str(e).removeprefix('ClusterParams: ')}") from None
 
 
 def _columns(points) -> tuple[np.ndarray, ...]:
