@@ -12,6 +12,7 @@ features)``: int32 labels (-1 noise or skipped), and one row of ``FEATURES_DTYPE
 from __future__ import annotations
 
 import dataclasses
+import threading
 from collections.abc import Mapping
 from typing import Any
 
@@ -28,6 +29,7 @@ FEATURE_FIELDS: tuple[str, ...] = FEATURES_DTYPE.names
 POINT_FIELDS = ("x", "y", "velocity", "amplitude")
 
 _CORE_DEFAULTS = _core.ClusterParams()
+_local = threading.local()
 
 
 def _default(name: str):
@@ -154,8 +156,15 @@ def cluster(points, params: ClusterParams | None = None) -> tuple[np.ndarray, np
     p = params if params is not None else ClusterParams()
     if not isinstance(p, ClusterParams):
         raise FmcwtrackError("params: expected fmcwtrack.ClusterParams")
-    n = max(int(x.shape[0]), 1)
-    labels, features, _ = _core.Clusterer(n, n, p.to_core()).process(x, y, v, a)
+    # A configured core clusterer is kept per thread and reused while the parameters stay the
+    # same and the frame fits, so that a loop of cluster() calls does not reallocate.
+    cached = getattr(_local, "clusterer", None)
+    n = int(x.shape[0])
+    if cached is None or cached[0] != p or cached[1].max_plots < n:
+        cap = max(1024, 1 << max(n - 1, 0).bit_length())
+        cached = (p, _core.Clusterer(cap, cap, p.to_core()))
+        _local.clusterer = cached
+    labels, features, _ = cached[1].process(x, y, v, a)
     return labels, features
 
 

@@ -32,20 +32,23 @@ struct Result {
 };
 
 Result cluster_plots(const std::vector<Plot>& plots, const ClusterParams& params,
-        ClusterCapacity cap = ClusterCapacity{}) {
+                     ClusterCapacity cap = ClusterCapacity{}) {
   Clusterer c;
   EXPECT_TRUE(c.configure(cap, params).is_ok());
   ClusterFrame f;
   f.reserve(cap);
   EXPECT_TRUE(c.process(plots.data(), plots.size(), &f).is_ok());
-  return Result{{f.labels.begin(), f.labels.end()}, {f.features.begin(), f.features.end()}, f.stats};
+  return Result{
+      {f.labels.begin(), f.labels.end()}, {f.features.begin(), f.features.end()}, f.stats};
 }
 
 // Two targets 0.8 m apart (each 3 plots), radial velocities 2 m/s apart.
 std::vector<Plot> two_targets() {
   std::vector<Plot> p;
-  for (int i = 0; i < 3; ++i) p.push_back({0.0f + 0.2f * static_cast<float>(i), 10.0f, 20.0f, 1.0f});
-  for (int i = 0; i < 3; ++i) p.push_back({1.2f + 0.2f * static_cast<float>(i), 10.0f, 20.0f, 3.0f});
+  for (int i = 0; i < 3; ++i)
+    p.push_back({0.0f + 0.2f * static_cast<float>(i), 10.0f, 20.0f, 1.0f});
+  for (int i = 0; i < 3; ++i)
+    p.push_back({1.2f + 0.2f * static_cast<float>(i), 10.0f, 20.0f, 3.0f});
   return p;
 }
 
@@ -184,7 +187,9 @@ TEST(Cluster, PlotOverflowIsFlaggedNeverOverrun) {
 TEST(Cluster, ClusterOverflowIsFlaggedAndDroppedClustersAreNoise) {
   std::vector<Plot> plots;
   for (int k = 0; k < 10; ++k)
-    for (int i = 0; i < 3; ++i) plots.push_back({5.0f * static_cast<float>(k) + 0.1f * static_cast<float>(i), 5.0f, 10.0f, 0.0f});
+    for (int i = 0; i < 3; ++i)
+      plots.push_back(
+          {5.0f * static_cast<float>(k) + 0.1f * static_cast<float>(i), 5.0f, 10.0f, 0.0f});
   const Result r = cluster_plots(plots, standard(0.5f, 2), ClusterCapacity{100, 4});
   EXPECT_TRUE(r.stats.cluster_overflow);
   EXPECT_EQ(r.stats.clusters, 4u);
@@ -382,37 +387,60 @@ TEST(Features, SinglePlotGetsTheResolutionCellBox) {
   EXPECT_FLOAT_EQ(f.area_m2, 4.0f);
 }
 
-TEST(GridIndex, FindsEveryPairWithinRadius) {
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(-3.0, 3.0);
+void check_grid_finds_all_pairs(const std::vector<double>& x, const std::vector<double>& y,
+                                double r, bool expect_dense) {
   GridIndex g;
-  ASSERT_TRUE(g.configure(500).is_ok());
-  std::vector<double> x(500), y(500);
-  for (int i = 0; i < 500; ++i) {
-    x[i] = u(rng);
-    y[i] = u(rng);
-  }
-  // Include exact-distance ties along the axes.
-  x[1] = x[0] + 0.5;
-  y[1] = y[0];
-  const double r = 0.5;
-  ASSERT_TRUE(g.build(x.data(), y.data(), 500, r * (1.0 + GridIndex::kCellMargin)));
-  for (std::uint32_t i = 0; i < 500; ++i) {
+  ASSERT_TRUE(g.configure(x.size()).is_ok());
+  ASSERT_TRUE(g.build(x.data(), y.data(), x.size(), r * (1.0 + GridIndex::kCellMargin)));
+  EXPECT_EQ(g.dense(), expect_dense);
+  for (std::uint32_t i = 0; i < x.size(); ++i) {
     std::set<std::uint32_t> found;
-    const std::uint32_t s = g.position()[i];
-    int nc = 0;
-    const std::uint32_t* cells = g.neighbour_cells(g.cell_of(s), &nc);
-    for (int c = 0; c < nc; ++c)
-      for (std::uint32_t t = g.cell_begin(cells[c]); t < g.cell_end(cells[c]); ++t)
-        found.insert(g.order()[t]);
-    for (std::uint32_t j = 0; j < 500; ++j) {
+    std::uint32_t b[GridIndex::kMaxRuns], e[GridIndex::kMaxRuns];
+    const int runs = g.neighbour_runs(g.position()[i], b, e);
+    for (int k = 0; k < runs; ++k)
+      for (std::uint32_t t = b[k]; t < e[k]; ++t) found.insert(g.order()[t]);
+    for (std::uint32_t j = 0; j < x.size(); ++j) {
       const double dx = x[i] - x[j], dy = y[i] - y[j];
       if (dx * dx + dy * dy <= r * r) {
         EXPECT_TRUE(found.count(j)) << i << " " << j;
       }
     }
   }
-  EXPECT_FALSE(g.build(x.data(), y.data(), 501, r));
+  EXPECT_FALSE(g.build(x.data(), y.data(), x.size() + 1, r));
+}
+
+TEST(GridIndex, FindsEveryPairWithinRadiusDenseAndHashed) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::vector<double> x(500), y(500);
+  for (int i = 0; i < 500; ++i) {
+    x[i] = u(rng);
+    y[i] = u(rng);
+  }
+  x[1] = x[0] + 0.5;  // exact-distance ties along the axes
+  y[1] = y[0];
+  x[3] = x[2];
+  y[3] = y[2] - 0.5;
+  check_grid_finds_all_pairs(x, y, 0.5, true);
+  x[4] = 1e7;  // one far outlier: the bounding box is too large for a dense grid
+  x[5] = 1e7 + 0.25;
+  y[5] = y[4];
+  check_grid_finds_all_pairs(x, y, 0.5, false);
+  x[6] = 1e30;  // beyond the clamp
+  x[7] = -1e30;
+  check_grid_finds_all_pairs(x, y, 0.5, false);
+}
+
+TEST(Cluster, DenseAndHashedGridsGiveTheSameClusters) {
+  std::mt19937 rng(21);
+  auto plots = random_scene(rng, 800);
+  const Result a = cluster_plots(plots, ClusterParams{});
+  plots.push_back({5e6f, 5e6f, 1.0f, 0.0f});  // forces the hashed layout
+  const Result b = cluster_plots(plots, ClusterParams{});
+  ASSERT_EQ(b.labels.size(), a.labels.size() + 1);
+  EXPECT_EQ(b.labels.back(), -1);
+  EXPECT_TRUE(std::equal(a.labels.begin(), a.labels.end(), b.labels.begin()));
+  EXPECT_EQ(a.stats.clusters, b.stats.clusters);
 }
 
 }  // namespace

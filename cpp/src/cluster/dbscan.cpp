@@ -86,23 +86,6 @@ Status Clusterer::set_params(const ClusterParams& params) noexcept {
   return Status::ok();
 }
 
-bool Clusterer::gates_pass(std::uint32_t a, std::uint32_t ref) const noexcept {
-  if (use_vgate_ && !(std::fabs(static_cast<double>(sv_[a]) - sv_[ref]) <
-                      static_cast<double>(params_.velocity_threshold_mps)))
-    return false;
-  if (use_agate_ && !(std::fabs(static_cast<double>(sa_[a]) - sa_[ref]) <
-                      static_cast<double>(params_.amplitude_threshold_db)))
-    return false;
-  return true;
-}
-
-bool Clusterer::key_less(std::uint32_t a, std::uint32_t b) const noexcept {
-  if (sx_[a] != sx_[b]) return sx_[a] < sx_[b];
-  if (sy_[a] != sy_[b]) return sy_[a] < sy_[b];
-  if (sv_[a] != sv_[b]) return sv_[a] < sv_[b];
-  return sa_[a] < sa_[b];
-}
-
 // Canonical seed order: amplitude descending, then (x, y, V) ascending, then input order (which
 // only separates identical plots, so it cannot change the partition).
 bool Clusterer::seed_before(std::uint32_t a, std::uint32_t b) const noexcept {
@@ -140,17 +123,17 @@ void Clusterer::grow_core_cluster(std::uint32_t seed, std::int32_t label) noexce
     const std::uint32_t p = stack_[--top];
     const std::uint32_t ref = seed_ref ? seed : p;
     const double px = sx_[p], py = sy_[p], pz = sz_[p];
-    int ncells = 0;
-    const std::uint32_t* cells = grid_.neighbour_cells(grid_.cell_of(p), &ncells);
-    for (int c = 0; c < ncells; ++c) {
-      const std::uint32_t end = grid_.cell_end(cells[c]);
-      for (std::uint32_t t = grid_.cell_begin(cells[c]); t < end; ++t) {
-        if (t == p) continue;
+    std::uint32_t rb[GridIndex::kMaxRuns], re[GridIndex::kMaxRuns];
+    const int nruns = grid_.neighbour_runs(p, rb, re);
+    for (int c = 0; c < nruns; ++c) {
+      const std::uint32_t end = re[c];
+      for (std::uint32_t t = rb[c]; t < end; ++t) {
+        if (core_[t] && label_[t] >= 0) continue;  // also skips p itself
         const double dx = sx_[t] - px, dy = sy_[t] - py, dz = sz_[t] - pz;
         const double d2 = dx * dx + dy * dy + dz * dz;
         if (d2 > eps2_) continue;
         if (core_[t]) {
-          if (label_[t] >= 0 || !gates_pass(t, ref)) continue;
+          if (!gates_pass(t, ref)) continue;
           label_[t] = label;
           claimer_[t] = t;
           claim_d2_[t] = 0.0;
@@ -168,11 +151,11 @@ void Clusterer::grow_strong_cluster(std::uint32_t seed, std::int32_t label) noex
   claimer_[seed] = seed;
   claim_d2_[seed] = 0.0;
   const double px = sx_[seed], py = sy_[seed], pz = sz_[seed];
-  int ncells = 0;
-  const std::uint32_t* cells = grid_.neighbour_cells(grid_.cell_of(seed), &ncells);
-  for (int c = 0; c < ncells; ++c) {
-    const std::uint32_t end = grid_.cell_end(cells[c]);
-    for (std::uint32_t t = grid_.cell_begin(cells[c]); t < end; ++t) {
+  std::uint32_t rb[GridIndex::kMaxRuns], re[GridIndex::kMaxRuns];
+  const int nruns = grid_.neighbour_runs(seed, rb, re);
+  for (int c = 0; c < nruns; ++c) {
+    const std::uint32_t end = re[c];
+    for (std::uint32_t t = rb[c]; t < end; ++t) {
       if (t == seed || core_[t]) continue;
       const double dx = sx_[t] - px, dy = sy_[t] - py, dz = sz_[t] - pz;
       const double d2 = dx * dx + dy * dy + dz * dz;
@@ -253,12 +236,12 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
   std::size_t num_core = 0;
   for (std::uint32_t s = 0; s < nw; ++s) {
     const double px = sx_[s], py = sy_[s], pz = sz_[s];
-    int ncells = 0;
-    const std::uint32_t* cells = grid_.neighbour_cells(grid_.cell_of(s), &ncells);
+    std::uint32_t rb[GridIndex::kMaxRuns], re[GridIndex::kMaxRuns];
+    const int nruns = grid_.neighbour_runs(s, rb, re);
     std::size_t count = 0;
-    for (int c = 0; c < ncells && count < min_pts; ++c) {
-      const std::uint32_t end = grid_.cell_end(cells[c]);
-      for (std::uint32_t t = grid_.cell_begin(cells[c]); t < end; ++t) {
+    for (int c = 0; c < nruns && count < min_pts; ++c) {
+      const std::uint32_t end = re[c];
+      for (std::uint32_t t = rb[c]; t < end; ++t) {
         const double dx = sx_[t] - px, dy = sy_[t] - py, dz = sz_[t] - pz;
         if (dx * dx + dy * dy + dz * dz <= eps2_ && ++count >= min_pts) break;
       }

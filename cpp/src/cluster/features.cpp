@@ -6,23 +6,6 @@
 
 namespace fmcwtrack {
 
-void FeatureAccumulator::add(const Plot& p) noexcept {
-  if (count == 0) {
-    min_x = max_x = p.x_m;
-    min_y = max_y = p.y_m;
-  } else {
-    if (p.x_m < min_x) min_x = p.x_m;
-    if (p.x_m > max_x) max_x = p.x_m;
-    if (p.y_m < min_y) min_y = p.y_m;
-    if (p.y_m > max_y) max_y = p.y_m;
-  }
-  sum_x += p.x_m;
-  sum_y += p.y_m;
-  sum_v += p.velocity_mps;
-  sum_a += p.amplitude_db;
-  ++count;
-}
-
 void apply_min_box_extent(const FeatureParams& params, ClusterFeatures* f) noexcept {
   const double dr = params.min_box_range_m;
   const double cross = static_cast<double>(f->range_m) * params.min_box_azimuth_rad;

@@ -54,6 +54,7 @@
 //   plots_in_dropped_clusters say so. Nothing is ever written past a capacity.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -153,8 +154,23 @@ class Clusterer {
   [[nodiscard]] Status process(const Plot* plots, std::size_t n, ClusterFrame* out) noexcept;
 
  private:
-  bool gates_pass(std::uint32_t a, std::uint32_t ref) const noexcept;
-  bool key_less(std::uint32_t a, std::uint32_t b) const noexcept;
+  // Defined here so that they inline (the core is also built as PIC).
+  bool gates_pass(std::uint32_t a, std::uint32_t ref) const noexcept {
+    if (use_vgate_ && !(std::fabs(static_cast<double>(sv_[a]) - sv_[ref]) <
+                        static_cast<double>(params_.velocity_threshold_mps)))
+      return false;
+    if (use_agate_ && !(std::fabs(static_cast<double>(sa_[a]) - sa_[ref]) <
+                        static_cast<double>(params_.amplitude_threshold_db)))
+      return false;
+    return true;
+  }
+  // (x, y, V, A) lexicographic.
+  bool key_less(std::uint32_t a, std::uint32_t b) const noexcept {
+    if (sx_[a] != sx_[b]) return sx_[a] < sx_[b];
+    if (sy_[a] != sy_[b]) return sy_[a] < sy_[b];
+    if (sv_[a] != sv_[b]) return sv_[a] < sv_[b];
+    return sa_[a] < sa_[b];
+  }
   bool seed_before(std::uint32_t a, std::uint32_t b) const noexcept;
   void consider_border(std::uint32_t q, std::uint32_t from, double d2, std::int32_t label) noexcept;
   void grow_core_cluster(std::uint32_t seed, std::int32_t label) noexcept;

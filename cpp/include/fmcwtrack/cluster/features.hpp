@@ -59,7 +59,22 @@ struct FeatureAccumulator {
   std::int32_t count = 0;
 
   void clear() noexcept { *this = FeatureAccumulator(); }
-  void add(const Plot& p) noexcept;
+  void add(const Plot& p) noexcept {  // inline: called once per plot per frame
+    if (count == 0) {
+      min_x = max_x = p.x_m;
+      min_y = max_y = p.y_m;
+    } else {
+      min_x = p.x_m < min_x ? p.x_m : min_x;
+      max_x = p.x_m > max_x ? p.x_m : max_x;
+      min_y = p.y_m < min_y ? p.y_m : min_y;
+      max_y = p.y_m > max_y ? p.y_m : max_y;
+    }
+    sum_x += p.x_m;
+    sum_y += p.y_m;
+    sum_v += p.velocity_mps;
+    sum_a += p.amplitude_db;
+    ++count;
+  }
   // Features of the plots added so far (count 0 gives all-zero features).
   ClusterFeatures finish(const FeatureParams& params) const noexcept;
 };

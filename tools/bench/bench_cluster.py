@@ -1,0 +1,103 @@
+"""Clustering speed: fmcwtrack (Algorithm 1 and standard DBSCAN, C++ core, one thread) against
+scikit-learn's DBSCAN(n_jobs=1) on the same frames, in the same run.
+
+    python3 tools/bench/bench_cluster.py [--quick] [--json OUT]
+
+Frames of 1k, 10k and 100k plots: radar-like blobs (3-30 plots of 0.3 m spread, each with its
+own radial velocity and amplitude) plus 20 % uniform clutter, over an area that grows with n so
+the plot density (and so the work per plot) is the same at every size. Times are medians of
+repeated calls of one frame, Python overhead included (structured array in, labels and features
+out). Goal: >= 20x sklearn at 1k and 10k plots; 10k -> 100k close to linear (time ratio ~10).
+"""
+
+from __future__ import annotations
+
+import pathlib
+import sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "python"))
+
+import numpy as np  # noqa: E402
+from _common import emit, measure, parser, row  # noqa: E402
+
+
+def scene(n: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    side = np.sqrt(n / 0.5)  # 0.5 plots per m^2 on average
+    dt = [(f, "f8") for f in ("x", "y", "velocity", "amplitude")]
+    out = np.zeros(n, dtype=dt)
+    n_clutter = n // 5
+    parts, total = [], 0
+    while total < n - n_clutter:
+        k = int(rng.integers(3, 31))
+        c = rng.uniform([-side / 2, 1.0], [side / 2, side + 1.0])
+        blob = np.zeros(k, dtype=dt)
+        blob["x"] = c[0] + rng.normal(0, 0.3, k)
+        blob["y"] = c[1] + rng.normal(0, 0.3, k)
+        blob["velocity"] = rng.normal(0, 5) + rng.normal(0, 0.2, k)
+        blob["amplitude"] = rng.uniform(15, 35) + rng.normal(0, 3, k)
+        parts.append(blob)
+        total += k
+    blobs = np.concatenate(parts)[: n - n_clutter]
+    clutter = np.zeros(n_clutter, dtype=dt)
+    clutter["x"] = rng.uniform(-side / 2, side / 2, n_clutter)
+    clutter["y"] = rng.uniform(1.0, side + 1.0, n_clutter)
+    clutter["velocity"] = rng.normal(0, 5, n_clutter)
+    clutter["amplitude"] = rng.uniform(5, 25, n_clutter)
+    out[: len(blobs)] = blobs
+    out[len(blobs) :] = clutter
+    return out[rng.permutation(n)]
+
+
+def main() -> int:
+    args = parser(__doc__).parse_args()
+    from sklearn.cluster import DBSCAN
+
+    import fmcwtrack
+    from fmcwtrack.cluster import Clusterer
+
+    sizes = (1000, 10000, 100000)
+    standard = fmcwtrack.ClusterParams(mode="standard", eps_m=1.0, min_pts=3)
+    paper = fmcwtrack.ClusterParams()
+    rows, times = [], {}
+    for n in sizes:
+        pts = scene(n)
+        X = np.column_stack([pts["x"], pts["y"]])
+        big = n >= 100000
+        rep = 3 if args.quick else (5 if big else 20)
+        ref_rep = 1 if args.quick else (3 if big else 5)
+        db = DBSCAN(eps=1.0, min_samples=3, n_jobs=1)
+        ref = measure(lambda X=X, db=db: db.fit(X), repeat=ref_rep, warmup=1)
+        ours_labels = fmcwtrack.cluster(pts, standard)[0]
+        sk = db.fit(X).labels_
+        agree = bool(((ours_labels < 0) == (sk < 0)).all())
+        c_std = Clusterer(standard)
+        c_pap = Clusterer(paper)
+        one_shot = measure(lambda p=pts: fmcwtrack.cluster(p, standard), repeat=rep, warmup=1)
+        std = measure(lambda p=pts, c=c_std: c.process(p), repeat=rep, warmup=1)
+        pap = measure(lambda p=pts, c=c_pap: c.process(p), repeat=rep, warmup=1)
+        times[n] = std["median_ms"]
+        goal = "" if big else ">= 20x"
+        met = None if big else ref["median_ms"] / std["median_ms"] >= 20
+        label = f"{n // 1000}k plots"
+        k_std = int(ours_labels.max()) + 1
+        rows.append(row("cluster standard (Clusterer)", label, std, "sklearn DBSCAN n_jobs=1",
+                        ref, goal, met, note=f"{k_std} clusters; noise set equal to sklearn: {agree}"))  # fmt: skip
+        rows.append(row("cluster standard (cluster())", label, one_shot, "sklearn DBSCAN n_jobs=1",
+                        ref))  # fmt: skip
+        rows.append(row("cluster paper (Clusterer)", label, pap, "sklearn DBSCAN n_jobs=1", ref,
+                        note=f"{len(c_pap.process(pts)[1])} clusters"))  # fmt: skip
+    scaling = times[100000] / times[10000]
+    rows.append({
+        "stage": "cluster scaling", "input": "10k -> 100k plots", "ours_ms": round(times[100000], 4),
+        "ours_min_ms": round(times[100000], 4), "reference": "ideal (linear) 10.0x",
+        "ref_ms": None, "ratio": None, "goal": "time x ~10 (linear)", "met": scaling <= 13.0,
+        "note": f"time ratio {scaling:.1f}x for 10x plots",
+    })  # fmt: skip
+    emit(rows, args, {"scaling_10k_to_100k": scaling})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
