@@ -391,7 +391,10 @@ void check_grid_finds_all_pairs(const std::vector<double>& x, const std::vector<
                                 double r, bool expect_dense) {
   GridIndex g;
   ASSERT_TRUE(g.configure(x.size()).is_ok());
-  ASSERT_TRUE(g.build(x.data(), y.data(), x.size(), r * (1.0 + GridIndex::kCellMargin)));
+  std::vector<Plot> pts(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    pts[i] = Plot{static_cast<float>(x[i]), static_cast<float>(y[i]), 0.0f, 0.0f};
+  ASSERT_TRUE(g.build(pts.data(), pts.size(), r * (1.0 + GridIndex::kCellMargin)));
   EXPECT_EQ(g.dense(), expect_dense);
   for (std::uint32_t i = 0; i < x.size(); ++i) {
     std::set<std::uint32_t> found;
@@ -400,13 +403,13 @@ void check_grid_finds_all_pairs(const std::vector<double>& x, const std::vector<
     for (int k = 0; k < runs; ++k)
       for (std::uint32_t t = b[k]; t < e[k]; ++t) found.insert(g.order()[t]);
     for (std::uint32_t j = 0; j < x.size(); ++j) {
-      const double dx = x[i] - x[j], dy = y[i] - y[j];
+      const double dx = double(pts[i].x_m) - pts[j].x_m, dy = double(pts[i].y_m) - pts[j].y_m;
       if (dx * dx + dy * dy <= r * r) {
         EXPECT_TRUE(found.count(j)) << i << " " << j;
       }
     }
   }
-  EXPECT_FALSE(g.build(x.data(), y.data(), x.size() + 1, r));
+  EXPECT_FALSE(g.build(pts.data(), pts.size() + 1, r));
 }
 
 TEST(GridIndex, FindsEveryPairWithinRadiusDenseAndHashed) {
@@ -417,13 +420,15 @@ TEST(GridIndex, FindsEveryPairWithinRadiusDenseAndHashed) {
     x[i] = u(rng);
     y[i] = u(rng);
   }
-  x[1] = x[0] + 0.5;  // exact-distance ties along the axes
+  for (auto* v : {&x, &y})
+    for (auto& e : *v) e = std::round(e * 64.0) / 64.0;  // float-exact lattice
+  x[1] = x[0] + 0.5;                                     // exact-distance ties along the axes
   y[1] = y[0];
   x[3] = x[2];
   y[3] = y[2] - 0.5;
   check_grid_finds_all_pairs(x, y, 0.5, true);
-  x[4] = 1e7;  // one far outlier: the bounding box is too large for a dense grid
-  x[5] = 1e7 + 0.25;
+  x[4] = 1e6;  // one far outlier: the bounding box is too large for a dense grid
+  x[5] = 1e6 + 0.25;
   y[5] = y[4];
   check_grid_finds_all_pairs(x, y, 0.5, false);
   x[6] = 1e30;  // beyond the clamp

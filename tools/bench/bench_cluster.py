@@ -12,6 +12,7 @@ out). Goal: >= 20x sklearn at 1k and 10k plots; 10k -> 100k close to linear (tim
 
 from __future__ import annotations
 
+import os
 import pathlib
 import sys
 
@@ -65,7 +66,7 @@ def main() -> int:
         pts = scene(n)
         X = np.column_stack([pts["x"], pts["y"]])
         big = n >= 100000
-        rep = 3 if args.quick else (5 if big else 20)
+        rep = 3 if args.quick else (10 if big else 30)
         ref_rep = 1 if args.quick else (3 if big else 5)
         db = DBSCAN(eps=1.0, min_samples=3, n_jobs=1)
         ref = measure(lambda X=X, db=db: db.fit(X), repeat=ref_rep, warmup=1)
@@ -77,7 +78,7 @@ def main() -> int:
         one_shot = measure(lambda p=pts: fmcwtrack.cluster(p, standard), repeat=rep, warmup=1)
         std = measure(lambda p=pts, c=c_std: c.process(p), repeat=rep, warmup=1)
         pap = measure(lambda p=pts, c=c_pap: c.process(p), repeat=rep, warmup=1)
-        times[n] = std["median_ms"]
+        times[n] = std
         goal = "" if big else ">= 20x"
         met = None if big else ref["median_ms"] / std["median_ms"] >= 20
         label = f"{n // 1000}k plots"
@@ -88,14 +89,18 @@ def main() -> int:
                         ref))  # fmt: skip
         rows.append(row("cluster paper (Clusterer)", label, pap, "sklearn DBSCAN n_jobs=1", ref,
                         note=f"{len(c_pap.process(pts)[1])} clusters"))  # fmt: skip
-    scaling = times[100000] / times[10000]
+    scaling = times[100000]["median_ms"] / times[10000]["median_ms"]
+    scaling_min = times[100000]["min_ms"] / times[10000]["min_ms"]
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     rows.append({
-        "stage": "cluster scaling", "input": "10k -> 100k plots", "ours_ms": round(times[100000], 4),
-        "ours_min_ms": round(times[100000], 4), "reference": "ideal (linear) 10.0x",
+        "stage": "cluster scaling", "input": "10k -> 100k plots",
+        "ours_ms": round(times[100000]["median_ms"], 4),
+        "ours_min_ms": round(times[100000]["min_ms"], 4), "reference": "linear: 10.0x",
         "ref_ms": None, "ratio": None, "goal": "time x ~10 (linear)", "met": scaling <= 13.0,
-        "note": f"time ratio {scaling:.1f}x for 10x plots",
+        "note": f"median ratio {scaling:.1f}x, min ratio {scaling_min:.1f}x for 10x plots "
+                f"(load average {load:.1f} on {os.cpu_count()} cores)",
     })  # fmt: skip
-    emit(rows, args, {"scaling_10k_to_100k": scaling})
+    emit(rows, args, {"scaling_10k_to_100k": scaling, "scaling_min_10k_to_100k": scaling_min})
     return 0
 
 

@@ -57,14 +57,9 @@ Status Clusterer::configure(const ClusterCapacity& capacity, const ClusterParams
   FMCWTRACK_RETURN_IF_ERROR(params.validate());
   FMCWTRACK_RETURN_IF_ERROR(grid_.configure(capacity.max_plots));
   const std::size_t n = capacity.max_plots;
-  wx_.assign(n, 0.0);
-  wy_.assign(n, 0.0);
+  wp_.assign(n, Plot());
   worig_.assign(n, 0);
-  sx_.assign(n, 0.0);
-  sy_.assign(n, 0.0);
-  sz_.assign(n, 0.0);
-  sv_.assign(n, 0.0f);
-  sa_.assign(n, 0.0f);
+  sp_.assign(n, SortedPlot{0.0, 0.0, 0.0, 0.0f, 0.0f});
   core_.assign(n, 0);
   label_.assign(n, -1);
   claimer_.assign(n, kNone);
@@ -89,7 +84,7 @@ Status Clusterer::set_params(const ClusterParams& params) noexcept {
 // Canonical seed order: amplitude descending, then (x, y, V) ascending, then input order (which
 // only separates identical plots, so it cannot change the partition).
 bool Clusterer::seed_before(std::uint32_t a, std::uint32_t b) const noexcept {
-  if (sa_[a] != sa_[b]) return sa_[a] > sa_[b];
+  if (sp_[a].a != sp_[b].a) return sp_[a].a > sp_[b].a;
   if (key_less(a, b)) return true;
   if (key_less(b, a)) return false;
   return worig_[grid_.order()[a]] < worig_[grid_.order()[b]];
@@ -122,14 +117,14 @@ void Clusterer::grow_core_cluster(std::uint32_t seed, std::int32_t label) noexce
   while (top > 0) {
     const std::uint32_t p = stack_[--top];
     const std::uint32_t ref = seed_ref ? seed : p;
-    const double px = sx_[p], py = sy_[p], pz = sz_[p];
+    const double px = sp_[p].x, py = sp_[p].y, pz = sp_[p].z;
     std::uint32_t rb[GridIndex::kMaxRuns], re[GridIndex::kMaxRuns];
     const int nruns = grid_.neighbour_runs(p, rb, re);
     for (int c = 0; c < nruns; ++c) {
       const std::uint32_t end = re[c];
       for (std::uint32_t t = rb[c]; t < end; ++t) {
         if (core_[t] && label_[t] >= 0) continue;  // also skips p itself
-        const double dx = sx_[t] - px, dy = sy_[t] - py, dz = sz_[t] - pz;
+        const double dx = sp_[t].x - px, dy = sp_[t].y - py, dz = sp_[t].z - pz;
         const double d2 = dx * dx + dy * dy + dz * dz;
         if (d2 > eps2_) continue;
         if (core_[t]) {
@@ -150,14 +145,14 @@ void Clusterer::grow_strong_cluster(std::uint32_t seed, std::int32_t label) noex
   label_[seed] = label;
   claimer_[seed] = seed;
   claim_d2_[seed] = 0.0;
-  const double px = sx_[seed], py = sy_[seed], pz = sz_[seed];
+  const double px = sp_[seed].x, py = sp_[seed].y, pz = sp_[seed].z;
   std::uint32_t rb[GridIndex::kMaxRuns], re[GridIndex::kMaxRuns];
   const int nruns = grid_.neighbour_runs(seed, rb, re);
   for (int c = 0; c < nruns; ++c) {
     const std::uint32_t end = re[c];
     for (std::uint32_t t = rb[c]; t < end; ++t) {
       if (t == seed || core_[t]) continue;
-      const double dx = sx_[t] - px, dy = sy_[t] - py, dz = sz_[t] - pz;
+      const double dx = sp_[t].x - px, dy = sp_[t].y - py, dz = sp_[t].z - pz;
       const double d2 = dx * dx + dy * dy + dz * dz;
       if (d2 > eps2_ || !gates_pass(t, seed)) continue;
       consider_border(t, seed, d2, label);
@@ -206,8 +201,7 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
       ++st.skipped_nonfinite;
       continue;
     }
-    wx_[nw] = p.x_m;
-    wy_[nw] = p.y_m;
+    wp_[nw] = p;
     worig_[nw] = static_cast<std::uint32_t>(i);
     sum_a += p.amplitude_db;
     ++nw;
@@ -217,17 +211,14 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
   const double mean_a = sum_a / static_cast<double>(nw);
   st.mean_amplitude_db = static_cast<float>(mean_a);
 
-  if (!grid_.build(wx_.data(), wy_.data(), nw, eps * (1.0 + GridIndex::kCellMargin)))
+  if (!grid_.build(wp_.data(), nw, eps * (1.0 + GridIndex::kCellMargin)))
     return Status::invalid("eps_m", "grid build failed");  // unreachable: validated
   const std::uint32_t* order = grid_.order();
   for (std::size_t s = 0; s < nw; ++s) {
     const std::uint32_t w = order[s];
-    const Plot& p = plots[worig_[w]];
-    sx_[s] = wx_[w];
-    sy_[s] = wy_[w];
-    sz_[s] = alpha_ * static_cast<double>(p.velocity_mps);
-    sv_[s] = p.velocity_mps;
-    sa_[s] = p.amplitude_db;
+    const Plot& p = wp_[w];
+    sp_[s] = SortedPlot{p.x_m, p.y_m, alpha_ * static_cast<double>(p.velocity_mps), p.velocity_mps,
+                        p.amplitude_db};
     label_[s] = -1;
     claimer_[s] = kNone;
   }
@@ -235,14 +226,14 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
   // Core points: |N(p)| >= min_pts, p included; counting stops at min_pts.
   std::size_t num_core = 0;
   for (std::uint32_t s = 0; s < nw; ++s) {
-    const double px = sx_[s], py = sy_[s], pz = sz_[s];
+    const double px = sp_[s].x, py = sp_[s].y, pz = sp_[s].z;
     std::uint32_t rb[GridIndex::kMaxRuns], re[GridIndex::kMaxRuns];
     const int nruns = grid_.neighbour_runs(s, rb, re);
     std::size_t count = 0;
     for (int c = 0; c < nruns && count < min_pts; ++c) {
       const std::uint32_t end = re[c];
       for (std::uint32_t t = rb[c]; t < end; ++t) {
-        const double dx = sx_[t] - px, dy = sy_[t] - py, dz = sz_[t] - pz;
+        const double dx = sp_[t].x - px, dy = sp_[t].y - py, dz = sp_[t].z - pz;
         if (dx * dx + dy * dy + dz * dz <= eps2_ && ++count >= min_pts) break;
       }
     }
@@ -272,7 +263,7 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
   if (use_amp_rule_) {
     std::size_t ns = 0;
     for (std::uint32_t s = 0; s < nw; ++s)
-      if (!core_[s] && label_[s] < 0 && static_cast<double>(sa_[s]) >= mean_a) seeds_[ns++] = s;
+      if (!core_[s] && label_[s] < 0 && static_cast<double>(sp_[s].a) >= mean_a) seeds_[ns++] = s;
     std::sort(seeds_.begin(), seeds_.begin() + static_cast<std::ptrdiff_t>(ns),
               [this](std::uint32_t a, std::uint32_t b) { return seed_before(a, b); });
     steal_from_ = first_strong;

@@ -54,12 +54,12 @@ Status GridIndex::configure(std::size_t max_points) {
   return Status::ok();
 }
 
-bool GridIndex::build(const double* x, const double* y, std::size_t n, double cell_m) noexcept {
+bool GridIndex::build(const Plot* points, std::size_t n, double cell_m) noexcept {
   n_ = 0;
   if (n > max_points_ || !(cell_m > 0.0) || !std::isfinite(cell_m)) return false;
   const double inv = 1.0 / cell_m;
-  dense_ = build_dense(x, y, n, inv);
-  if (!dense_) build_hashed(x, y, n, inv);
+  dense_ = build_dense(points, n, inv);
+  if (!dense_) build_hashed(points, n, inv);
   n_ = n;
   return true;
 }
@@ -85,17 +85,18 @@ void GridIndex::sort_by_cell(std::size_t n, std::size_t num_cells) noexcept {
   cell_start_[0] = 0;
 }
 
-bool GridIndex::build_dense(const double* x, const double* y, std::size_t n, double inv) noexcept {
+bool GridIndex::build_dense(const Plot* points, std::size_t n, double inv) noexcept {
   if (n == 0) {
     ncx_ = 3;
     return true;
   }
-  double x0 = x[0], x1 = x[0], y0 = y[0], y1 = y[0];
+  double x0 = points[0].x_m, x1 = x0, y0 = points[0].y_m, y1 = y0;
   for (std::size_t i = 1; i < n; ++i) {
-    x0 = std::min(x0, x[i]);
-    x1 = std::max(x1, x[i]);
-    y0 = std::min(y0, y[i]);
-    y1 = std::max(y1, y[i]);
+    const double xi = points[i].x_m, yi = points[i].y_m;
+    x0 = std::min(x0, xi);
+    x1 = std::max(x1, xi);
+    y0 = std::min(y0, yi);
+    y1 = std::max(y1, yi);
   }
   // One empty cell of padding on every side, so the 3x3 block never leaves the grid.
   const double cx0 = cell_coord(x0, inv) - 1.0, cy0 = cell_coord(y0, inv) - 1.0;
@@ -108,8 +109,8 @@ bool GridIndex::build_dense(const double* x, const double* y, std::size_t n, dou
   const std::size_t cells = ncx_ * static_cast<std::size_t>(ncy);
   std::fill(cell_start_.begin(), cell_start_.begin() + static_cast<std::ptrdiff_t>(cells) + 1, 0u);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto cx = static_cast<std::size_t>(cell_coord(x[i], inv) - cx0);
-    const auto cy = static_cast<std::size_t>(cell_coord(y[i], inv) - cy0);
+    const auto cx = static_cast<std::size_t>(cell_coord(points[i].x_m, inv) - cx0);
+    const auto cy = static_cast<std::size_t>(cell_coord(points[i].y_m, inv) - cy0);
     const auto c = static_cast<std::uint32_t>(cy * ncx_ + cx);
     point_cell_[i] = c;
     ++cell_start_[c];
@@ -142,15 +143,15 @@ std::int64_t GridIndex::find(std::uint64_t key) const noexcept {
   return -1;
 }
 
-void GridIndex::build_hashed(const double* x, const double* y, std::size_t n, double inv) noexcept {
+void GridIndex::build_hashed(const Plot* points, std::size_t n, double inv) noexcept {
   if (++stamp_ == 0) {  // wrapped: every slot would look occupied by an old build
     std::fill(slot_stamp_.begin(), slot_stamp_.end(), 0u);
     stamp_ = 1;
   }
   num_hashed_cells_ = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto cx = static_cast<std::int64_t>(cell_coord(x[i], inv));
-    const auto cy = static_cast<std::int64_t>(cell_coord(y[i], inv));
+    const auto cx = static_cast<std::int64_t>(cell_coord(points[i].x_m, inv));
+    const auto cy = static_cast<std::int64_t>(cell_coord(points[i].y_m, inv));
     const std::uint32_t c = find_or_insert(pack(cx, cy));
     point_cell_[i] = c;
     ++cell_start_[c];

@@ -156,20 +156,20 @@ class Clusterer {
  private:
   // Defined here so that they inline (the core is also built as PIC).
   bool gates_pass(std::uint32_t a, std::uint32_t ref) const noexcept {
-    if (use_vgate_ && !(std::fabs(static_cast<double>(sv_[a]) - sv_[ref]) <
+    if (use_vgate_ && !(std::fabs(static_cast<double>(sp_[a].v) - sp_[ref].v) <
                         static_cast<double>(params_.velocity_threshold_mps)))
       return false;
-    if (use_agate_ && !(std::fabs(static_cast<double>(sa_[a]) - sa_[ref]) <
+    if (use_agate_ && !(std::fabs(static_cast<double>(sp_[a].a) - sp_[ref].a) <
                         static_cast<double>(params_.amplitude_threshold_db)))
       return false;
     return true;
   }
   // (x, y, V, A) lexicographic.
   bool key_less(std::uint32_t a, std::uint32_t b) const noexcept {
-    if (sx_[a] != sx_[b]) return sx_[a] < sx_[b];
-    if (sy_[a] != sy_[b]) return sy_[a] < sy_[b];
-    if (sv_[a] != sv_[b]) return sv_[a] < sv_[b];
-    return sa_[a] < sa_[b];
+    if (sp_[a].x != sp_[b].x) return sp_[a].x < sp_[b].x;
+    if (sp_[a].y != sp_[b].y) return sp_[a].y < sp_[b].y;
+    if (sp_[a].v != sp_[b].v) return sp_[a].v < sp_[b].v;
+    return sp_[a].a < sp_[b].a;
   }
   bool seed_before(std::uint32_t a, std::uint32_t b) const noexcept;
   void consider_border(std::uint32_t q, std::uint32_t from, double d2, std::int32_t label) noexcept;
@@ -190,10 +190,14 @@ class Clusterer {
 
   GridIndex grid_;
   // Working plots in input order (finite ones), then sorted by grid cell.
-  std::vector<double> wx_, wy_;
+  // One sorted plot: what the neighbour loops read, in one cache line (z = alpha * V).
+  struct SortedPlot {
+    double x, y, z;
+    float v, a;
+  };
+  std::vector<Plot> wp_;              // finite plots, input order
   std::vector<std::uint32_t> worig_;  // working index -> input index
-  std::vector<double> sx_, sy_, sz_;  // sorted coordinates (z = alpha * V)
-  std::vector<float> sv_, sa_;        // sorted V, A
+  std::vector<SortedPlot> sp_;        // sorted by grid cell
   std::vector<std::uint8_t> core_;
   std::vector<std::int32_t> label_;     // sorted position -> internal label
   std::vector<std::uint32_t> claimer_;  // border plots: the core/seed neighbour that holds it

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "fmcwtrack/cluster/plot.hpp"
 #include "fmcwtrack/core/status.hpp"
 
 namespace fmcwtrack {
@@ -37,9 +38,9 @@ class GridIndex {
   [[nodiscard]] Status configure(std::size_t max_points);
   std::size_t max_points() const noexcept { return max_points_; }
 
-  // Indexes points (x[i], y[i]), i < n <= max_points (else returns false and indexes nothing).
-  // cell_m must be > 0 and finite.
-  bool build(const double* x, const double* y, std::size_t n, double cell_m) noexcept;
+  // Indexes the positions (x_m, y_m) of points[i], i < n <= max_points (else returns false and
+  // indexes nothing). cell_m must be > 0 and finite.
+  bool build(const Plot* points, std::size_t n, double cell_m) noexcept;
 
   std::size_t num_points() const noexcept { return n_; }
   bool dense() const noexcept { return dense_; }
@@ -71,8 +72,8 @@ class GridIndex {
   }
 
  private:
-  bool build_dense(const double* x, const double* y, std::size_t n, double inv) noexcept;
-  void build_hashed(const double* x, const double* y, std::size_t n, double inv) noexcept;
+  bool build_dense(const Plot* points, std::size_t n, double inv) noexcept;
+  void build_hashed(const Plot* points, std::size_t n, double inv) noexcept;
   void sort_by_cell(std::size_t n, std::size_t num_cells) noexcept;
   std::uint32_t find_or_insert(std::uint64_t key) noexcept;
   std::int64_t find(std::uint64_t key) const noexcept;
