@@ -282,3 +282,13 @@ def test_cli_cluster_bad_params_is_a_one_line_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("fmcwtrack: error: ") and "eps_m" in err and str(params) in err
     assert not (tmp_path / "o").exists()
+
+
+def test_cli_cluster_missing_input_is_a_one_line_error(tmp_path, capsys):
+    from fmcwtrack.cli import main
+
+    missing = tmp_path / "nope.csv"
+    assert main(["cluster", str(missing), "-o", str(tmp_path / "o.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("fmcwtrack: error: ") and str(missing) in err
+    assert err.count("\n") == 1
