@@ -59,7 +59,7 @@ Status Clusterer::configure(const ClusterCapacity& capacity, const ClusterParams
   const std::size_t n = capacity.max_plots;
   wp_.assign(n, Plot());
   worig_.assign(n, 0);
-  sp_.assign(n, SortedPlot{0.0, 0.0, 0.0, 0.0f, 0.0f});
+  sp_.assign(n, SortedPlot{0.0f, 0.0f, 0.0f, 0.0f, 0.0f});
   core_.assign(n, 0);
   label_.assign(n, -1);
   claimer_.assign(n, kNone);
@@ -124,7 +124,9 @@ void Clusterer::grow_core_cluster(std::uint32_t seed, std::int32_t label) noexce
       const std::uint32_t end = re[c];
       for (std::uint32_t t = rb[c]; t < end; ++t) {
         if (core_[t] && label_[t] >= 0) continue;  // also skips p itself
-        const double dx = sp_[t].x - px, dy = sp_[t].y - py, dz = sp_[t].z - pz;
+        const double dx = static_cast<double>(sp_[t].x) - px,
+                     dy = static_cast<double>(sp_[t].y) - py,
+                     dz = static_cast<double>(sp_[t].z) - pz;
         const double d2 = dx * dx + dy * dy + dz * dz;
         if (d2 > eps2_) continue;
         if (core_[t]) {
@@ -152,7 +154,8 @@ void Clusterer::grow_strong_cluster(std::uint32_t seed, std::int32_t label) noex
     const std::uint32_t end = re[c];
     for (std::uint32_t t = rb[c]; t < end; ++t) {
       if (t == seed || core_[t]) continue;
-      const double dx = sp_[t].x - px, dy = sp_[t].y - py, dz = sp_[t].z - pz;
+      const double dx = static_cast<double>(sp_[t].x) - px, dy = static_cast<double>(sp_[t].y) - py,
+                   dz = static_cast<double>(sp_[t].z) - pz;
       const double d2 = dx * dx + dy * dy + dz * dz;
       if (d2 > eps2_ || !gates_pass(t, seed)) continue;
       consider_border(t, seed, d2, label);
@@ -217,7 +220,7 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
   for (std::size_t s = 0; s < nw; ++s) {
     const std::uint32_t w = order[s];
     const Plot& p = wp_[w];
-    sp_[s] = SortedPlot{p.x_m, p.y_m, alpha_ * static_cast<double>(p.velocity_mps), p.velocity_mps,
+    sp_[s] = SortedPlot{p.x_m, p.y_m, static_cast<float>(alpha_ * p.velocity_mps), p.velocity_mps,
                         p.amplitude_db};
     label_[s] = -1;
     claimer_[s] = kNone;
@@ -233,7 +236,9 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
     for (int c = 0; c < nruns && count < min_pts; ++c) {
       const std::uint32_t end = re[c];
       for (std::uint32_t t = rb[c]; t < end; ++t) {
-        const double dx = sp_[t].x - px, dy = sp_[t].y - py, dz = sp_[t].z - pz;
+        const double dx = static_cast<double>(sp_[t].x) - px,
+                     dy = static_cast<double>(sp_[t].y) - py,
+                     dz = static_cast<double>(sp_[t].z) - pz;
         if (dx * dx + dy * dy + dz * dz <= eps2_ && ++count >= min_pts) break;
       }
     }

@@ -190,10 +190,10 @@ class Clusterer {
 
   GridIndex grid_;
   // Working plots in input order (finite ones), then sorted by grid cell.
-  // One sorted plot: what the neighbour loops read, in one cache line (z = alpha * V).
+  // One sorted plot: what the neighbour loops read, 20 bytes (z = float(alpha * V)).
+  // Differences and squares are taken in double (exact for float inputs up to the sum).
   struct SortedPlot {
-    double x, y, z;
-    float v, a;
+    float x, y, z, v, a;
   };
   std::vector<Plot> wp_;              // finite plots, input order
   std::vector<std::uint32_t> worig_;  // working index -> input index
