@@ -28,7 +28,7 @@ def point_sets(draw, max_points=60, span=256):
     x = np.array(draw(st.lists(ints, min_size=n, max_size=n)), dtype=np.float64) / LATTICE
     y = np.array(draw(st.lists(ints, min_size=n, max_size=n)), dtype=np.float64) / LATTICE
     v = np.array(draw(st.lists(st.integers(-64, 64), min_size=n, max_size=n))) / 16.0
-    a = np.array(draw(st.lists(st.integers(0, 40), min_size=n, max_size=n)), dtype=np.float64)
+    a = np.array(draw(st.lists(st.integers(0, 400), min_size=n, max_size=n))) / 10.0
     if n and draw(st.booleans()):  # exact duplicates
         k = draw(st.integers(1, n))
         idx = draw(st.lists(st.integers(0, n - 1), min_size=k, max_size=k))

@@ -10,6 +10,18 @@ namespace {
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 constexpr std::int32_t kUnassigned = -2;
 
+// The noise judgment compares A with the frame's mean amplitude as q(A) * n >= sum q(A_i), with
+// q(A) = round(A * 2^16) (1.5e-5 dB steps, |A| clamped to 2^18 dB): integer sums are exact and
+// associative, so the judgment cannot depend on the order of the plots. Bounds: |q| < 2^34 and
+// n <= 2^28, so q * n and the sum stay below 2^62.
+constexpr double kAmpScale = 65536.0;
+std::int64_t quantize_db(float a) noexcept {
+  const double c = static_cast<double>(a) > 262144.0    ? 262144.0
+                   : static_cast<double>(a) < -262144.0 ? -262144.0
+                                                        : static_cast<double>(a);
+  return static_cast<std::int64_t>(std::nearbyint(c * kAmpScale));
+}
+
 bool finite_plot(const Plot& p) noexcept {
   return std::isfinite(p.x_m) && std::isfinite(p.y_m) && std::isfinite(p.amplitude_db) &&
          std::isfinite(p.velocity_mps);
@@ -196,7 +208,7 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
 
   // Finite plots, in input order, and the frame's mean amplitude.
   std::size_t nw = 0;
-  double sum_a = 0.0;
+  std::int64_t sum_q = 0;  // amplitudes in fixed point: an exact, order-free sum
   for (std::size_t i = 0; i < m; ++i) {
     labels[i] = -1;
     const Plot& p = plots[i];
@@ -206,13 +218,14 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
     }
     wp_[nw] = p;
     worig_[nw] = static_cast<std::uint32_t>(i);
-    sum_a += p.amplitude_db;
+    sum_q += quantize_db(p.amplitude_db);
     ++nw;
   }
   st.processed_plots = nw;
   if (nw == 0) return Status::ok();
-  const double mean_a = sum_a / static_cast<double>(nw);
-  st.mean_amplitude_db = static_cast<float>(mean_a);
+  const auto n_q = static_cast<std::int64_t>(nw);
+  st.mean_amplitude_db =
+      static_cast<float>(static_cast<double>(sum_q) / static_cast<double>(nw) / kAmpScale);
 
   if (!grid_.build(wp_.data(), nw, eps * (1.0 + GridIndex::kCellMargin)))
     return Status::invalid("eps_m", "grid build failed");  // unreachable: validated
@@ -268,7 +281,7 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
   if (use_amp_rule_) {
     std::size_t ns = 0;
     for (std::uint32_t s = 0; s < nw; ++s)
-      if (!core_[s] && label_[s] < 0 && static_cast<double>(sp_[s].a) >= mean_a) seeds_[ns++] = s;
+      if (!core_[s] && label_[s] < 0 && quantize_db(sp_[s].a) * n_q >= sum_q) seeds_[ns++] = s;
     std::sort(seeds_.begin(), seeds_.begin() + static_cast<std::ptrdiff_t>(ns),
               [this](std::uint32_t a, std::uint32_t b) { return seed_before(a, b); });
     steal_from_ = first_strong;

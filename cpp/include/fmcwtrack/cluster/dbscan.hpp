@@ -3,8 +3,9 @@
 // matrix, no heap allocation in process().
 //
 // Definitions (both modes)
-// - Distance: Euclidean on (x, y), or on (x, y, alpha*V) when velocity_scale_s = alpha > 0.
-//   It is compared in double precision, so results match float64 references on float32 data.
+// - Distance: Euclidean on (x, y), or on (x, y, alpha*V) when velocity_scale_s = alpha > 0
+//   (alpha*V rounded to float). The squared distance is summed in double and compared with
+//   eps^2 in double, so on float32 data results match float64 references (sklearn) exactly.
 // - Neighbourhood: N(p) = { q : dist(p, q) <= eps }, p itself included (as scikit-learn does;
 //   the paper's "< eps" and "<= eps" differ only at exact ties, and "<=" lets standard mode
 //   equal sklearn.cluster.DBSCAN). p is a core point when |N(p)| >= min_pts.
@@ -15,7 +16,8 @@
 //
 // Paper mode (Algorithm 1), with each open case settled as follows:
 // - Noise judgment (step 2): p cannot seed a cluster when |N(p)| < min_pts AND A_p < mean A of
-//   the frame's (finite, processed) plots. Such a "noise" plot may still join a cluster as a
+//   the frame's (finite, processed) plots (compared in exact fixed point, 2^-16 dB steps, so
+//   the judgment is independent of plot order). Such a "noise" plot may still join a cluster as a
 //   border point (otherwise standard DBSCAN would not be the rules-off special case). A sparse
 //   plot with A_p >= mean A is "strong": it may seed a cluster of its own (a small obstacle).
 // - Expansion (step 4): a neighbour q of p joins p's cluster only if |V_q - V_ref| < V_thres
