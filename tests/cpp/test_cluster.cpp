@@ -307,6 +307,41 @@ TEST(Cluster, PermutationChangesLabelsNotPartition) {
   }
 }
 
+TEST(Cluster, HostileValuesKeepLabelsAndFeaturesConsistent) {
+  std::mt19937 rng(17);
+  const float specials[] = {0.0f,
+                            -0.0f,
+                            1e-40f,
+                            1e30f,
+                            -1e30f,
+                            3.4e38f,
+                            std::numeric_limits<float>::quiet_NaN(),
+                            std::numeric_limits<float>::infinity(),
+                            0.5f,
+                            1.0f};
+  std::uniform_int_distribution<int> pick(0, 9);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<Plot> plots(200);
+    for (auto& p : plots) {
+      float* f[4] = {&p.x_m, &p.y_m, &p.amplitude_db, &p.velocity_mps};
+      for (float* v : f) *v = pick(rng) < 3 ? specials[pick(rng)] : u(rng);
+    }
+    ClusterParams params;
+    params.min_strong_cluster_size = 1 + trial % 2;
+    params.gate_reference = trial % 3 == 0 ? GateReference::kSeed : GateReference::kReaching;
+    const Result r = cluster_plots(plots, params, ClusterCapacity{200, 16});
+    std::vector<int> counts(r.features.size(), 0);
+    for (auto l : r.labels) {
+      ASSERT_GE(l, -1);
+      ASSERT_LT(l, static_cast<int>(r.features.size()));
+      if (l >= 0) ++counts[static_cast<std::size_t>(l)];
+    }
+    for (std::size_t k = 0; k < counts.size(); ++k) EXPECT_EQ(counts[k], r.features[k].count);
+    EXPECT_EQ(r.stats.processed_plots + r.stats.skipped_nonfinite, plots.size());
+  }
+}
+
 TEST(Cluster, SameInputGivesBitIdenticalOutput) {
   std::mt19937 rng(5);
   const auto plots = random_scene(rng, 1000);
