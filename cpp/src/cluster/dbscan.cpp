@@ -229,15 +229,16 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
 
   if (!grid_.build(wp_.data(), nw, eps * (1.0 + GridIndex::kCellMargin)))
     return Status::invalid("eps_m", "grid build failed");  // unreachable: validated
-  const std::uint32_t* order = grid_.order();
-  for (std::size_t s = 0; s < nw; ++s) {
-    const std::uint32_t w = order[s];
+  // Scatter (sequential reads, independent writes) rather than gather: cheaper when the
+  // frame does not fit in cache.
+  const std::uint32_t* position = grid_.position();
+  for (std::size_t w = 0; w < nw; ++w) {
     const Plot& p = wp_[w];
-    sp_[s] = SortedPlot{p.x_m, p.y_m, static_cast<float>(alpha_ * p.velocity_mps), p.velocity_mps,
-                        p.amplitude_db};
-    label_[s] = -1;
-    claimer_[s] = kNone;
+    sp_[position[w]] = SortedPlot{p.x_m, p.y_m, static_cast<float>(alpha_ * p.velocity_mps),
+                                  p.velocity_mps, p.amplitude_db};
   }
+  std::fill(label_.begin(), label_.begin() + static_cast<std::ptrdiff_t>(nw), -1);
+  std::fill(claimer_.begin(), claimer_.begin() + static_cast<std::ptrdiff_t>(nw), kNone);
 
   // Core points: |N(p)| >= min_pts, p included; counting stops at min_pts.
   std::size_t num_core = 0;
@@ -305,7 +306,6 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
 
   // Output labels, numbered by first plot in input order; clusters beyond capacity dropped.
   const auto max_clusters = static_cast<std::int32_t>(capacity_.max_clusters);
-  const std::uint32_t* position = grid_.position();
   std::int32_t next_out = 0;
   for (std::size_t w = 0; w < nw; ++w) {
     const std::int32_t l = label_[position[w]];
