@@ -73,6 +73,7 @@ Status Clusterer::configure(const ClusterCapacity& capacity, const ClusterParams
   worig_.assign(n, 0);
   sp_.assign(n, SortedPlot{0.0f, 0.0f, 0.0f, 0.0f, 0.0f});
   core_.assign(n, 0);
+  closed_.assign(n, 0);
   label_.assign(n, -1);
   claimer_.assign(n, kNone);
   claim_d2_.assign(n, 0.0);
@@ -120,34 +121,42 @@ void Clusterer::consider_border(std::uint32_t q, std::uint32_t from, double d2,
 }
 
 void Clusterer::grow_core_cluster(std::uint32_t seed, std::int32_t label) noexcept {
+  // Raw pointers: writes through the uint8 arrays could alias the vectors' own pointers and
+  // force reloads in the inner loop.
+  const SortedPlot* sp = sp_.data();
+  const std::uint8_t* core = core_.data();
+  std::uint8_t* closed = closed_.data();  // core and labelled: nothing left to do
+  std::int32_t* lab = label_.data();
+  std::uint32_t* stack = stack_.data();
+  const double eps2 = eps2_;
   const bool seed_ref = use_seed_ref_;
   std::size_t top = 0;
-  label_[seed] = label;
+  lab[seed] = label;
+  closed[seed] = 1;
   claimer_[seed] = seed;
   claim_d2_[seed] = 0.0;
-  stack_[top++] = seed;
+  stack[top++] = seed;
   while (top > 0) {
-    const std::uint32_t p = stack_[--top];
+    const std::uint32_t p = stack[--top];
     const std::uint32_t ref = seed_ref ? seed : p;
-    const double px = sp_[p].x, py = sp_[p].y, pz = sp_[p].z;
+    const double px = sp[p].x, py = sp[p].y, pz = sp[p].z;
     std::uint32_t rb[GridIndex::kMaxRuns], re[GridIndex::kMaxRuns];
     const int nruns = grid_.neighbour_runs(p, rb, re);
     for (int c = 0; c < nruns; ++c) {
       const std::uint32_t end = re[c];
       for (std::uint32_t t = rb[c]; t < end; ++t) {
-        if (core_[t] && label_[t] >= 0) continue;  // also skips p itself
-        const double dx = static_cast<double>(sp_[t].x) - px,
-                     dy = static_cast<double>(sp_[t].y) - py,
-                     dz = static_cast<double>(sp_[t].z) - pz;
+        if (closed[t]) continue;  // also skips p itself
+        const double dx = static_cast<double>(sp[t].x) - px, dy = static_cast<double>(sp[t].y) - py,
+                     dz = static_cast<double>(sp[t].z) - pz;
         const double d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 > eps2_) continue;
-        if (core_[t]) {
-          if (!gates_pass(t, ref)) continue;
-          label_[t] = label;
+        if (d2 > eps2 || !gates_pass(t, ref)) continue;
+        if (core[t]) {
+          lab[t] = label;
+          closed[t] = 1;
           claimer_[t] = t;
           claim_d2_[t] = 0.0;
-          stack_[top++] = t;
-        } else if (gates_pass(t, ref)) {
+          stack[top++] = t;
+        } else {
           consider_border(t, p, d2, label);
         }
       }
@@ -239,8 +248,10 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
   }
   std::fill(label_.begin(), label_.begin() + static_cast<std::ptrdiff_t>(nw), -1);
   std::fill(claimer_.begin(), claimer_.begin() + static_cast<std::ptrdiff_t>(nw), kNone);
+  std::fill(closed_.begin(), closed_.begin() + static_cast<std::ptrdiff_t>(nw), std::uint8_t{0});
 
-  // Core points: |N(p)| >= min_pts, p included; counting stops at min_pts.
+  // Core points: |N(p)| >= min_pts, p included; counting stops after the run that reaches
+  // min_pts (the point's own row of cells comes first).
   std::size_t num_core = 0;
   for (std::uint32_t s = 0; s < nw; ++s) {
     const double px = sp_[s].x, py = sp_[s].y, pz = sp_[s].z;
@@ -249,12 +260,14 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
     std::size_t count = 0;
     for (int c = 0; c < nruns && count < min_pts; ++c) {
       const std::uint32_t end = re[c];
+      std::size_t in_run = 0;  // branch-free: the compiler can vectorise it
       for (std::uint32_t t = rb[c]; t < end; ++t) {
         const double dx = static_cast<double>(sp_[t].x) - px,
                      dy = static_cast<double>(sp_[t].y) - py,
                      dz = static_cast<double>(sp_[t].z) - pz;
-        if (dx * dx + dy * dy + dz * dz <= eps2_ && ++count >= min_pts) break;
+        in_run += dx * dx + dy * dy + dz * dz <= eps2_ ? 1u : 0u;
       }
+      count += in_run;
     }
     core_[s] = count >= min_pts ? 1 : 0;
     num_core += core_[s];

@@ -201,6 +201,7 @@ class Clusterer {
   std::vector<std::uint32_t> worig_;  // working index -> input index
   std::vector<SortedPlot> sp_;        // sorted by grid cell
   std::vector<std::uint8_t> core_;
+  std::vector<std::uint8_t> closed_;    // core point already in a cluster
   std::vector<std::int32_t> label_;     // sorted position -> internal label
   std::vector<std::uint32_t> claimer_;  // border plots: the core/seed neighbour that holds it
   std::vector<double> claim_d2_;

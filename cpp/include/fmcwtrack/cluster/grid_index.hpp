@@ -55,10 +55,10 @@ class GridIndex {
     const std::uint32_t c = sorted_cell_[s];
     if (dense_) {
       const std::uint32_t* st = cell_start_.data();
+      const std::size_t rows[3] = {c, c - ncx_, c + ncx_};  // own row first
       for (int k = 0; k < 3; ++k) {
-        const std::size_t row = c + static_cast<std::size_t>(k) * ncx_ - ncx_;
-        begin[k] = st[row - 1];
-        end[k] = st[row + 2];
+        begin[k] = st[rows[k] - 1];
+        end[k] = st[rows[k] + 2];
       }
       return 3;
     }
