@@ -114,6 +114,8 @@ class Clusterer:
     With ``max_plots=None`` the capacity grows to fit each frame (no overflow ever); with a
     fixed ``max_plots`` the core's overflow policy applies: plots beyond the capacity get label
     -1 and ``stats.plot_overflow`` is set. ``max_clusters=None`` means one per plot.
+    ``stats`` holds the last frame's ``ClusterStats``. One instance per thread: ``process``
+    releases the GIL and reuses the instance's buffers.
     """
 
     def __init__(

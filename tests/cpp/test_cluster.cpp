@@ -342,6 +342,15 @@ TEST(Cluster, HostileValuesKeepLabelsAndFeaturesConsistent) {
   }
 }
 
+TEST(Cluster, HugeVelocityScaleKeepsEveryPlotInItsOwnNeighbourhood) {
+  ClusterParams p = standard(1.0f, 1);
+  p.velocity_scale_s = 1e30f;  // alpha * V overflows float for |V| >= ~340
+  const std::vector<Plot> plots = {{0.0f, 5.0f, 10.0f, 1e10f}, {0.1f, 5.0f, 10.0f, -1e10f}};
+  const Result r = cluster_plots(plots, p);
+  EXPECT_EQ(r.stats.core_plots, 2u);  // min_pts = 1: each plot is its own neighbour
+  EXPECT_EQ(r.stats.clusters, 2u);
+}
+
 TEST(Cluster, SameInputGivesBitIdenticalOutput) {
   std::mt19937 rng(5);
   const auto plots = random_scene(rng, 1000);

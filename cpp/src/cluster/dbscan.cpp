@@ -9,6 +9,7 @@ namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 constexpr std::int32_t kUnassigned = -2;
+constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
 
 // The noise judgment compares A with the frame's mean amplitude as q(A) * n >= sum q(A_i), with
 // q(A) = round(A * 2^16) (1.5e-5 dB steps, |A| clamped to 2^18 dB): integer sums are exact and
@@ -243,8 +244,11 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
   const std::uint32_t* position = grid_.position();
   for (std::size_t w = 0; w < nw; ++w) {
     const Plot& p = wp_[w];
-    sp_[position[w]] = SortedPlot{p.x_m, p.y_m, static_cast<float>(alpha_ * p.velocity_mps),
-                                  p.velocity_mps, p.amplitude_db};
+    // Clamped so that an absurd alpha * V cannot become Inf (Inf - Inf would hide a plot
+    // from its own neighbourhood).
+    const double z = std::min(std::max(alpha_ * p.velocity_mps, -kFloatMax), kFloatMax);
+    sp_[position[w]] =
+        SortedPlot{p.x_m, p.y_m, static_cast<float>(z), p.velocity_mps, p.amplitude_db};
   }
   std::fill(label_.begin(), label_.begin() + static_cast<std::ptrdiff_t>(nw), -1);
   std::fill(claimer_.begin(), claimer_.begin() + static_cast<std::ptrdiff_t>(nw), kNone);
