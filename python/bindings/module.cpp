@@ -25,6 +25,7 @@ void raise_status(const Status& status, const std::string& context) {
 void register_config(py::module_& m);
 void register_io(py::module_& m);
 void register_detect(py::module_& m);
+void register_cluster(py::module_& m);
 
 }  // namespace fmcwtrack::bindings
 
@@ -43,4 +44,5 @@ PYBIND11_MODULE(_core, m) {
   fb::register_config(m);
   fb::register_io(m);
   fb::register_detect(m);
+  fb::register_cluster(m);
 }

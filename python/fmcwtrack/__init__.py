@@ -7,10 +7,20 @@ velocity positive when receding).
 """
 
 from . import _core, conventions
+from .cluster import ClusterParams, cluster
 from .config import RadarConfig
+from .detect import DetectParams, Detector
 from .errors import FmcwtrackError
 
 __version__ = _core.__version__
 
-__all__ = ["FmcwtrackError", "RadarConfig", "__version__", "conventions"]
-from .detect import DetectParams, Detector  # noqa: E402
+__all__ = [
+    "ClusterParams",
+    "DetectParams",
+    "Detector",
+    "FmcwtrackError",
+    "RadarConfig",
+    "__version__",
+    "cluster",
+    "conventions",
+]
