@@ -10,6 +10,13 @@ set(FMCWTRACK_TESTS_DEFAULT ${FMCWTRACK_IS_TOP_LEVEL})
 if(SKBUILD)
   set(FMCWTRACK_TESTS_DEFAULT OFF)
 endif()
+# Bare metal (arm-none-eabi toolchain): nothing can run, so no tests by default; the firmware
+# example is what proves the core links there.
+set(FMCWTRACK_BARE_METAL OFF)
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  set(FMCWTRACK_BARE_METAL ON)
+  set(FMCWTRACK_TESTS_DEFAULT OFF)
+endif()
 
 set(FMCWTRACK_FFT "fftw" CACHE STRING "FFT backend: fftw (FFTW 3, GPL) or eigen (kissfft inside Eigen)")
 set_property(CACHE FMCWTRACK_FFT PROPERTY STRINGS fftw eigen)
@@ -20,6 +27,9 @@ option(FMCWTRACK_INSTALL "Generate the install/export rules" ${FMCWTRACK_IS_TOP_
 option(FMCWTRACK_WERROR "Treat warnings as errors" OFF)
 option(FMCWTRACK_NO_EXCEPTIONS "Build with -fno-exceptions -fno-rtti" OFF)
 option(FMCWTRACK_SANITIZE "Build with ASan + UBSan" OFF)
+option(FMCWTRACK_EIGEN_NO_MALLOC
+  "Compile the core and the tests with EIGEN_RUNTIME_NO_MALLOC and live Eigen asserts, so that fmcwtrack::test::EigenNoMalloc aborts on any Eigen heap allocation" OFF)
+option(FMCWTRACK_BUILD_FIRMWARE "Build the bare-metal firmware example (examples/firmware)" ${FMCWTRACK_BARE_METAL})
 
 if(NOT FMCWTRACK_FFT STREQUAL "fftw" AND NOT FMCWTRACK_FFT STREQUAL "eigen")
   message(FATAL_ERROR "FMCWTRACK_FFT must be fftw or eigen, not '${FMCWTRACK_FFT}'")
@@ -56,6 +66,13 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   if(FMCWTRACK_SANITIZE)
     target_compile_options(fmcwtrack_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(fmcwtrack_flags INTERFACE -fsanitize=address,undefined)
+  endif()
+  if(FMCWTRACK_EIGEN_NO_MALLOC)
+    # Eigen checks is_malloc_allowed() only through eigen_assert, which NDEBUG (Release) compiles
+    # out: -UNDEBUG (placed after the build type's -DNDEBUG) keeps it, and Eigen's index checks,
+    # alive. Core and tests get the same definition, so Eigen's inline allocators agree (ODR).
+    target_compile_definitions(fmcwtrack_flags INTERFACE EIGEN_RUNTIME_NO_MALLOC)
+    target_compile_options(fmcwtrack_flags INTERFACE -UNDEBUG)
   endif()
 endif()
 
@@ -119,4 +136,7 @@ endif()
 if(FMCWTRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+endif()
+if(FMCWTRACK_BUILD_FIRMWARE)
+  add_subdirectory(examples/firmware)
 endif()

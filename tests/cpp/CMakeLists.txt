@@ -13,10 +13,14 @@ else()
   find_package(GTest REQUIRED)
 endif()
 
-# Test support: an operator new/delete that counts, for the no-allocation tests.
-add_library(fmcwtrack_test_support STATIC support/alloc_counter.cpp)
+# Test support: an operator new/delete (and, on glibc, malloc) that counts, for the
+# no-allocation tests, and the EigenNoMalloc guard (support/eigen_no_malloc.hpp).
+# OBJECT, not STATIC: the replacements must be linked into every test even where nothing in the
+# test itself refers to them first (an archive member would then be skipped).
+add_library(fmcwtrack_test_support OBJECT support/alloc_counter.cpp)
+# fmcwtrack_flags: the same warnings, and the same EIGEN_RUNTIME_NO_MALLOC setting as the core.
 target_include_directories(fmcwtrack_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(fmcwtrack_test_support PUBLIC fmcwtrack_core GTest::gtest)
+target_link_libraries(fmcwtrack_test_support PUBLIC fmcwtrack_core GTest::gtest PRIVATE fmcwtrack_flags)
 
 # One executable per area: tests/cpp/test_<area>.cpp.
 file(GLOB FMCWTRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)

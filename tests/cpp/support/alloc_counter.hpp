@@ -1,12 +1,25 @@
-// Counts heap allocations made through operator new (replaced in alloc_counter.cpp), so tests
-// can prove that a hot path allocates nothing.
+// Counts heap allocations so tests can prove that a hot path allocates nothing.
+//
+// alloc_counter.cpp replaces operator new/delete (every build) and, on glibc without
+// AddressSanitizer, also interposes malloc/calloc/realloc/aligned_alloc/posix_memalign/memalign,
+// forwarding to glibc's own allocator (__libc_malloc, ...). Each allocation is counted once,
+// whichever path it takes. Under ASan the malloc family is left to ASan's interceptors (two
+// interposers of malloc cannot both win), so only operator new is counted there:
+// malloc_counting_active() says which case a build is in.
 #pragma once
 
 #include <cstddef>
 
 namespace fmcwtrack::test {
 
+// All counted allocations so far (operator new + the malloc family).
 std::size_t allocation_count() noexcept;
+// The part of allocation_count() that came through operator new / new[].
+std::size_t operator_new_count() noexcept;
+// The part that came through malloc, calloc, realloc, aligned_alloc, posix_memalign, memalign.
+std::size_t malloc_count() noexcept;
+// True when malloc and friends are interposed and counted (glibc, no ASan).
+bool malloc_counting_active() noexcept;
 
 // Counts the allocations made while it is alive.
 class AllocationScope {
