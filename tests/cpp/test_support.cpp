@@ -167,7 +167,7 @@ void allocate_dynamic_matrix_under_guard() {
 
 TEST(EigenNoMallocDeathTest, AbortsOnEigenHeapAllocation) {
   if (!EigenNoMalloc::kActive) GTEST_SKIP() << "configure with -DFMCWTRACK_EIGEN_NO_MALLOC=ON";
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  // The default "fast" style forks; "threadsafe" re-executes the binary, which qemu-user cannot.
   EXPECT_DEATH(allocate_dynamic_matrix_under_guard(), "heap allocation is forbidden");
 }
 
