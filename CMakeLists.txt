@@ -64,8 +64,9 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(fmcwtrack_flags INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>)
   endif()
   if(FMCWTRACK_SANITIZE)
-    target_compile_options(fmcwtrack_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-    target_link_options(fmcwtrack_flags INTERFACE -fsanitize=address,undefined)
+    # float-cast-overflow is not part of gcc's "undefined" group; the TI .cfg parser once hit it.
+    target_compile_options(fmcwtrack_flags INTERFACE -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    target_link_options(fmcwtrack_flags INTERFACE -fsanitize=address,undefined,float-cast-overflow)
   endif()
   if(FMCWTRACK_EIGEN_NO_MALLOC)
     # Eigen checks is_malloc_allowed() only through eigen_assert, which NDEBUG (Release) compiles

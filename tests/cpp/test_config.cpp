@@ -122,5 +122,40 @@ TEST(RadarConfig, ValidateNamesTheField) {
   EXPECT_STREQ(cfg.validate().field(), "frame_period_s");
 }
 
+// Regression tests for inputs found by tools/fuzz (tests/fuzz/fuzz_ti_cfg.cpp).
+TEST(TiCfgFuzzRegression, HugeSampleCountIsAParseErrorNotUndefinedBehaviour) {
+  // Was: static_cast<int>(1e300) before the range check (UBSan float-cast-overflow).
+  const std::string text = "profileCfg 0 77 7 6 48 0 0 30 1 1e300 6250 0 0 30\n";
+  RadarConfig cfg;
+  const Status s = parse(text, &cfg);
+  EXPECT_EQ(s.code(), StatusCode::kParseError);
+  EXPECT_STREQ(s.field(), "profileCfg.numAdcSamples");
+  EXPECT_EQ(s.line(), 1);
+  const std::string negative = "profileCfg 0 77 7 6 48 0 0 30 1 -3e9 6250 0 0 30\n";
+  EXPECT_STREQ(parse(negative, &cfg).field(), "profileCfg.numAdcSamples");
+}
+
+TEST(TiCfgFuzzRegression, WidestChirpSpanIsRejectedWithoutOverflow) {
+  // chirpEndIdx - chirpStartIdx + 1 overflowed a 32-bit long (arm-none-eabi) for INT32_MAX.
+  std::string text(kExample);
+  text.replace(text.find("frameCfg 0 1 128"), 16, "frameCfg 0 2147483647 128");
+  RadarConfig cfg;
+  const Status s = parse(text, &cfg);
+  EXPECT_EQ(s.code(), StatusCode::kParseError);
+  EXPECT_STREQ(s.field(), "frameCfg.chirpEndIdx");
+  EXPECT_EQ(s.line(), 9);
+}
+
+TEST(TiCfgFuzzRegression, LastLineWithoutNewlineIsParsed) {
+  // The cursor used to step one past the end after the last line.
+  std::string text(kExample);
+  text.resize(text.find("cfarCfg"));
+  text.pop_back();  // ends "frameCfg 0 1 128 0 50 1 0" with no newline
+  RadarConfig cfg;
+  ASSERT_TRUE(parse(text, &cfg).is_ok());
+  EXPECT_EQ(cfg.loops_per_frame, 128);
+  EXPECT_DOUBLE_EQ(cfg.frame_period_s, 0.05);
+}
+
 }  // namespace
 }  // namespace fmcwtrack

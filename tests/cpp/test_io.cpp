@@ -61,5 +61,22 @@ TEST(Dca1000, EncodeSaturatesAndRounds) {
   EXPECT_EQ(raw[3], -2);
 }
 
+// Regression test for the input found by tools/fuzz (tests/fuzz/fuzz_dca1000.cpp): a shape of
+// 2^30 x 2^30 x 2^30 made shape.size() wrap to 0, so decode returned OK for a frame it never read.
+TEST(Dca1000FuzzRegression, ShapeWhoseSizeWrapsIsRejected) {
+  const CubeShape huge{1 << 30, 1 << 30, 1 << 30};
+  std::vector<std::int16_t> raw(128);
+  std::vector<std::complex<float>> cube(64);
+  const Status d = decode_dca1000_frame(raw.data(), raw.size(), huge, false, cube.data(), cube.size());
+  EXPECT_EQ(d.code(), StatusCode::kInvalidArgument);
+  EXPECT_STREQ(d.field(), "shape");
+  const Status e = encode_dca1000_frame(cube.data(), cube.size(), huge, false, raw.data(), raw.size());
+  EXPECT_EQ(e.code(), StatusCode::kInvalidArgument);
+  // Large but representable shapes are still judged by the buffer sizes.
+  const CubeShape big{1 << 20, 4, 1 << 10};
+  EXPECT_EQ(decode_dca1000_frame(raw.data(), raw.size(), big, false, cube.data(), cube.size()).code(),
+            StatusCode::kIoError);
+}
+
 }  // namespace
 }  // namespace fmcwtrack

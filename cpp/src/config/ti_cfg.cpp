@@ -95,7 +95,7 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
     if (eol == nullptr) eol = end;
     ++line_no;
     tokenize(p, eol, &line);
-    p = eol + 1;
+    p = eol < end ? eol + 1 : end;  // never form a pointer past one-past-the-end
     if (line.count == 0) continue;
 
     if (token_is(line, 0, "channelCfg")) {
@@ -146,7 +146,6 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
       cfg.adc_start_time_s = v[4] * 1e-6;
       cfg.ramp_end_time_s = v[5] * 1e-6;
       cfg.slope_hz_per_s = v[8] * 1e12;
-      cfg.samples_per_chirp = static_cast<int>(v[10]);
       cfg.sample_rate_hz = v[11] * 1e3;
       if (v[2] <= 0) return err(kFields[2], "must be positive", line_no);
       if (v[3] < 0) return err(kFields[3], "must be >= 0", line_no);
@@ -155,6 +154,7 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
       if (v[8] <= 0) return err(kFields[8], "must be positive (down-chirps are not supported)", line_no);
       if (v[10] < 2 || v[10] != std::floor(v[10]) || v[10] > 8192)
         return err(kFields[10], "must be an integer in [2, 8192]", line_no);
+      cfg.samples_per_chirp = static_cast<int>(v[10]);  // only once in range: no UB on 1e300
       if (v[11] <= 0) return err(kFields[11], "must be positive", line_no);
       have_profile = true;
       profile_line = line_no;
@@ -195,8 +195,10 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
 
   cfg.num_rx = popcount(rx_mask);
   // TX order: the chirps of one loop, chirpStartIdx..chirpEndIdx, in transmission order.
+  // end - start cannot overflow (0 <= start <= end), but + 1 could where long is 32 bits.
+  if (frame_chirp_end - frame_chirp_start >= kMaxTx)
+    return err("frameCfg.chirpEndIdx", "more than 4 chirps per loop", frame_line);
   const long n_slots = frame_chirp_end - frame_chirp_start + 1;
-  if (n_slots > kMaxTx) return err("frameCfg.chirpEndIdx", "more than 4 chirps per loop", frame_line);
   cfg.num_tx = static_cast<int>(n_slots);
   for (long idx = frame_chirp_start; idx <= frame_chirp_end; ++idx) {
     int found = -1;

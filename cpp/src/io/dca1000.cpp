@@ -1,6 +1,7 @@
 #include "fmcwtrack/io/dca1000.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace fmcwtrack {
 
@@ -11,6 +12,12 @@ Status check_shape(CubeShape shape, std::size_t raw_count, std::size_t cube_coun
     return Status::invalid("shape", "chirps, rx and samples must be positive");
   if (shape.samples % 2 != 0)
     return Status::invalid("samples_per_chirp", "must be even for the 2-lane LVDS layout");
+  // shape.size() and 2 * shape.size() must not wrap around (a wrapped size would pass the
+  // buffer checks below with a shape that is not the frame).
+  const std::size_t max_count = std::numeric_limits<std::size_t>::max() / 2;
+  if (static_cast<std::size_t>(shape.chirps) >
+      max_count / static_cast<std::size_t>(shape.rx) / static_cast<std::size_t>(shape.samples))
+    return Status::invalid("shape", "chirps * rx * samples overflows the address space");
   if (raw_count < shape.size() * 2)
     return Status(StatusCode::kIoError, "raw", "raw buffer shorter than one frame");
   if (cube_count < shape.size())
