@@ -29,6 +29,10 @@ option(FMCWTRACK_NO_EXCEPTIONS "Build with -fno-exceptions -fno-rtti" OFF)
 option(FMCWTRACK_SANITIZE "Build with ASan + UBSan" OFF)
 option(FMCWTRACK_EIGEN_NO_MALLOC
   "Compile the core and the tests with EIGEN_RUNTIME_NO_MALLOC and live Eigen asserts, so that fmcwtrack::test::EigenNoMalloc aborts on any Eigen heap allocation" OFF)
+option(FMCWTRACK_FP_CONTRACT_OFF
+  "Compile with -ffp-contract=off: no compiler-made FMA, so scalar code gives the same bits on x86-64 and aarch64 (docs/ecu.md)" ON)
+option(FMCWTRACK_EIGEN_DONT_VECTORIZE
+  "Define EIGEN_DONT_VECTORIZE for the core and its users: Eigen's NEON code fuses multiply-adds, so only this makes aarch64 bit-identical to x86-64 (docs/ecu.md)" OFF)
 option(FMCWTRACK_BUILD_FIRMWARE "Build the bare-metal firmware example (examples/firmware)" ${FMCWTRACK_BARE_METAL})
 
 if(NOT FMCWTRACK_FFT STREQUAL "fftw" AND NOT FMCWTRACK_FFT STREQUAL "eigen")
@@ -68,6 +72,9 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(fmcwtrack_flags INTERFACE -fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=all)
     target_link_options(fmcwtrack_flags INTERFACE -fsanitize=address,undefined,float-cast-overflow)
   endif()
+  if(FMCWTRACK_FP_CONTRACT_OFF)
+    target_compile_options(fmcwtrack_flags INTERFACE -ffp-contract=off)
+  endif()
   if(FMCWTRACK_EIGEN_NO_MALLOC)
     # Eigen checks is_malloc_allowed() only through eigen_assert, which NDEBUG (Release) compiles
     # out: -UNDEBUG (placed after the build type's -DNDEBUG) keeps it, and Eigen's index checks,
@@ -100,6 +107,10 @@ else()
 endif()
 if(FMCWTRACK_NO_EXCEPTIONS)
   target_compile_definitions(fmcwtrack_core PUBLIC FMCWTRACK_NO_EXCEPTIONS=1)
+endif()
+if(FMCWTRACK_EIGEN_DONT_VECTORIZE)
+  # PUBLIC: every translation unit that sees the core's Eigen types must agree.
+  target_compile_definitions(fmcwtrack_core PUBLIC EIGEN_DONT_VECTORIZE)
 endif()
 set_target_properties(fmcwtrack_core PROPERTIES EXPORT_NAME core)
 

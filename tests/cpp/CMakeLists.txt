@@ -47,3 +47,7 @@ if(FMCWTRACK_INSTALL AND NOT CMAKE_CROSSCOMPILING)
   set_tests_properties(consumer_install PROPERTIES FIXTURES_SETUP consumer)
   set_tests_properties(consumer_build PROPERTIES FIXTURES_REQUIRED consumer)
 endif()
+
+# Cross-architecture float comparison (tools/cross compares x86-64 with aarch64 under qemu).
+add_executable(fp_probe determinism/fp_probe.cpp)
+target_link_libraries(fp_probe PRIVATE fmcwtrack_core fmcwtrack_flags)
