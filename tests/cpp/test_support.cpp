@@ -67,12 +67,32 @@ TEST(AllocCounter, CountsStandardContainerGrowth) {
   EXPECT_EQ(scope.allocations(), after_fill);
 }
 
+TEST(AllocCounter, CountsRequestedBytes) {
+  // The working-memory accounting: the bytes a configure() reserves (docs/ecu.md).
+  AllocationScope scope;
+  char* a = new char[1000];
+  escape(a);
+  std::vector<double> v;
+  v.reserve(250);
+  escape(v.data());
+  delete[] a;
+  EXPECT_EQ(scope.bytes(), 1000u + 250u * sizeof(double));
+  if (malloc_counting_active()) {
+    AllocationScope m;
+    void* p = std::calloc(3, 100);
+    escape(p);
+    std::free(p);
+    EXPECT_EQ(m.bytes(), 300u);
+  }
+}
+
 TEST(AllocCounter, NothingCountedWhenNothingAllocates) {
   AllocationScope scope;
   int stack[64];
   for (int i = 0; i < 64; ++i) stack[i] = i * i;
   escape(stack);
   EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_EQ(scope.bytes(), 0u);
 }
 
 TEST(AllocCounter, CountsMallocCallocRealloc) {

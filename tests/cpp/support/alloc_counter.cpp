@@ -29,6 +29,7 @@ void __libc_free(void* ptr);
 namespace {
 std::atomic<std::size_t> g_new_calls{0};
 std::atomic<std::size_t> g_malloc_calls{0};
+std::atomic<std::size_t> g_bytes{0};
 
 #if defined(FMCWTRACK_TEST_COUNT_MALLOC)
 void* raw_alloc(std::size_t size) { return __libc_malloc(size); }
@@ -47,6 +48,7 @@ void raw_free(void* p) { std::free(p); }
 // operator new bypasses the counted malloc below, so each allocation is counted once.
 void* counted_new(std::size_t size, std::size_t align) {
   g_new_calls.fetch_add(1, std::memory_order_relaxed);
+  g_bytes.fetch_add(size, std::memory_order_relaxed);
   if (size == 0) size = 1;
   void* p = align > alignof(std::max_align_t) ? raw_aligned_alloc(align, size) : raw_alloc(size);
   if (p == nullptr) std::abort();  // the tests never run out of memory; abort is clearer than UB
@@ -58,6 +60,7 @@ namespace fmcwtrack::test {
 std::size_t operator_new_count() noexcept { return g_new_calls.load(std::memory_order_relaxed); }
 std::size_t malloc_count() noexcept { return g_malloc_calls.load(std::memory_order_relaxed); }
 std::size_t allocation_count() noexcept { return operator_new_count() + malloc_count(); }
+std::size_t allocated_bytes() noexcept { return g_bytes.load(std::memory_order_relaxed); }
 bool malloc_counting_active() noexcept {
 #if defined(FMCWTRACK_TEST_COUNT_MALLOC)
   return true;
@@ -105,33 +108,36 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
 // internal calls included). free is replaced too, as glibc requires of a replacement; it forwards
 // to the same allocator.
 namespace {
-void count_malloc() { g_malloc_calls.fetch_add(1, std::memory_order_relaxed); }
+void count_malloc(std::size_t bytes) {
+  g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
+  g_bytes.fetch_add(bytes, std::memory_order_relaxed);
+}
 }  // namespace
 
 extern "C" {
 void* malloc(std::size_t size) noexcept {
-  count_malloc();
+  count_malloc(size);
   return __libc_malloc(size);
 }
 void* calloc(std::size_t count, std::size_t size) noexcept {
-  count_malloc();
+  count_malloc(count * size);
   return __libc_calloc(count, size);
 }
 void* realloc(void* ptr, std::size_t size) noexcept {
-  count_malloc();
+  count_malloc(size);
   return __libc_realloc(ptr, size);
 }
 void free(void* ptr) noexcept { __libc_free(ptr); }
 void* memalign(std::size_t alignment, std::size_t size) noexcept {
-  count_malloc();
+  count_malloc(size);
   return __libc_memalign(alignment, size);
 }
 void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
-  count_malloc();
+  count_malloc(size);
   return __libc_memalign(alignment, size);
 }
 int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
-  count_malloc();
+  count_malloc(size);
   if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return EINVAL;
   void* p = __libc_memalign(alignment, size);
   if (p == nullptr) return ENOMEM;

@@ -20,15 +20,20 @@ std::size_t operator_new_count() noexcept;
 std::size_t malloc_count() noexcept;
 // True when malloc and friends are interposed and counted (glibc, no ASan).
 bool malloc_counting_active() noexcept;
+// Bytes requested by the counted allocations so far (realloc counts its new size). Frees are
+// not subtracted: over a configure() call this is the working memory it reserved.
+std::size_t allocated_bytes() noexcept;
 
-// Counts the allocations made while it is alive.
+// Counts the allocations (and the bytes they requested) made while it is alive.
 class AllocationScope {
  public:
-  AllocationScope() noexcept : start_(allocation_count()) {}
+  AllocationScope() noexcept : start_(allocation_count()), start_bytes_(allocated_bytes()) {}
   std::size_t allocations() const noexcept { return allocation_count() - start_; }
+  std::size_t bytes() const noexcept { return allocated_bytes() - start_bytes_; }
 
  private:
   std::size_t start_;
+  std::size_t start_bytes_;
 };
 
 }  // namespace fmcwtrack::test
