@@ -18,9 +18,11 @@ TEST(Dca1000, RoundTripIsExact) {
   for (auto& c : cube) c = {static_cast<float>(dist(rng)), static_cast<float>(dist(rng))};
   for (bool swap : {false, true}) {
     std::vector<std::int16_t> raw(shape.size() * 2);
-    ASSERT_TRUE(encode_dca1000_frame(cube.data(), cube.size(), shape, swap, raw.data(), raw.size()).is_ok());
+    ASSERT_TRUE(encode_dca1000_frame(cube.data(), cube.size(), shape, swap, raw.data(), raw.size())
+                    .is_ok());
     std::vector<std::complex<float>> back(shape.size());
-    ASSERT_TRUE(decode_dca1000_frame(raw.data(), raw.size(), shape, swap, back.data(), back.size()).is_ok());
+    ASSERT_TRUE(decode_dca1000_frame(raw.data(), raw.size(), shape, swap, back.data(), back.size())
+                    .is_ok());
     EXPECT_EQ(back, cube);
   }
 }
@@ -43,11 +45,13 @@ TEST(Dca1000, ShortBuffersAreErrorsNotOverruns) {
   const CubeShape shape{2, 2, 4};
   std::vector<std::int16_t> raw(shape.size() * 2 - 1);
   std::vector<std::complex<float>> cube(shape.size());
-  EXPECT_EQ(decode_dca1000_frame(raw.data(), raw.size(), shape, false, cube.data(), cube.size()).code(),
-            StatusCode::kIoError);
+  EXPECT_EQ(
+      decode_dca1000_frame(raw.data(), raw.size(), shape, false, cube.data(), cube.size()).code(),
+      StatusCode::kIoError);
   const CubeShape odd{1, 1, 3};
-  EXPECT_EQ(decode_dca1000_frame(raw.data(), raw.size(), odd, false, cube.data(), cube.size()).code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      decode_dca1000_frame(raw.data(), raw.size(), odd, false, cube.data(), cube.size()).code(),
+      StatusCode::kInvalidArgument);
 }
 
 TEST(Dca1000, EncodeSaturatesAndRounds) {
@@ -67,15 +71,25 @@ TEST(Dca1000FuzzRegression, ShapeWhoseSizeWrapsIsRejected) {
   const CubeShape huge{1 << 30, 1 << 30, 1 << 30};
   std::vector<std::int16_t> raw(128);
   std::vector<std::complex<float>> cube(64);
-  const Status d = decode_dca1000_frame(raw.data(), raw.size(), huge, false, cube.data(), cube.size());
+  const Status d =
+      decode_dca1000_frame(raw.data(), raw.size(), huge, false, cube.data(), cube.size());
   EXPECT_EQ(d.code(), StatusCode::kInvalidArgument);
   EXPECT_STREQ(d.field(), "shape");
-  const Status e = encode_dca1000_frame(cube.data(), cube.size(), huge, false, raw.data(), raw.size());
+  const Status e =
+      encode_dca1000_frame(cube.data(), cube.size(), huge, false, raw.data(), raw.size());
   EXPECT_EQ(e.code(), StatusCode::kInvalidArgument);
   // Large but representable shapes are still judged by the buffer sizes.
-  const CubeShape big{1 << 20, 4, 1 << 10};
-  EXPECT_EQ(decode_dca1000_frame(raw.data(), raw.size(), big, false, cube.data(), cube.size()).code(),
-            StatusCode::kIoError);
+  const CubeShape big{1 << 12, 4, 1 << 10};  // 2^24 samples: representable with a 32-bit size_t
+  EXPECT_EQ(
+      decode_dca1000_frame(raw.data(), raw.size(), big, false, cube.data(), cube.size()).code(),
+      StatusCode::kIoError);
+  // 2^32 samples wrap a 32-bit size_t (the MCU; run by tools/cross armhf), not a 64-bit one.
+  const CubeShape wraps32{1 << 20, 4, 1 << 10};
+  const StatusCode expected =
+      sizeof(std::size_t) == 4 ? StatusCode::kInvalidArgument : StatusCode::kIoError;
+  EXPECT_EQ(
+      decode_dca1000_frame(raw.data(), raw.size(), wraps32, false, cube.data(), cube.size()).code(),
+      expected);
 }
 
 }  // namespace
