@@ -65,5 +65,32 @@ TEST(Dca1000, EncodeSaturatesAndRounds) {
   EXPECT_EQ(raw[3], -2);
 }
 
+// Regression test for the input found by tools/fuzz (tests/fuzz/fuzz_dca1000.cpp): a shape of
+// 2^30 x 2^30 x 2^30 made shape.size() wrap to 0, so decode returned OK for a frame it never read.
+TEST(Dca1000FuzzRegression, ShapeWhoseSizeWrapsIsRejected) {
+  const CubeShape huge{1 << 30, 1 << 30, 1 << 30};
+  std::vector<std::int16_t> raw(128);
+  std::vector<std::complex<float>> cube(64);
+  const Status d =
+      decode_dca1000_frame(raw.data(), raw.size(), huge, false, cube.data(), cube.size());
+  EXPECT_EQ(d.code(), StatusCode::kInvalidArgument);
+  EXPECT_STREQ(d.field(), "shape");
+  const Status e =
+      encode_dca1000_frame(cube.data(), cube.size(), huge, false, raw.data(), raw.size());
+  EXPECT_EQ(e.code(), StatusCode::kInvalidArgument);
+  // Large but representable shapes are still judged by the buffer sizes.
+  const CubeShape big{1 << 12, 4, 1 << 10};  // 2^24 samples: representable with a 32-bit size_t
+  EXPECT_EQ(
+      decode_dca1000_frame(raw.data(), raw.size(), big, false, cube.data(), cube.size()).code(),
+      StatusCode::kIoError);
+  // 2^32 samples wrap a 32-bit size_t (the MCU; run by tools/cross armhf), not a 64-bit one.
+  const CubeShape wraps32{1 << 20, 4, 1 << 10};
+  const StatusCode expected =
+      sizeof(std::size_t) == 4 ? StatusCode::kInvalidArgument : StatusCode::kIoError;
+  EXPECT_EQ(
+      decode_dca1000_frame(raw.data(), raw.size(), wraps32, false, cube.data(), cube.size()).code(),
+      expected);
+}
+
 }  // namespace
 }  // namespace fmcwtrack
