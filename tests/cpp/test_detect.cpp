@@ -18,46 +18,6 @@
 #include "fmcwtrack/detect/detector.hpp"
 #include "fmcwtrack/detect/fft.hpp"
 
-// malloc-level counting on top of the operator new counter: Eigen and FFTW allocate with
-// malloc/posix_memalign, which operator new would not see. glibc only, not under ASan.
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
-#define FMCWTRACK_COUNT_MALLOC 1
-#include <atomic>
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-}
-namespace {
-std::atomic<std::size_t> g_mallocs{0};
-}
-extern "C" {
-void* malloc(std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-int posix_memalign(void** out, std::size_t align, std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  void* p = __libc_memalign(align, n);
-  if (p == nullptr) return 12;  // ENOMEM
-  *out = p;
-  return 0;
-}
-void* aligned_alloc(std::size_t align, std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_memalign(align, n);
-}
-}
-#endif
 
 namespace fmcwtrack {
 namespace {
@@ -213,30 +173,22 @@ TEST(Detector, NoAllocationInProcessOver100Frames) {
       ASSERT_TRUE(det.configure(cfg, p, DetectorCapacity{}).is_ok());
       DetectionFrame frame;
       det.make_frame(&frame);
-#if defined(FMCWTRACK_COUNT_MALLOC)
-      const std::size_t mallocs = g_mallocs.load();
-#endif
-      test::AllocationScope scope;
-      std::size_t total = 0;
-#if defined(FMCWTRACK_COUNT_MALLOC)
-      {  // the counter itself works
-        const std::size_t before = g_mallocs.load();
+      // AllocationScope counts operator new and, on glibc without ASan, the malloc family too
+      // (Eigen and FFTW allocate with malloc/posix_memalign).
+      if (test::malloc_counting_active()) {  // the counter itself works
+        test::AllocationScope probe_scope;
         void* volatile probe = std::malloc(64);
         std::free(probe);
-        ASSERT_EQ(g_mallocs.load() - before, 1u);
+        ASSERT_EQ(probe_scope.allocations(), 1u);
       }
-      const std::size_t mallocs_start = g_mallocs.load();
-#endif
+      test::AllocationScope scope;
+      std::size_t total = 0;
       for (int i = 0; i < 100; ++i) {
         const auto& c = cubes[static_cast<std::size_t>(i) % cubes.size()];
         ASSERT_TRUE(det.process(c.data(), c.size(), &frame).is_ok());
         total += frame.detections.size();
       }
-      EXPECT_EQ(scope.allocations(), 0u);
-#if defined(FMCWTRACK_COUNT_MALLOC)
-      EXPECT_EQ(g_mallocs.load() - mallocs_start, 0u) << "malloc inside process()";
-      (void)mallocs;
-#endif
+      EXPECT_EQ(scope.allocations(), 0u) << "heap allocation inside process()";
       EXPECT_GE(total, 300u);
     }
   }

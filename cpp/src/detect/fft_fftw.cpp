@@ -48,9 +48,18 @@ Status BatchFft::configure(const FftBatch& b, cfloat* in, cfloat* out) {
   auto impl = std::make_unique<Impl>();
   {
     std::lock_guard<std::mutex> lock(planner_mutex());
-    impl->plan =
-        fftwf_plan_guru_dft(1, &dim, 2, loops, reinterpret_cast<fftwf_complex*>(in),
-                            reinterpret_cast<fftwf_complex*>(out), FFTW_FORWARD, FFTW_ESTIMATE);
+    // FFTW_NO_BUFFERING (fftw3.h, beyond-guru flag): buffered solvers malloc their scratch
+    // inside fftwf_execute, which would break the no-allocation rule of process(). Strided
+    // layouts then use unbuffered algorithms; plan only falls back if none exists, and the
+    // allocation-counting test would show it.
+    impl->plan = fftwf_plan_guru_dft(1, &dim, 2, loops, reinterpret_cast<fftwf_complex*>(in),
+                                     reinterpret_cast<fftwf_complex*>(out), FFTW_FORWARD,
+                                     FFTW_ESTIMATE | FFTW_NO_BUFFERING);
+    if (impl->plan == nullptr) {
+      impl->plan =
+          fftwf_plan_guru_dft(1, &dim, 2, loops, reinterpret_cast<fftwf_complex*>(in),
+                              reinterpret_cast<fftwf_complex*>(out), FFTW_FORWARD, FFTW_ESTIMATE);
+    }
   }
   if (impl->plan == nullptr) return Status::invalid("fft", "FFTW could not plan this layout");
   impl_ = std::move(impl);
