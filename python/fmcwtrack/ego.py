@@ -325,7 +325,7 @@ def _list(frames, limit=8):
     return text + (f" and {len(frames) - limit} more" if len(frames) > limit else "")
 
 
-def align_ego(ego_rows, frames, *, interpolate: bool = True, time_tolerance_s: float = 1e-3):
+def align_ego(ego_rows, frames, *, interpolate: bool = False, time_tolerance_s: float = 1e-3):
     """Matches ego rows (ego.csv schema) to detection frames: one ego row per detection frame.
 
     ``frames``: the detections (a structured array with ``frame`` and optionally ``time``), or an
@@ -333,9 +333,10 @@ def align_ego(ego_rows, frames, *, interpolate: bool = True, time_tolerance_s: f
 
     - A detection frame with its own ego row takes it. When both carry times they must agree
       within ``time_tolerance_s``, else the error names the frames.
-    - A detection frame missing from ego.csv but lying between two ego rows is interpolated
-      linearly between those neighbours (in time when the detections carry times, otherwise in
-      frame number); yaw_rate likewise. With ``interpolate=False`` it is an error instead.
+    - A detection frame missing from ego.csv is an error naming the frames (the default, as in
+      ``fmcwtrack track --ego``), or, with ``interpolate=True`` and lying between two ego rows,
+      is interpolated linearly between those neighbours (in time when the detections carry
+      times, otherwise in frame number); yaw_rate likewise.
     - A detection frame before the first or after the last ego row is an error naming the frames
       (no extrapolation). Duplicate ego frames and non-finite values are errors.
 

@@ -310,15 +310,15 @@ def _det_frames(frames, dt=0.05):
 def test_align_exact_and_interpolated():
     ego = _ego_rows(np.arange(6) * 0.05, np.arange(6) * 0.1, 5.0, 0.01)
     ego = ego[[0, 1, 2, 4, 5]]  # frame 3 missing
-    out = align_ego(ego, _det_frames([0, 1, 1, 2, 3, 5]))
+    out = align_ego(ego, _det_frames([0, 1, 1, 2, 3, 5]), interpolate=True)
     np.testing.assert_array_equal(out["frame"], [0, 1, 2, 3, 5])
     np.testing.assert_allclose(out["vx"], [0.0, 0.1, 0.2, 0.3, 0.5])
     np.testing.assert_allclose(out["time"], [0.0, 0.05, 0.1, 0.15, 0.25])
     # Without detection times it interpolates in frame number.
-    out = align_ego(ego, np.array([3, 4]))
+    out = align_ego(ego, np.array([3, 4]), interpolate=True)
     np.testing.assert_allclose(out["vx"], [0.3, 0.4])
     with pytest.raises(FmcwtrackError, match=r"no rows for detection frames 3$"):
-        align_ego(ego, _det_frames([2, 3]), interpolate=False)
+        align_ego(ego, _det_frames([2, 3]))  # the default: no interpolation
 
 
 def test_align_errors_name_the_frames():
@@ -329,7 +329,7 @@ def test_align_errors_name_the_frames():
         match=r"frames 8, 9, 20 are outside the ego file's "
         r"frames 10\.\.19",
     ):
-        align_ego(ego, _det_frames([8, 9, 10, 20]))
+        align_ego(ego, _det_frames([8, 9, 10, 20]), interpolate=True)
     wrong_time = _det_frames([10, 11, 12])
     wrong_time["time"] += 0.5
     with pytest.raises(
