@@ -1,0 +1,99 @@
+// KalmanFilter<StateSize, MeasSize>: a fixed-size linear Kalman filter (Algorithm 2, steps 1-2
+// and 7-10), written as x' = A x (the paper writes x A).
+//
+// The update is the careful one: it checks that every input is finite, solves with the innovation
+// covariance by LDLT (never an explicit inverse), updates P in the Joseph form
+// (I - K H) P (I - K H)^T + K R K^T, re-symmetrises P, and commits nothing on failure, so a bad
+// measurement leaves the filter exactly as it was. Fixed-size Eigen types only: no heap.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "fmcwtrack/core/status.hpp"
+
+namespace fmcwtrack {
+
+template <int StateSize, int MeasSize>
+class KalmanFilter {
+ public:
+  using State = Eigen::Matrix<float, StateSize, 1>;
+  using StateCov = Eigen::Matrix<float, StateSize, StateSize>;
+  using Meas = Eigen::Matrix<float, MeasSize, 1>;
+  using MeasCov = Eigen::Matrix<float, MeasSize, MeasSize>;
+  using MeasMatrix = Eigen::Matrix<float, MeasSize, StateSize>;
+  using Gain = Eigen::Matrix<float, StateSize, MeasSize>;
+
+  KalmanFilter() noexcept : x_(State::Zero()), P_(StateCov::Identity()) {}
+
+  // Sets the state; P must be finite, symmetric (it is re-symmetrised) and positive-definite.
+  Status init(const State& x, const StateCov& P) noexcept {
+    if (!x.allFinite() || !P.allFinite())
+      return Status(StatusCode::kNumericalError, "state", "non-finite initial state");
+    const StateCov Ps = symmetrised(P);
+    if (!is_positive_definite(Ps))
+      return Status(StatusCode::kNumericalError, "covariance", "not positive-definite");
+    x_ = x;
+    P_ = Ps;
+    return Status::ok();
+  }
+
+  // Steps 1-2: x = A x, P = A P A^T + Q.
+  Status predict(const StateCov& A, const StateCov& Q) noexcept {
+    if (!A.allFinite() || !Q.allFinite())
+      return Status(StatusCode::kNumericalError, "transition", "non-finite A or Q");
+    const State x = A * x_;
+    const StateCov P = symmetrised(A * P_ * A.transpose() + Q);
+    if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
+      return Status(StatusCode::kNumericalError, "predict", "non-finite or degenerate result");
+    x_ = x;
+    P_ = P;
+    return Status::ok();
+  }
+
+  // Innovation covariance S = H P H^T + R (for gating).
+  MeasCov innovation_covariance(const MeasMatrix& H, const MeasCov& R) const noexcept {
+    return symmetrised(H * P_ * H.transpose() + R);
+  }
+
+  // Steps 7-10. On any failure the state and covariance are left untouched.
+  Status update(const Meas& z, const MeasMatrix& H, const MeasCov& R) noexcept {
+    if (!z.allFinite() || !H.allFinite() || !R.allFinite())
+      return Status(StatusCode::kNumericalError, "measurement", "non-finite z, H or R");
+    const Meas y = z - H * x_;
+    const MeasCov S = innovation_covariance(H, R);
+    const Eigen::LDLT<MeasCov> ldlt(S);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
+        !(ldlt.vectorD().array() > 0.0f).all())
+      return Status(StatusCode::kNumericalError, "innovation", "S not positive-definite");
+    // K = P H^T S^-1, computed as (S^-1 H P)^T since S and P are symmetric.
+    const Gain K = ldlt.solve(H * P_).transpose();
+    const State x = x_ + K * y;
+    const StateCov I_KH = StateCov::Identity() - K * H;
+    const StateCov P = symmetrised(I_KH * P_ * I_KH.transpose() + K * R * K.transpose());
+    if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
+      return Status(StatusCode::kNumericalError, "update", "non-finite or degenerate result");
+    x_ = x;
+    P_ = P;
+    return Status::ok();
+  }
+
+  const State& state() const noexcept { return x_; }
+  const StateCov& covariance() const noexcept { return P_; }
+
+  static bool is_positive_definite(const StateCov& P) noexcept {
+    const Eigen::LLT<StateCov> llt(P);
+    return llt.info() == Eigen::Success;
+  }
+
+ private:
+  template <typename Derived>
+  static typename Derived::PlainObject symmetrised(const Eigen::MatrixBase<Derived>& m) noexcept {
+    const typename Derived::PlainObject p = m;
+    return 0.5f * (p + p.transpose());
+  }
+
+  State x_;
+  StateCov P_;
+};
+
+}  // namespace fmcwtrack

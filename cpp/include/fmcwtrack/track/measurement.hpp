@@ -1,0 +1,55 @@
+// The measurement z a matched cluster gives the Kalman filter (Algorithm 2 step 5, eqs. 8-10).
+//
+// z = [Px, Py, Vx, Vy, BXmax, BXmin, BYmax, BYmin], H = I. Position and box edges come straight
+// from the cluster features. The velocity combines the cluster's radial velocity Vr with a
+// tangential speed from the centroid's angular displacement since the track's previous matched
+// centroid (eq. 8), damped by xi (eqs. 9-10).
+//
+// Signs. Azimuth phi is measured from +y toward +x, so the line-of-sight unit vector is
+// u_r = (sin phi, cos phi) and the unit vector of increasing azimuth is u_t = (cos phi, -sin phi).
+// With theta = phi_k - phi_{k-1}, V_t = r_{k-1} sin(theta) / dt (eq. 8) and
+//   Vx = Vr sin phi + xi V_t cos phi                                     (eq. 9)
+//   Vy = Vr cos phi - xi V_t sin phi                                     (eq. 10, our signs)
+// The paper's eq. (10) has "+": with its angle convention the tangential axis points the other
+// way; ours is the one for which V = Vr u_r + V_t u_t is the velocity.
+//
+// Noise. R is block-diagonal: sigma_pos^2 on the position, sigma_box^2 on the edges, and on the
+// velocity sigma_vr^2 along u_r plus sigma_t^2 along u_t, where
+//   sigma_t^2 = (xi * sqrt(2) * sigma_pos / dt)^2 + ((1 - xi) * sigma_tangential_prior)^2:
+// the first term is the differenced centroid noise, the second the tangential speed that xi < 1
+// deliberately leaves out of the measurement (an unknown of typical size sigma_tangential_prior).
+#pragma once
+
+#include "fmcwtrack/cluster/features.hpp"
+#include "fmcwtrack/track/motion_model.hpp"
+
+namespace fmcwtrack {
+
+struct MeasurementNoise {
+  float pos_sigma_m = 0.25f;
+  float vr_sigma_mps = 0.25f;
+  float box_sigma_m = 0.4f;
+  float tangential_prior_sigma_mps = 3.0f;
+  float xi = 1.0f;
+};
+
+// The centroid a track was last matched to (eq. 8's r_{k-1}, phi_{k-1}).
+struct PreviousCentroid {
+  float range_m = 0.0f;
+  float azimuth_rad = 0.0f;
+  double time_s = 0.0;
+};
+
+// Eq. (8): tangential speed (m/s, positive toward increasing azimuth).
+float tangential_speed(const PreviousCentroid& prev, float azimuth_rad, double time_s) noexcept;
+
+// Builds z and R from cluster `c` observed at `time_s`.
+void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev, double time_s,
+                         const MeasurementNoise& noise, TrackState* z, TrackCov* R) noexcept;
+
+// The velocity covariance sigma_r^2 u_r u_r^T + sigma_t^2 u_t u_t^T at azimuth phi (2x2, row-major
+// xx, xy, yy).
+void polar_velocity_covariance(float azimuth_rad, float sigma_r, float sigma_t, float* cxx,
+                               float* cxy, float* cyy) noexcept;
+
+}  // namespace fmcwtrack

@@ -1,0 +1,32 @@
+// Track management: confirmation after M hits in N frames, coasting on a miss, deletion after K
+// consecutive misses, after max_coast_s without a match, or when the track leaves the field of
+// view. A tentative track that can no longer reach M hits within its first N frames is deleted.
+#pragma once
+
+#include "fmcwtrack/track/track.hpp"
+#include "fmcwtrack/track/tracker_params.hpp"
+
+namespace fmcwtrack {
+
+class TrackManager {
+ public:
+  void configure(const TrackerParams& p) noexcept { p_ = p; }
+
+  // Bookkeeping for a frame in which the track was matched (hit) or not (miss).
+  void on_hit(Track* t) const noexcept;
+  void on_miss(Track* t) const noexcept;
+
+  // After on_hit/on_miss: should the track be removed? `time_s` is the frame time.
+  bool should_delete(const Track& t, double time_s) const noexcept;
+
+  bool in_fov(float x_m, float y_m) const noexcept;
+
+  // Ground speed with hysteresis: updates t->moving.
+  void update_moving(Track* t, float ground_speed_mps) const noexcept;
+
+ private:
+  int window_hits(const Track& t) const noexcept;
+  TrackerParams p_;
+};
+
+}  // namespace fmcwtrack

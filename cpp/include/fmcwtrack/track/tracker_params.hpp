@@ -1,0 +1,78 @@
+// Sizes (TrackerCapacity) and tunables (TrackerParams) of the Tracker, with their defaults.
+// Defaults are tuned for automotive scenes at 20 Hz: pedestrians, bicycles and cars at 2-40 m,
+// amplitudes in dB as SNR (docs/track.md explains the tuning).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "fmcwtrack/core/status.hpp"
+
+namespace fmcwtrack {
+
+// The radar's own motion over the ground for one frame, in its own frame (core/units_and_frames).
+struct EgoMotion {
+  float vx_mps = 0.0f;
+  float vy_mps = 0.0f;
+  float yaw_rate_rad_per_s = 0.0f;  // counter-clockwise seen from above
+};
+
+struct TrackerCapacity {
+  std::size_t max_tracks = 256;    // live tracks; when full, new clusters seed no track
+  std::size_t max_clusters = 512;  // clusters per frame; extra clusters are ignored (counted)
+  bool diagnostics = false;        // preallocate and fill the per-frame similarity diagnostics
+};
+
+enum class Associator : std::uint8_t {
+  kWeightedSimilarity = 0,  // eqs. (2)-(7), gated by acceptance_gate (the paper)
+  kMahalanobisGnn = 1,      // chi-square gated global nearest neighbour on centroids (baseline)
+};
+
+enum class AssignmentSolver : std::uint8_t {
+  kOptimal = 0,  // Jonker-Volgenant on each independent component of the gated pairs
+  kGreedy = 1,   // best pair first
+};
+
+struct TrackerParams {
+  // --- Similarity, eqs. (2)-(7). Weights >= 0 summing to 1.
+  float w_distance = 0.30f;       // w1, S_dis
+  float w_velocity = 0.30f;       // w2, S_vel
+  float w_area = 0.10f;           // w3, S_area
+  float w_overlap = 0.15f;        // w4, S_overlap (box IoU)
+  float w_amplitude = 0.15f;      // w5, S_amp
+  float d_thres_m = 2.5f;         // eq. (3); also a hard gate: pairs farther apart never match
+  float v_thres_mps = 1.5f;       // eq. (4)
+  float area_thres_m2 = 4.0f;     // eq. (5)
+  float acceptance_gate = 0.55f;  // Algorithm 2 step 4: minimum Sim to associate
+  Associator associator = Associator::kWeightedSimilarity;
+  AssignmentSolver solver = AssignmentSolver::kOptimal;
+  float gnn_gate_chi2 = 9.21f;  // baseline: squared Mahalanobis gate (99 %, 2 dof)
+
+  // --- Kalman filter (Algorithm 2, eqs. 8-10).
+  float accel_psd_m2_per_s3 = 2.0f;         // white-acceleration spectral density per axis
+  float shape_psd_m2_per_s = 0.05f;         // random walk of each box edge
+  float meas_pos_sigma_m = 0.25f;           // cluster centroid noise
+  float meas_vr_sigma_mps = 0.25f;          // cluster radial velocity noise
+  float meas_box_sigma_m = 0.4f;            // box edge noise
+  float tangential_prior_sigma_mps = 3.0f;  // typical tangential speed (init and xi < 1)
+  float xi = 1.0f;                          // eqs. (9)-(10), in [0, 1]
+  float init_pos_sigma_m = 0.5f;            // initial P of a new track
+  float init_box_sigma_m = 0.5f;
+
+  // --- Track management.
+  int confirm_hits = 3;      // M: confirmed after M hits ...
+  int confirm_window = 4;    // N: ... within N frames; a tentative that cannot make it is deleted
+  int delete_misses = 6;     // K: consecutive misses that delete a confirmed track
+  float max_coast_s = 0.5f;  // also deleted when unmatched for this long (dropped frames)
+  float fov_min_range_m = 0.0f;
+  float fov_max_range_m = 100.0f;
+  float fov_max_azimuth_rad = 1.40f;   // |azimuth| limit of the field of view (80 deg)
+  float moving_speed_mps = 0.5f;       // moving when ground speed exceeds this ...
+  float moving_hysteresis_mps = 0.2f;  // ... and static again below speed - hysteresis
+  float amplitude_alpha = 0.3f;        // smoothing weight of a new amplitude, in (0, 1]
+
+  // Validates every field; the Status names the first bad one.
+  Status validate() const noexcept;
+};
+
+}  // namespace fmcwtrack

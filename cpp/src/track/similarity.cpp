@@ -1,0 +1,44 @@
+#include "fmcwtrack/track/similarity.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fmcwtrack {
+
+namespace {
+float clip01(float v) noexcept { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
+}  // namespace
+
+float box_iou(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
+  const float ix = std::min(a.bx_max_m, b.bx_max_m) - std::max(a.bx_min_m, b.bx_min_m);
+  const float iy = std::min(a.by_max_m, b.by_max_m) - std::max(a.by_min_m, b.by_min_m);
+  const float inter = (ix > 0.0f && iy > 0.0f) ? ix * iy : 0.0f;
+  const float area_a =
+      std::max(0.0f, a.bx_max_m - a.bx_min_m) * std::max(0.0f, a.by_max_m - a.by_min_m);
+  const float area_b =
+      std::max(0.0f, b.bx_max_m - b.bx_min_m) * std::max(0.0f, b.by_max_m - b.by_min_m);
+  const float uni = area_a + area_b - inter;
+  return uni > 0.0f ? clip01(inter / uni) : 0.0f;
+}
+
+SimilarityTerms similarity(const ClusterFeatures& predicted, const ClusterFeatures& cluster,
+                           const SimilarityParams& p) noexcept {
+  SimilarityTerms t;
+  const float dist = std::hypot(predicted.px_m - cluster.px_m, predicted.py_m - cluster.py_m);
+  t.distance = clip01(1.0f - dist / p.d_thres_m);                                            // (3)
+  t.velocity = clip01(1.0f - std::fabs(predicted.vr_mps - cluster.vr_mps) / p.v_thres_mps);  // (4)
+  t.area = clip01(1.0f - std::fabs(predicted.area_m2 - cluster.area_m2) / p.area_thres_m2);  // (5)
+  t.overlap = box_iou(predicted, cluster);                                                   // (6)
+  const float amax = std::max(predicted.amplitude_db, cluster.amplitude_db);
+  const float damp = std::fabs(predicted.amplitude_db - cluster.amplitude_db);
+  if (amax > 0.0f) {
+    t.amplitude = clip01(1.0f - damp / amax);  // (7)
+  } else {
+    t.amplitude = damp == 0.0f ? 1.0f : 0.0f;
+  }
+  t.total = p.w_distance * t.distance + p.w_velocity * t.velocity + p.w_area * t.area +
+            p.w_overlap * t.overlap + p.w_amplitude * t.amplitude;  // (2)
+  return t;
+}
+
+}  // namespace fmcwtrack

@@ -1,0 +1,59 @@
+#include "fmcwtrack/track/track_manager.hpp"
+
+#include <bitset>
+#include <cmath>
+
+namespace fmcwtrack {
+
+int TrackManager::window_hits(const Track& t) const noexcept {
+  const std::uint32_t mask =
+      p_.confirm_window >= 32 ? 0xFFFFFFFFu : ((1u << p_.confirm_window) - 1u);
+  return static_cast<int>(std::bitset<32>(t.hit_history & mask).count());
+}
+
+void TrackManager::on_hit(Track* t) const noexcept {
+  t->hit_history = (t->hit_history << 1) | 1u;
+  t->hits += 1;
+  t->misses = 0;
+  t->age += 1;
+  if (t->status == TrackStatus::kTentative) {
+    if (window_hits(*t) >= p_.confirm_hits) t->status = TrackStatus::kConfirmed;
+  } else {
+    t->status = TrackStatus::kConfirmed;
+  }
+}
+
+void TrackManager::on_miss(Track* t) const noexcept {
+  t->hit_history <<= 1;
+  t->misses += 1;
+  t->age += 1;
+  if (t->status == TrackStatus::kConfirmed) t->status = TrackStatus::kCoasting;
+}
+
+bool TrackManager::should_delete(const Track& t, double time_s) const noexcept {
+  const auto& x = t.kf.state();
+  if (!in_fov(x(state_index::kPx), x(state_index::kPy))) return true;
+  if (t.status == TrackStatus::kTentative) {
+    // It can still be confirmed only if the frames left in its first N can bring M hits.
+    const int left = p_.confirm_window - t.age;
+    return window_hits(t) + (left > 0 ? left : 0) < p_.confirm_hits;
+  }
+  if (t.misses >= p_.delete_misses) return true;
+  return t.misses > 0 && time_s - t.last_centroid.time_s > static_cast<double>(p_.max_coast_s);
+}
+
+bool TrackManager::in_fov(float x_m, float y_m) const noexcept {
+  const float r = std::hypot(x_m, y_m);
+  if (r < p_.fov_min_range_m || r > p_.fov_max_range_m) return false;
+  return std::fabs(std::atan2(x_m, y_m)) <= p_.fov_max_azimuth_rad;
+}
+
+void TrackManager::update_moving(Track* t, float ground_speed_mps) const noexcept {
+  if (t->moving) {
+    if (ground_speed_mps < p_.moving_speed_mps - p_.moving_hysteresis_mps) t->moving = false;
+  } else if (ground_speed_mps > p_.moving_speed_mps) {
+    t->moving = true;
+  }
+}
+
+}  // namespace fmcwtrack

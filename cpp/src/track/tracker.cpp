@@ -1,0 +1,539 @@
+#include "fmcwtrack/track/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "fmcwtrack/core/units_and_frames.hpp"
+
+namespace fmcwtrack {
+
+using namespace state_index;
+
+namespace {
+
+constexpr std::size_t kMaxElements = std::size_t{1} << 26;  // max_tracks * max_clusters bound
+
+bool finite_features(const ClusterFeatures& c) noexcept {
+  return std::isfinite(c.px_m) && std::isfinite(c.py_m) && std::isfinite(c.vr_mps) &&
+         std::isfinite(c.area_m2) && std::isfinite(c.amplitude_db) && std::isfinite(c.bx_max_m) &&
+         std::isfinite(c.bx_min_m) && std::isfinite(c.by_max_m) && std::isfinite(c.by_min_m) &&
+         std::isfinite(c.range_m) && std::isfinite(c.azimuth_rad);
+}
+
+// A total order on cluster contents, so that births do not depend on the input order.
+bool feature_less(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
+  if (a.px_m != b.px_m) return a.px_m < b.px_m;
+  if (a.py_m != b.py_m) return a.py_m < b.py_m;
+  if (a.vr_mps != b.vr_mps) return a.vr_mps < b.vr_mps;
+  if (a.amplitude_db != b.amplitude_db) return a.amplitude_db < b.amplitude_db;
+  if (a.area_m2 != b.area_m2) return a.area_m2 < b.area_m2;
+  if (a.bx_max_m != b.bx_max_m) return a.bx_max_m < b.bx_max_m;
+  if (a.bx_min_m != b.bx_min_m) return a.bx_min_m < b.bx_min_m;
+  if (a.by_max_m != b.by_max_m) return a.by_max_m < b.by_max_m;
+  if (a.by_min_m != b.by_min_m) return a.by_min_m < b.by_min_m;
+  return a.count < b.count;
+}
+
+}  // namespace
+
+void TrackFrame::configure(const TrackerCapacity& capacity) {
+  tracks.reset_capacity(capacity.max_tracks);
+  const std::size_t cells = capacity.diagnostics ? capacity.max_tracks * capacity.max_clusters : 0;
+  diagnostics = TrackDiagnostics();
+  diagnostics.row_ids.assign(capacity.diagnostics ? capacity.max_tracks : 0, 0);
+  for (auto* v : {&diagnostics.distance, &diagnostics.velocity, &diagnostics.area,
+                  &diagnostics.overlap, &diagnostics.amplitude, &diagnostics.total})
+    v->assign(cells, 0.0f);
+  diagnostics.gated.assign(cells, 0);
+  diagnostics.track_reason.assign(capacity.diagnostics ? capacity.max_tracks : 0,
+                                  MatchReason::kNoCandidate);
+  diagnostics.cluster_reason.assign(capacity.diagnostics ? capacity.max_clusters : 0,
+                                    MatchReason::kNoCandidate);
+}
+
+Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& params) {
+  configured_ = false;
+  if (capacity.max_tracks < 1) return Status::invalid("max_tracks", "must be >= 1");
+  if (capacity.max_clusters < 1) return Status::invalid("max_clusters", "must be >= 1");
+  if (capacity.max_tracks > 65536 || capacity.max_clusters > 65536 ||
+      capacity.max_tracks * capacity.max_clusters > kMaxElements)
+    return Status::invalid("max_tracks", "max_tracks * max_clusters exceeds 2^26");
+  FMCWTRACK_RETURN_IF_ERROR(params.validate());
+  capacity_ = capacity;
+  params_ = params;
+  sim_.w_distance = params.w_distance;
+  sim_.w_velocity = params.w_velocity;
+  sim_.w_area = params.w_area;
+  sim_.w_overlap = params.w_overlap;
+  sim_.w_amplitude = params.w_amplitude;
+  sim_.d_thres_m = params.d_thres_m;
+  sim_.v_thres_mps = params.v_thres_mps;
+  sim_.area_thres_m2 = params.area_thres_m2;
+  noise_.pos_sigma_m = params.meas_pos_sigma_m;
+  noise_.vr_sigma_mps = params.meas_vr_sigma_mps;
+  noise_.box_sigma_m = params.meas_box_sigma_m;
+  noise_.tangential_prior_sigma_mps = params.tangential_prior_sigma_mps;
+  noise_.xi = params.xi;
+  manager_.configure(params);
+
+  const std::size_t nt = capacity.max_tracks, nc = capacity.max_clusters;
+  FMCWTRACK_RETURN_IF_ERROR(solver_.configure(nt, nc));
+  tracks_.reset_capacity(nt);
+  predicted_.assign(nt, ClusterFeatures());
+  gnn_s_.assign(3 * nt, 0.0f);
+  search_radius_.assign(nt, 0.0f);
+  order_.assign(nc, 0);
+  pairs_.reset_capacity(nt * nc);
+  uf_parent_.assign(nt + nc, 0);
+  comp_start_.assign(nt + nc + 1, 0);
+  comp_count_.assign(nt + nc, 0);
+  comp_nodes_.assign(nt + nc, 0);
+  local_index_.assign(nt + nc, 0);
+  comp_rows_.assign(nt, 0);
+  comp_cols_.assign(nc, 0);
+  comp_assign_.assign(nt > nc ? nt : nc, -1);
+  track_first_pair_.assign(nt + 1, 0);
+  cost_.assign(nt * nc, 0.0);
+  track_match_.assign(nt, -1);
+  cluster_match_.assign(nc, -1);
+  cluster_gated_.assign(nc, 0);
+  track_gated_.assign(nt, 0);
+  births_.assign(nc, 0);
+  configured_ = true;
+  reset();
+  return Status::ok();
+}
+
+void Tracker::reset() noexcept {
+  tracks_.clear();
+  have_time_ = false;
+  last_time_s_ = 0.0;
+  pose_x_ = pose_y_ = pose_yaw_ = 0.0;
+}
+
+ClusterFeatures Tracker::predicted_features(const Track& t) const noexcept {
+  const auto& x = t.kf.state();
+  ClusterFeatures f;
+  f.px_m = x(kPx);
+  f.py_m = x(kPy);
+  f.bx_max_m = x(kBxMax);
+  f.bx_min_m = x(kBxMin);
+  f.by_max_m = x(kByMax);
+  f.by_min_m = x(kByMin);
+  f.area_m2 = std::max(0.0f, f.bx_max_m - f.bx_min_m) * std::max(0.0f, f.by_max_m - f.by_min_m);
+  xy_to_polar(f.px_m, f.py_m, &f.range_m, &f.azimuth_rad);
+  // Predicted radial velocity: the predicted velocity on the line of sight.
+  f.vr_mps = x(kVx) * std::sin(f.azimuth_rad) + x(kVy) * std::cos(f.azimuth_rad);
+  f.amplitude_db = t.amplitude_db;
+  f.count = 0;
+  return f;
+}
+
+float Tracker::pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) const noexcept {
+  const ClusterFeatures& p = predicted_[t];
+  const float dx = c.px_m - p.px_m, dy = c.py_m - p.py_m;
+  *gated = false;
+  if (params_.associator == Associator::kWeightedSimilarity) {
+    if (dx * dx + dy * dy > params_.d_thres_m * params_.d_thres_m) return 0.0f;
+    const float s = similarity(p, c, sim_).total;
+    *gated = s >= params_.acceptance_gate && s > 0.0f;
+    return s;
+  }
+  const float* si = &gnn_s_[3 * t];
+  const float d2 = dx * dx * si[0] + 2.0f * dx * dy * si[1] + dy * dy * si[2];
+  const float score = params_.gnn_gate_chi2 - d2;
+  *gated = score > 0.0f;
+  return score;
+}
+
+void Tracker::find_candidates(std::size_t nc, TrackFrame* out) noexcept {
+  (void)out;
+  const ClusterFeatures* cl = clusters_;
+  for (std::size_t i = 0; i < nc; ++i) order_[i] = static_cast<std::int32_t>(i);
+  std::sort(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(nc),
+            [cl](std::int32_t a, std::int32_t b) {
+              if (cl[a].px_m != cl[b].px_m) return cl[a].px_m < cl[b].px_m;
+              return a < b;
+            });
+  pairs_.clear();
+  const std::size_t nt = tracks_.size();
+  for (std::size_t t = 0; t < nt; ++t) {
+    const float r = search_radius_[t];
+    const float x0 = predicted_[t].px_m - r, x1 = predicted_[t].px_m + r;
+    const float y0 = predicted_[t].py_m - r, y1 = predicted_[t].py_m + r;
+    auto it = std::lower_bound(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(nc), x0,
+                               [cl](std::int32_t a, float v) { return cl[a].px_m < v; });
+    for (; it != order_.begin() + static_cast<std::ptrdiff_t>(nc); ++it) {
+      const ClusterFeatures& c = cl[*it];
+      if (c.px_m > x1) break;
+      if (c.py_m < y0 || c.py_m > y1) continue;
+      bool gated = false;
+      const float score = pair_score(t, c, &gated);
+      if (!gated) continue;
+      pairs_.push_back(Pair{static_cast<std::int32_t>(t), *it, score});  // never full: nt*nc
+      track_gated_[t] = 1;
+      cluster_gated_[static_cast<std::size_t>(*it)] = 1;
+    }
+  }
+}
+
+std::int32_t Tracker::find_root(std::int32_t v) noexcept {
+  std::int32_t r = v;
+  while (uf_parent_[static_cast<std::size_t>(r)] != r) r = uf_parent_[static_cast<std::size_t>(r)];
+  while (uf_parent_[static_cast<std::size_t>(v)] != r) {
+    const std::int32_t next = uf_parent_[static_cast<std::size_t>(v)];
+    uf_parent_[static_cast<std::size_t>(v)] = r;
+    v = next;
+  }
+  return r;
+}
+
+void Tracker::assign_optimal(std::size_t nt, std::size_t nc, TrackFrame* out) noexcept {
+  // Independent components of the bipartite graph of gated pairs (union-find), each solved on
+  // its own small dense matrix: the cost stays far below cubic in the number of tracks.
+  const std::size_t nodes = nt + nc;
+  for (std::size_t v = 0; v < nodes; ++v) uf_parent_[v] = static_cast<std::int32_t>(v);
+  for (const Pair& p : pairs_) {
+    const std::int32_t a = find_root(p.track);
+    const std::int32_t b = find_root(static_cast<std::int32_t>(nt) + p.cluster);
+    if (a != b) uf_parent_[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+  // Bucket the gated nodes by component (counting sort by root); rows come before columns.
+  for (std::size_t v = 0; v < nodes; ++v) comp_count_[v] = 0;
+  for (std::size_t v = 0; v < nodes; ++v) {
+    const bool used = v < nt ? track_gated_[v] != 0 : cluster_gated_[v - nt] != 0;
+    if (used) comp_count_[static_cast<std::size_t>(find_root(static_cast<std::int32_t>(v)))]++;
+  }
+  comp_start_[0] = 0;
+  for (std::size_t v = 0; v < nodes; ++v) comp_start_[v + 1] = comp_start_[v] + comp_count_[v];
+  for (std::size_t v = 0; v < nodes; ++v) comp_count_[v] = 0;
+  for (std::size_t v = 0; v < nodes; ++v) {
+    const bool used = v < nt ? track_gated_[v] != 0 : cluster_gated_[v - nt] != 0;
+    if (!used) continue;
+    const std::size_t r = static_cast<std::size_t>(find_root(static_cast<std::int32_t>(v)));
+    comp_nodes_[static_cast<std::size_t>(comp_start_[r] + comp_count_[r]++)] =
+        static_cast<std::int32_t>(v);
+  }
+  // pairs_ is built track by track, so each track's pairs are contiguous.
+  {
+    std::size_t k = 0;
+    for (std::size_t t = 0; t < nt; ++t) {
+      track_first_pair_[t] = static_cast<std::int32_t>(k);
+      while (k < pairs_.size() && static_cast<std::size_t>(pairs_[k].track) == t) ++k;
+    }
+    track_first_pair_[nt] = static_cast<std::int32_t>(pairs_.size());
+  }
+  for (std::size_t r = 0; r < nodes; ++r) {
+    if (comp_start_[r + 1] == comp_start_[r]) continue;
+    std::size_t nr = 0, ncol = 0;
+    for (std::int32_t k = comp_start_[r]; k < comp_start_[r + 1]; ++k) {
+      const std::int32_t v = comp_nodes_[static_cast<std::size_t>(k)];
+      if (static_cast<std::size_t>(v) < nt) {
+        local_index_[static_cast<std::size_t>(v)] = static_cast<std::int32_t>(nr);
+        comp_rows_[nr++] = v;
+      } else {
+        local_index_[static_cast<std::size_t>(v)] = static_cast<std::int32_t>(ncol);
+        comp_cols_[ncol++] = v - static_cast<std::int32_t>(nt);
+      }
+    }
+    out->stats.components++;
+    out->stats.largest_component = std::max(out->stats.largest_component, nr * ncol);
+    if (nr == 1 && ncol == 1) {
+      track_match_[static_cast<std::size_t>(comp_rows_[0])] = comp_cols_[0];
+      cluster_match_[static_cast<std::size_t>(comp_cols_[0])] = comp_rows_[0];
+      continue;
+    }
+    // Maximise the total score: cost = -score on gated pairs, 0 elsewhere (a 0-cost pair is the
+    // same as no match, and is dropped below).
+    for (std::size_t k = 0; k < nr * ncol; ++k) cost_[k] = 0.0;
+    for (std::size_t i = 0; i < nr; ++i) {
+      const std::size_t t = static_cast<std::size_t>(comp_rows_[i]);
+      for (std::int32_t k = track_first_pair_[t]; k < track_first_pair_[t + 1]; ++k) {
+        const Pair& p = pairs_[static_cast<std::size_t>(k)];
+        const std::size_t j =
+            static_cast<std::size_t>(local_index_[nt + static_cast<std::size_t>(p.cluster)]);
+        cost_[i * ncol + j] = -static_cast<double>(p.score);
+      }
+    }
+    if (!solver_.solve(cost_.data(), nr, ncol, comp_assign_.data()).is_ok()) continue;
+    for (std::size_t i = 0; i < nr; ++i) {
+      const std::int32_t j = comp_assign_[i];
+      if (j < 0 || cost_[i * ncol + static_cast<std::size_t>(j)] >= 0.0) continue;
+      const std::int32_t t = comp_rows_[i], c = comp_cols_[static_cast<std::size_t>(j)];
+      track_match_[static_cast<std::size_t>(t)] = c;
+      cluster_match_[static_cast<std::size_t>(c)] = t;
+    }
+  }
+}
+
+void Tracker::assign_greedy() noexcept {
+  const ClusterFeatures* cl = clusters_;
+  std::sort(pairs_.begin(), pairs_.end(), [cl](const Pair& a, const Pair& b) {
+    if (a.score != b.score) return a.score > b.score;
+    if (a.track != b.track) return a.track < b.track;
+    return feature_less(cl[a.cluster], cl[b.cluster]);
+  });
+  for (const Pair& p : pairs_) {
+    if (track_match_[static_cast<std::size_t>(p.track)] >= 0) continue;
+    if (cluster_match_[static_cast<std::size_t>(p.cluster)] >= 0) continue;
+    track_match_[static_cast<std::size_t>(p.track)] = p.cluster;
+    cluster_match_[static_cast<std::size_t>(p.cluster)] = p.track;
+  }
+}
+
+bool Tracker::init_track(const ClusterFeatures& c, double time_s, Track* t) noexcept {
+  float range = 0.0f, az = 0.0f;
+  xy_to_polar(c.px_m, c.py_m, &range, &az);
+  TrackState x;
+  x << c.px_m, c.py_m, c.vr_mps * std::sin(az), c.vr_mps * std::cos(az), c.bx_max_m, c.bx_min_m,
+      c.by_max_m, c.by_min_m;
+  TrackCov P = TrackCov::Zero();
+  const float vp = params_.init_pos_sigma_m * params_.init_pos_sigma_m;
+  const float vb = params_.init_box_sigma_m * params_.init_box_sigma_m;
+  P(kPx, kPx) = vp;
+  P(kPy, kPy) = vp;
+  float cxx, cxy, cyy;
+  polar_velocity_covariance(az, params_.meas_vr_sigma_mps, params_.tangential_prior_sigma_mps, &cxx,
+                            &cxy, &cyy);
+  P(kVx, kVx) = cxx;
+  P(kVx, kVy) = cxy;
+  P(kVy, kVx) = cxy;
+  P(kVy, kVy) = cyy;
+  for (int k = kBxMax; k <= kByMin; ++k) P(k, k) = vb;
+  if (!t->kf.init(x, P).is_ok()) return false;
+  t->status = params_.confirm_hits <= 1 ? TrackStatus::kConfirmed : TrackStatus::kTentative;
+  t->amplitude_db = c.amplitude_db;
+  t->last_centroid = PreviousCentroid{range, az, time_s};
+  t->hit_history = 1u;
+  t->age = 1;
+  t->hits = 1;
+  t->misses = 0;
+  t->moving = false;
+  return true;
+}
+
+void Tracker::fill_diagnostics(std::size_t nt, std::size_t nc, TrackFrame* out) noexcept {
+  TrackDiagnostics& d = out->diagnostics;
+  d.rows = nt;
+  d.cols = nc;
+  for (std::size_t t = 0; t < nt; ++t) {
+    d.row_ids[t] = tracks_[t].id;
+    for (std::size_t c = 0; c < nc; ++c) {
+      const std::size_t k = t * nc + c;
+      const SimilarityTerms s = similarity(predicted_[t], clusters_[c], sim_);
+      d.distance[k] = s.distance;
+      d.velocity[k] = s.velocity;
+      d.area[k] = s.area;
+      d.overlap[k] = s.overlap;
+      d.amplitude[k] = s.amplitude;
+      bool gated = false;
+      const float score = pair_score(t, clusters_[c], &gated);
+      d.total[k] = params_.associator == Associator::kWeightedSimilarity ? s.total : score;
+      d.gated[k] = gated ? 1 : 0;
+    }
+    d.track_reason[t] = track_match_[t] >= 0 ? MatchReason::kMatched
+                        : track_gated_[t]    ? MatchReason::kLostConflict
+                                             : MatchReason::kNoCandidate;
+  }
+}
+
+Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time_s,
+                     const EgoMotion* ego, TrackFrame* out) noexcept {
+  if (!configured_) return Status(StatusCode::kNotConfigured, "tracker", "configure() first");
+  if (out == nullptr || out->tracks.capacity() < capacity_.max_tracks)
+    return Status(StatusCode::kIoError, "out", "TrackFrame not configured for this capacity");
+  if (capacity_.diagnostics &&
+      (out->diagnostics.total.size() < capacity_.max_tracks * capacity_.max_clusters ||
+       out->diagnostics.cluster_reason.size() < capacity_.max_clusters))
+    return Status(StatusCode::kIoError, "out", "TrackFrame not configured for diagnostics");
+  if (!std::isfinite(time_s)) return Status::invalid("time_s", "frame time is not finite");
+  if (have_time_ && !(time_s > last_time_s_))
+    return Status::invalid("time_s", "not after the previous frame's time (non-monotonic)");
+  if (n > 0 && clusters == nullptr) return Status::invalid("clusters", "null with n > 0");
+  if (ego != nullptr && !(std::isfinite(ego->vx_mps) && std::isfinite(ego->vy_mps) &&
+                          std::isfinite(ego->yaw_rate_rad_per_s)))
+    return Status::invalid("ego", "non-finite ego motion");
+  const std::size_t nc = std::min(n, capacity_.max_clusters);
+  for (std::size_t i = 0; i < nc; ++i)
+    if (!finite_features(clusters[i]))
+      return Status::invalid("clusters", "non-finite cluster feature");
+
+  out->stats = TrackerStats();
+  out->stats.clusters_in = n;
+  out->stats.clusters_ignored = n - nc;
+  out->time_s = time_s;
+  clusters_ = clusters;
+  const double dt = have_time_ ? time_s - last_time_s_ : 0.0;
+  const float dtf = static_cast<float>(dt);
+
+  // Radar pose in the world frame (the radar frame at the first frame).
+  if (ego != nullptr && dt > 0.0) {
+    const double c = std::cos(pose_yaw_), s = std::sin(pose_yaw_);
+    pose_x_ += (c * ego->vx_mps - s * ego->vy_mps) * dt;
+    pose_y_ += (s * ego->vx_mps + c * ego->vy_mps) * dt;
+    pose_yaw_ += ego->yaw_rate_rad_per_s * dt;
+  }
+
+  // Steps 1-2: predict.
+  const std::size_t nt = tracks_.size();
+  if (dt > 0.0) {
+    const TrackCov A = cv_transition(dtf);
+    const TrackCov Q =
+        cv_process_noise(dtf, params_.accel_psd_m2_per_s3, params_.shape_psd_m2_per_s);
+    for (std::size_t t = 0; t < nt; ++t)
+      if (!tracks_[t].kf.predict(A, Q).is_ok()) out->stats.filter_failures++;
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    predicted_[t] = predicted_features(tracks_[t]);
+    track_match_[t] = -1;
+    track_gated_[t] = 0;
+    if (params_.associator == Associator::kMahalanobisGnn) {
+      const TrackCov& P = tracks_[t].kf.covariance();
+      const float r2 = params_.meas_pos_sigma_m * params_.meas_pos_sigma_m;
+      const float sxx = P(kPx, kPx) + r2, sxy = P(kPx, kPy), syy = P(kPy, kPy) + r2;
+      const float det = sxx * syy - sxy * sxy;
+      gnn_s_[3 * t] = syy / det;
+      gnn_s_[3 * t + 1] = -sxy / det;
+      gnn_s_[3 * t + 2] = sxx / det;
+      search_radius_[t] = std::sqrt(params_.gnn_gate_chi2 * (sxx + syy));
+    } else {
+      search_radius_[t] = params_.d_thres_m;
+    }
+  }
+  for (std::size_t c = 0; c < nc; ++c) {
+    cluster_match_[c] = -1;
+    cluster_gated_[c] = 0;
+  }
+
+  // Steps 3-4: similarity, gate, global assignment.
+  find_candidates(nc, out);
+  out->stats.candidate_pairs = pairs_.size();
+  if (params_.solver == AssignmentSolver::kOptimal) {
+    assign_optimal(nt, nc, out);
+  } else {
+    assign_greedy();
+  }
+  if (capacity_.diagnostics) fill_diagnostics(nt, nc, out);
+
+  // Steps 5-10: update the matched tracks; the others coast.
+  for (std::size_t t = 0; t < nt; ++t) {
+    Track& tr = tracks_[t];
+    const std::int32_t c = track_match_[t];
+    tr.cluster = c;
+    bool hit = false;
+    if (c >= 0) {
+      const ClusterFeatures& cf = clusters[static_cast<std::size_t>(c)];
+      ClusterFeatures polar = cf;
+      xy_to_polar(cf.px_m, cf.py_m, &polar.range_m, &polar.azimuth_rad);
+      TrackState z;
+      TrackCov R;
+      cluster_measurement(polar, tr.last_centroid, time_s, noise_, &z, &R);
+      if (tr.kf.update(z, TrackCov::Identity(), R).is_ok()) {
+        hit = true;
+        tr.last_centroid = PreviousCentroid{polar.range_m, polar.azimuth_rad, time_s};
+        tr.amplitude_db += params_.amplitude_alpha * (cf.amplitude_db - tr.amplitude_db);
+        out->stats.matched++;
+      } else {
+        out->stats.filter_failures++;
+      }
+    }
+    if (hit) {
+      manager_.on_hit(&tr);
+    } else {
+      manager_.on_miss(&tr);
+    }
+  }
+  // Moving flag from the ground speed: relative velocity + ego velocity + omega x p.
+  for (std::size_t t = 0; t < nt; ++t) {
+    Track& tr = tracks_[t];
+    const auto& x = tr.kf.state();
+    float vx = x(kVx), vy = x(kVy);
+    if (ego != nullptr) {
+      vx += ego->vx_mps - ego->yaw_rate_rad_per_s * x(kPy);
+      vy += ego->vy_mps + ego->yaw_rate_rad_per_s * x(kPx);
+    }
+    manager_.update_moving(&tr, std::hypot(vx, vy));
+  }
+
+  // Deletions, keeping the id order.
+  std::size_t w = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (manager_.should_delete(tracks_[t], time_s)) {
+      out->stats.deleted++;
+      continue;
+    }
+    if (w != t) tracks_[w] = tracks_[t];
+    ++w;
+  }
+  tracks_.truncate(w);
+
+  // Births: every cluster no track gated, in a canonical order (by content).
+  std::size_t nb = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (cluster_match_[c] >= 0 || cluster_gated_[c]) continue;
+    if (!manager_.in_fov(clusters[c].px_m, clusters[c].py_m)) continue;
+    births_[nb++] = static_cast<std::int32_t>(c);
+  }
+  std::sort(births_.begin(), births_.begin() + static_cast<std::ptrdiff_t>(nb),
+            [clusters](std::int32_t a, std::int32_t b) {
+              return feature_less(clusters[a], clusters[b]);
+            });
+  for (std::size_t k = 0; k < nb; ++k) {
+    const ClusterFeatures& cf = clusters[static_cast<std::size_t>(births_[k])];
+    if (tracks_.full()) {
+      out->stats.births_dropped += nb - k;
+      break;
+    }
+    Track tr;
+    if (!init_track(cf, time_s, &tr)) continue;
+    tr.id = next_id_++;
+    tr.cluster = births_[k];
+    const auto& x = tr.kf.state();
+    manager_.update_moving(&tr, std::hypot(x(kVx), x(kVy)));
+    tracks_.push_back(tr);
+    out->stats.born++;
+  }
+  if (capacity_.diagnostics) {
+    TrackDiagnostics& d = out->diagnostics;
+    for (std::size_t c = 0; c < nc; ++c) {
+      d.cluster_reason[c] = cluster_match_[c] >= 0 ? MatchReason::kMatched
+                            : cluster_gated_[c]    ? MatchReason::kBirthSuppressed
+                                                   : MatchReason::kNoCandidate;
+    }
+    for (std::size_t k = 0; k < nb; ++k) {
+      bool born = false;
+      for (const Track& tr : tracks_)
+        if (tr.age == 1 && tr.cluster == births_[k]) born = true;
+      if (!born) d.cluster_reason[static_cast<std::size_t>(births_[k])] = MatchReason::kCapacity;
+    }
+  }
+
+  // Output, ordered by id (tracks_ is kept in creation order).
+  out->tracks.clear();
+  const double cy = std::cos(pose_yaw_), sy = std::sin(pose_yaw_);
+  for (const Track& tr : tracks_) {
+    TrackRecord rec;
+    rec.id = tr.id;
+    rec.status = tr.status;
+    rec.moving = tr.moving;
+    const auto& x = tr.kf.state();
+    const auto& P = tr.kf.covariance();
+    for (int i = 0; i < kSize; ++i) {
+      rec.state[i] = x(i);
+      for (int j = 0; j < kSize; ++j) rec.covariance[i * kSize + j] = P(i, j);
+    }
+    rec.world_x_m = static_cast<float>(pose_x_ + cy * x(kPx) - sy * x(kPy));
+    rec.world_y_m = static_cast<float>(pose_y_ + sy * x(kPx) + cy * x(kPy));
+    rec.amplitude_db = tr.amplitude_db;
+    rec.age = tr.age;
+    rec.hits = tr.hits;
+    rec.misses = tr.misses;
+    rec.cluster = tr.cluster;
+    out->tracks.push_back(rec);
+  }
+  have_time_ = true;
+  last_time_s_ = time_s;
+  return Status::ok();
+}
+
+}  // namespace fmcwtrack

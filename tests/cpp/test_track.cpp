@@ -1,0 +1,424 @@
+// Tracking: assignment, Kalman filter, similarity, tracker life cycle and the no-allocation rule.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "fmcwtrack/track/assignment.hpp"
+#include "fmcwtrack/track/kalman.hpp"
+#include "fmcwtrack/track/measurement.hpp"
+#include "fmcwtrack/track/motion_model.hpp"
+#include "fmcwtrack/track/similarity.hpp"
+#include "fmcwtrack/track/tracker.hpp"
+
+namespace fmcwtrack {
+namespace {
+
+using namespace state_index;
+
+// Brute-force optimum over all injective row->column maps (small matrices).
+double brute_force(const std::vector<double>& c, int nr, int nc) {
+  const bool wide = nr <= nc;
+  const int small = wide ? nr : nc, big = wide ? nc : nr;
+  std::vector<int> perm(static_cast<std::size_t>(big));
+  std::iota(perm.begin(), perm.end(), 0);
+  double best = std::numeric_limits<double>::infinity();
+  do {
+    double s = 0;
+    for (int i = 0; i < small; ++i)
+      s += wide ? c[static_cast<std::size_t>(i * nc + perm[static_cast<std::size_t>(i)])]
+                : c[static_cast<std::size_t>(perm[static_cast<std::size_t>(i)] * nc + i)];
+    best = std::min(best, s);
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  return best;
+}
+
+TEST(Assignment, MatchesBruteForceOnRandomRectangularMatrices) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  LinearAssignment la;
+  ASSERT_TRUE(la.configure(7, 7).is_ok());
+  for (int trial = 0; trial < 300; ++trial) {
+    const int nr = 1 + static_cast<int>(rng() % 6), nc = 1 + static_cast<int>(rng() % 6);
+    std::vector<double> c(static_cast<std::size_t>(nr * nc));
+    for (auto& v : c) v = u(rng);
+    std::vector<std::int32_t> a(static_cast<std::size_t>(nr));
+    ASSERT_TRUE(
+        la.solve(c.data(), static_cast<std::size_t>(nr), static_cast<std::size_t>(nc), a.data())
+            .is_ok());
+    double total = 0;
+    std::vector<int> used(static_cast<std::size_t>(nc), 0);
+    int assigned = 0;
+    for (int i = 0; i < nr; ++i) {
+      if (a[static_cast<std::size_t>(i)] < 0) continue;
+      ++assigned;
+      EXPECT_EQ(used[static_cast<std::size_t>(a[static_cast<std::size_t>(i)])]++, 0);
+      total += c[static_cast<std::size_t>(i * nc + a[static_cast<std::size_t>(i)])];
+    }
+    EXPECT_EQ(assigned, std::min(nr, nc));
+    EXPECT_NEAR(total, brute_force(c, nr, nc), 1e-9) << nr << "x" << nc;
+  }
+}
+
+TEST(Assignment, RejectsNanAndInfeasibleAndOversize) {
+  LinearAssignment la;
+  ASSERT_TRUE(la.configure(2, 2).is_ok());
+  const double inf = std::numeric_limits<double>::infinity();
+  std::int32_t a[3];
+  const double nan_cost[4] = {0, std::nan(""), 1, 2};
+  EXPECT_EQ(la.solve(nan_cost, 2, 2, a).code(), StatusCode::kInvalidArgument);
+  const double infeasible[4] = {inf, inf, 1, 2};
+  EXPECT_EQ(la.solve(infeasible, 2, 2, a).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(a[0], -1);
+  const double big[6] = {1, 2, 3, 4, 5, 6};
+  EXPECT_EQ(la.solve(big, 3, 2, a).code(), StatusCode::kCapacityExceeded);
+  const double forbidden[4] = {inf, 1, 2, inf};  // one feasible assignment
+  ASSERT_TRUE(la.solve(forbidden, 2, 2, a).is_ok());
+  EXPECT_EQ(a[0], 1);
+  EXPECT_EQ(a[1], 0);
+}
+
+bool symmetric_pd(const TrackCov& P) {
+  if (!P.allFinite()) return false;
+  if ((P - P.transpose()).cwiseAbs().maxCoeff() > 0.0f) return false;
+  return TrackFilter::is_positive_definite(P);
+}
+
+TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteOver100kSteps) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> n01(0.0f, 1.0f);
+  std::uniform_real_distribution<float> udt(0.01f, 0.3f);
+  TrackFilter kf;
+  TrackState x0 = TrackState::Zero();
+  x0 << 0, 10, 1, -1, 0.5f, -0.5f, 10.5f, 9.5f;
+  ASSERT_TRUE(kf.init(x0, TrackCov::Identity()).is_ok());
+  MeasurementNoise noise;
+  PreviousCentroid prev{10.0f, 0.0f, 0.0};
+  double t = 0.0;
+  int failures = 0;
+  for (int k = 0; k < 100000; ++k) {
+    const float dt = udt(rng);
+    t += dt;
+    ASSERT_TRUE(kf.predict(cv_transition(dt), cv_process_noise(dt, 2.0f, 0.05f)).is_ok());
+    if (k % 7 != 3) {  // some misses
+      const auto& x = kf.state();
+      ClusterFeatures c;
+      c.px_m = x(kPx) + 0.3f * n01(rng);
+      c.py_m = x(kPy) + 0.3f * n01(rng);
+      c.vr_mps = 0.5f * n01(rng);
+      c.bx_max_m = c.px_m + 0.4f;
+      c.bx_min_m = c.px_m - 0.4f;
+      c.by_max_m = c.py_m + 0.4f;
+      c.by_min_m = c.py_m - 0.4f;
+      c.azimuth_rad = std::atan2(c.px_m, c.py_m);
+      c.range_m = std::hypot(c.px_m, c.py_m);
+      noise.xi = static_cast<float>(k % 3) * 0.5f;
+      TrackState z;
+      TrackCov R;
+      cluster_measurement(c, prev, t, noise, &z, &R);
+      if (!kf.update(z, TrackCov::Identity(), R).is_ok()) ++failures;
+      prev = PreviousCentroid{c.range_m, c.azimuth_rad, t};
+    }
+    ASSERT_TRUE(symmetric_pd(kf.covariance())) << "step " << k;
+    // Keep the random walk near the radar so the geometry stays sane.
+    if (std::hypot(kf.state()(kPx), kf.state()(kPy)) > 60.0f) {
+      ASSERT_TRUE(kf.init(x0, kf.covariance()).is_ok());
+    }
+  }
+  EXPECT_EQ(failures, 0);
+}
+
+TEST(Kalman, FailedUpdateCommitsNothing) {
+  TrackFilter kf;
+  ASSERT_TRUE(kf.init(TrackState::Ones(), TrackCov::Identity()).is_ok());
+  const TrackState x = kf.state();
+  const TrackCov P = kf.covariance();
+  TrackState z = TrackState::Zero();
+  z(3) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(kf.update(z, TrackCov::Identity(), TrackCov::Identity()).is_ok());
+  TrackCov Rbad = -10.0f * TrackCov::Identity();  // S = P + R is negative definite
+  EXPECT_FALSE(kf.update(TrackState::Zero(), TrackCov::Identity(), Rbad).is_ok());
+  EXPECT_EQ(kf.state(), x);
+  EXPECT_EQ(kf.covariance(), P);
+}
+
+TEST(Kalman, MatchesClosedFormScalarUpdate) {
+  // One axis, H = I: the posterior of a scalar Gaussian update, checked by hand.
+  KalmanFilter<1, 1> kf;
+  ASSERT_TRUE(kf.init(KalmanFilter<1, 1>::State(2.0f), KalmanFilter<1, 1>::StateCov(4.0f)).is_ok());
+  ASSERT_TRUE(kf.update(KalmanFilter<1, 1>::Meas(4.0f), KalmanFilter<1, 1>::MeasMatrix(1.0f),
+                        KalmanFilter<1, 1>::MeasCov(1.0f))
+                  .is_ok());
+  EXPECT_NEAR(kf.state()(0), 2.0f + 0.8f * 2.0f, 1e-6);
+  EXPECT_NEAR(kf.covariance()(0, 0), 0.8f, 1e-6);
+}
+
+TEST(MotionModel, BoxEdgesMoveWithCentroid) {
+  TrackState x;
+  x << 1, 2, 3, -4, 1.5f, 0.5f, 2.5f, 1.5f;
+  const TrackState y = cv_transition(0.5f) * x;
+  EXPECT_FLOAT_EQ(y(kPx), 2.5f);
+  EXPECT_FLOAT_EQ(y(kPy), 0.0f);
+  EXPECT_FLOAT_EQ(y(kBxMax) - y(kPx), 0.5f);
+  EXPECT_FLOAT_EQ(y(kByMin) - y(kPy), -0.5f);
+  const TrackCov Q = cv_process_noise(0.1f, 2.0f, 0.05f);
+  EXPECT_TRUE(TrackFilter::is_positive_definite(Q));
+  EXPECT_NEAR(Q(kPx, kPx), 2.0f * 0.001f / 3.0f, 1e-9);
+  EXPECT_NEAR(Q(kVx, kVx), 0.2f, 1e-7);
+}
+
+TEST(Measurement, TangentialVelocityEquations8To10) {
+  // A target at r = 10 m moving purely tangentially at 2 m/s toward +azimuth, starting at az 0.
+  const float r = 10.0f, v = 2.0f, dt = 0.05f;
+  const float az1 = 2.0f * std::asin(v * dt / (2.0f * r));  // chord of length v*dt
+  PreviousCentroid prev{r, 0.0f, 1.0};
+  ClusterFeatures c;
+  c.azimuth_rad = az1;
+  c.range_m = r;
+  c.px_m = r * std::sin(az1);
+  c.py_m = r * std::cos(az1);
+  c.vr_mps = 0.0f;
+  MeasurementNoise noise;
+  noise.xi = 1.0f;
+  TrackState z;
+  TrackCov R;
+  cluster_measurement(c, prev, 1.0 + dt, noise, &z, &R);
+  // At az1 the tangential direction is (cos az1, -sin az1).
+  EXPECT_NEAR(z(kVx), v * std::cos(az1), 2e-3);
+  EXPECT_NEAR(z(kVy), -v * std::sin(az1), 2e-3);
+  noise.xi = 0.5f;
+  cluster_measurement(c, prev, 1.0 + dt, noise, &z, &R);
+  EXPECT_NEAR(z(kVx), 0.5f * v * std::cos(az1), 2e-3);
+  // R is symmetric PD, with the radial direction tighter than the tangential one.
+  const Eigen::Vector2f ur(std::sin(az1), std::cos(az1)), ut(std::cos(az1), -std::sin(az1));
+  const Eigen::Matrix2f Rv = R.block<2, 2>(kVx, kVx);
+  EXPECT_NEAR(ur.dot(Rv * ur), noise.vr_sigma_mps * noise.vr_sigma_mps, 1e-5);
+  EXPECT_GT(ut.dot(Rv * ut), 1.0f);
+}
+
+ClusterFeatures make_cluster(float x, float y, float vr, float amp = 15.0f, float half = 0.3f) {
+  ClusterFeatures c;
+  c.px_m = x;
+  c.py_m = y;
+  c.vr_mps = vr;
+  c.amplitude_db = amp;
+  c.bx_max_m = x + half;
+  c.bx_min_m = x - half;
+  c.by_max_m = y + half;
+  c.by_min_m = y - half;
+  c.area_m2 = 4 * half * half;
+  c.count = 4;
+  c.range_m = std::hypot(x, y);
+  c.azimuth_rad = std::atan2(x, y);
+  return c;
+}
+
+TEST(Similarity, TermsFollowEquations2To7AndClip) {
+  SimilarityParams p;
+  const ClusterFeatures a = make_cluster(0, 10, 1.0f, 20.0f, 0.5f);
+  ClusterFeatures b = make_cluster(0.5f, 10, 1.3f, 15.0f, 0.5f);
+  b.area_m2 = 1.5f;
+  const SimilarityTerms s = similarity(a, b, p);
+  EXPECT_NEAR(s.distance, 1.0f - 0.5f / p.d_thres_m, 1e-6);
+  EXPECT_NEAR(s.velocity, 1.0f - 0.3f / p.v_thres_mps, 1e-6);
+  EXPECT_NEAR(s.area, 1.0f - 0.5f / p.area_thres_m2, 1e-6);
+  EXPECT_NEAR(s.overlap, 0.5f / 1.5f, 1e-6);  // 0.5x1 overlap over 1.5 union
+  EXPECT_NEAR(s.amplitude, 1.0f - 5.0f / 20.0f, 1e-6);
+  EXPECT_NEAR(s.total,
+              p.w_distance * s.distance + p.w_velocity * s.velocity + p.w_area * s.area +
+                  p.w_overlap * s.overlap + p.w_amplitude * s.amplitude,
+              1e-6);
+  const SimilarityTerms far = similarity(a, make_cluster(30, 10, -9.0f, 1.0f), p);
+  EXPECT_EQ(far.distance, 0.0f);
+  EXPECT_EQ(far.velocity, 0.0f);
+  EXPECT_EQ(far.overlap, 0.0f);
+  EXPECT_GE(far.amplitude, 0.0f);
+}
+
+TEST(TrackerParams, RejectsBadWeightsAndFields) {
+  TrackerParams p;
+  EXPECT_TRUE(p.validate().is_ok());
+  p.w_area = 0.2f;
+  EXPECT_STREQ(p.validate().field(), "w_distance+w_velocity+w_area+w_overlap+w_amplitude");
+  p = TrackerParams();
+  p.w_overlap = -0.1f;
+  p.w_amplitude = 0.4f;
+  EXPECT_STREQ(p.validate().field(), "w_overlap");
+  p = TrackerParams();
+  p.xi = 1.5f;
+  EXPECT_STREQ(p.validate().field(), "xi");
+  p = TrackerParams();
+  p.confirm_window = 2;
+  EXPECT_STREQ(p.validate().field(), "confirm_window");
+  Tracker tr;
+  EXPECT_FALSE(tr.configure(TrackerCapacity{}, p).is_ok());
+}
+
+struct Rig {
+  Tracker tracker;
+  TrackFrame frame;
+  explicit Rig(TrackerParams p = TrackerParams(), TrackerCapacity cap = TrackerCapacity()) {
+    EXPECT_TRUE(tracker.configure(cap, p).is_ok());
+    frame.configure(cap);
+  }
+  Status step(const std::vector<ClusterFeatures>& c, double t, const EgoMotion* ego = nullptr) {
+    return tracker.step(c.data(), c.size(), t, ego, &frame);
+  }
+};
+
+TEST(Tracker, SingleTargetConfirmsWithinNAndKeepsOneId) {
+  TrackerParams p;
+  Rig rig(p);
+  std::mt19937 rng(3);
+  std::normal_distribution<float> n(0.0f, 0.08f);
+  std::uint64_t id = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double t = 0.05 * k;
+    const float x = -5.0f + 1.0f * static_cast<float>(t), y = 12.0f + 0.5f * static_cast<float>(t);
+    const float az = std::atan2(x, y);
+    const float vr = 1.0f * std::sin(az) + 0.5f * std::cos(az);
+    ASSERT_TRUE(rig.step({make_cluster(x + n(rng), y + n(rng), vr + n(rng))}, t).is_ok());
+    ASSERT_EQ(rig.frame.tracks.size(), 1u) << k;
+    const TrackRecord& r = rig.frame.tracks[0];
+    if (k == 0) id = r.id;
+    EXPECT_EQ(r.id, id);
+    if (k + 1 >= p.confirm_hits) {
+      EXPECT_EQ(r.status, TrackStatus::kConfirmed) << k;
+    }
+  }
+  const TrackRecord& r = rig.frame.tracks[0];
+  EXPECT_NEAR(r.state[kVx], 1.0f, 0.1f);
+  EXPECT_NEAR(r.state[kVy], 0.5f, 0.1f);
+  EXPECT_TRUE(r.moving);
+}
+
+TEST(Tracker, CoastsThenDeletesAfterKMisses) {
+  TrackerParams p;
+  Rig rig(p);
+  double t = 0;
+  for (int k = 0; k < 10; ++k, t += 0.05)
+    ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, t).is_ok());
+  const std::uint64_t id = rig.frame.tracks[0].id;
+  for (int k = 1; k <= p.delete_misses; ++k, t += 0.05) {
+    ASSERT_TRUE(rig.step({}, t).is_ok());
+    if (k < p.delete_misses) {
+      ASSERT_EQ(rig.frame.tracks.size(), 1u);
+      EXPECT_EQ(rig.frame.tracks[0].status, TrackStatus::kCoasting);
+      EXPECT_EQ(rig.frame.tracks[0].misses, k);
+    } else {
+      EXPECT_EQ(rig.frame.tracks.size(), 0u);
+    }
+  }
+  ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, t).is_ok());
+  EXPECT_GT(rig.frame.tracks[0].id, id);  // ids never reused
+}
+
+TEST(Tracker, DroppedFramesUseTimeStamps) {
+  Rig rig;
+  double t = 0;
+  for (int k = 0; k < 40; ++k, t += 0.05)
+    ASSERT_TRUE(rig.step({make_cluster(-4.0f + 2.0f * static_cast<float>(t), 10, 0)}, t).is_ok());
+  // Three frames lost: the next cluster is 0.4 m further; the prediction over 0.2 s meets it.
+  t += 0.15;
+  ASSERT_TRUE(rig.step({make_cluster(-4.0f + 2.0f * static_cast<float>(t), 10, 0)}, t).is_ok());
+  ASSERT_EQ(rig.frame.tracks.size(), 1u);
+  EXPECT_EQ(rig.frame.tracks[0].misses, 0);
+  EXPECT_EQ(rig.frame.tracks[0].hits, 41);
+}
+
+TEST(Tracker, BadInputIsRejectedAndChangesNothing) {
+  Rig rig;
+  ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, 1.0).is_ok());
+  const Status back = rig.step({make_cluster(0, 10, 0)}, 0.5);
+  EXPECT_EQ(back.code(), StatusCode::kInvalidArgument);
+  EXPECT_STREQ(back.field(), "time_s");
+  EXPECT_FALSE(rig.step({make_cluster(0, 10, 0)}, 1.0).is_ok());  // equal time
+  ClusterFeatures bad = make_cluster(0, 10, 0);
+  bad.vr_mps = std::numeric_limits<float>::quiet_NaN();
+  const Status nan = rig.step({bad}, 1.05);
+  EXPECT_STREQ(nan.field(), "clusters");
+  EXPECT_EQ(rig.tracker.num_tracks(), 1u);
+  ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, 1.05).is_ok());
+  EXPECT_EQ(rig.frame.tracks[0].hits, 2);
+  TrackFrame small;
+  TrackerCapacity c;
+  c.max_tracks = 1;
+  small.configure(c);
+  EXPECT_EQ(rig.tracker.step(nullptr, 0, 2.0, nullptr, &small).code(), StatusCode::kIoError);
+}
+
+TEST(Tracker, CapacityPolicyWhenFull) {
+  TrackerCapacity cap;
+  cap.max_tracks = 3;
+  cap.max_clusters = 4;
+  Rig rig(TrackerParams(), cap);
+  std::vector<ClusterFeatures> cs;
+  for (int i = 0; i < 6; ++i)
+    cs.push_back(make_cluster(-10.0f + 4.0f * static_cast<float>(i), 10, 0));
+  ASSERT_TRUE(rig.step(cs, 0.0).is_ok());
+  EXPECT_EQ(rig.frame.tracks.size(), 3u);
+  EXPECT_EQ(rig.frame.stats.clusters_ignored, 2u);
+  EXPECT_EQ(rig.frame.stats.births_dropped, 1u);
+}
+
+// 50 tracks x 100 clusters, the benchmark's scene, for the allocation test.
+std::vector<ClusterFeatures> scene(std::mt19937& rng, int targets, int clutter, double t) {
+  std::vector<ClusterFeatures> cs;
+  std::normal_distribution<float> n(0.0f, 0.05f);
+  std::uniform_real_distribution<float> ux(-30.0f, 30.0f), uy(2.0f, 60.0f), uv(-5.0f, 5.0f);
+  for (int i = 0; i < targets; ++i) {
+    const float x = -30.0f + 60.0f * static_cast<float>(i) / static_cast<float>(targets) +
+                    0.5f * static_cast<float>(t);
+    const float y = 5.0f + static_cast<float>((i * 37) % 50);
+    cs.push_back(make_cluster(x + n(rng), y + n(rng), 0.5f * std::sin(std::atan2(x, y))));
+  }
+  for (int i = 0; i < clutter; ++i) cs.push_back(make_cluster(ux(rng), uy(rng), uv(rng), 8.0f));
+  return cs;
+}
+
+TEST(Tracker, StepDoesNotAllocate) {
+  for (int mode = 0; mode < 4; ++mode) {
+    TrackerParams p;
+    p.associator = mode & 1 ? Associator::kMahalanobisGnn : Associator::kWeightedSimilarity;
+    p.solver = mode & 2 ? AssignmentSolver::kGreedy : AssignmentSolver::kOptimal;
+    TrackerCapacity cap;
+    cap.diagnostics = mode == 0;
+    Rig rig(p, cap);
+    std::mt19937 rng(5);
+    std::vector<std::vector<ClusterFeatures>> frames;
+    for (int k = 0; k < 30; ++k) frames.push_back(scene(rng, 50, 50, 0.05 * k));
+    fmcwtrack::test::AllocationScope scope;
+    for (int k = 0; k < 30; ++k)
+      ASSERT_TRUE(rig.tracker
+                      .step(frames[static_cast<std::size_t>(k)].data(),
+                            frames[static_cast<std::size_t>(k)].size(), 0.05 * k, nullptr,
+                            &rig.frame)
+                      .is_ok());
+    EXPECT_EQ(scope.allocations(), 0u) << "mode " << mode;
+    EXPECT_GE(rig.frame.tracks.size(), 50u);
+  }
+}
+
+TEST(Tracker, DiagnosticsExplainMatches) {
+  TrackerCapacity cap;
+  cap.diagnostics = true;
+  Rig rig(TrackerParams(), cap);
+  ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, 0.0).is_ok());
+  ASSERT_TRUE(rig.step({make_cluster(0.1f, 10, 0), make_cluster(20, 10, 3)}, 0.05).is_ok());
+  const TrackDiagnostics& d = rig.frame.diagnostics;
+  EXPECT_EQ(d.rows, 1u);
+  EXPECT_EQ(d.cols, 2u);
+  EXPECT_EQ(d.track_reason[0], MatchReason::kMatched);
+  EXPECT_EQ(d.cluster_reason[0], MatchReason::kMatched);
+  EXPECT_EQ(d.cluster_reason[1], MatchReason::kNoCandidate);
+  EXPECT_NEAR(d.distance[0], 1.0f - 0.1f / TrackerParams().d_thres_m, 0.02f);
+  EXPECT_EQ(d.gated[1], 0);
+}
+
+}  // namespace
+}  // namespace fmcwtrack
