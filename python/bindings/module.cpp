@@ -24,6 +24,7 @@ void raise_status(const Status& status, const std::string& context) {
 
 void register_config(py::module_& m);
 void register_io(py::module_& m);
+void register_track(py::module_& m);
 
 }  // namespace fmcwtrack::bindings
 
@@ -41,4 +42,5 @@ PYBIND11_MODULE(_core, m) {
   m.attr("StatusError") = fb::status_error_type();
   fb::register_config(m);
   fb::register_io(m);
+  fb::register_track(m);
 }

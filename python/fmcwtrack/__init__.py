@@ -13,3 +13,4 @@ from .errors import FmcwtrackError
 __version__ = _core.__version__
 
 __all__ = ["FmcwtrackError", "RadarConfig", "__version__", "conventions"]
+from .track import TrackParams, Tracker  # noqa: E402

@@ -121,7 +121,7 @@ TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteOver100kSteps) {
       TrackState z;
       TrackCov R;
       cluster_measurement(c, prev, t, noise, &z, &R);
-      if (!kf.update(z, TrackCov::Identity(), R).is_ok()) ++failures;
+      if (!kf.update(z, measurement_matrix(), R).is_ok()) ++failures;
       prev = PreviousCentroid{c.range_m, c.azimuth_rad, t};
     }
     ASSERT_TRUE(symmetric_pd(kf.covariance())) << "step " << k;

@@ -34,6 +34,15 @@ void polar_velocity_covariance(float azimuth_rad, float sigma_r, float sigma_t, 
   *cyy = vr * c * c + vt * s * s;
 }
 
+TrackCov measurement_matrix() noexcept {
+  TrackCov H = TrackCov::Identity();
+  H(kBxMax, kPx) = -1.0f;
+  H(kBxMin, kPx) = -1.0f;
+  H(kByMax, kPy) = -1.0f;
+  H(kByMin, kPy) = -1.0f;
+  return H;
+}
+
 void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev, double time_s,
                          const MeasurementNoise& noise, TrackState* z, TrackCov* R) noexcept {
   const float phi = c.azimuth_rad;
@@ -44,10 +53,10 @@ void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev,
   (*z)(kPy) = c.py_m;
   (*z)(kVx) = c.vr_mps * s + xi * vt * co;  // eq. (9)
   (*z)(kVy) = c.vr_mps * co - xi * vt * s;  // eq. (10), our signs
-  (*z)(kBxMax) = c.bx_max_m;
-  (*z)(kBxMin) = c.bx_min_m;
-  (*z)(kByMax) = c.by_max_m;
-  (*z)(kByMin) = c.by_min_m;
+  (*z)(kBxMax) = c.bx_max_m - c.px_m;
+  (*z)(kBxMin) = c.bx_min_m - c.px_m;
+  (*z)(kByMax) = c.by_max_m - c.py_m;
+  (*z)(kByMin) = c.by_min_m - c.py_m;
 
   const double dt = time_s - prev.time_s;
   const float dtf = dt > 1e-6 ? static_cast<float>(dt) : 1e-6f;

@@ -97,6 +97,7 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   track_match_.assign(nt, -1);
   cluster_match_.assign(nc, -1);
   cluster_gated_.assign(nc, 0);
+  cluster_suppressed_.assign(nc, 0);
   track_gated_.assign(nt, 0);
   births_.assign(nc, 0);
   configured_ = true;
@@ -416,6 +417,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   if (capacity_.diagnostics) fill_diagnostics(nt, nc, out);
 
   // Steps 5-10: update the matched tracks; the others coast.
+  const TrackCov H = measurement_matrix();
   for (std::size_t t = 0; t < nt; ++t) {
     Track& tr = tracks_[t];
     const std::int32_t c = track_match_[t];
@@ -428,7 +430,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       TrackState z;
       TrackCov R;
       cluster_measurement(polar, tr.last_centroid, time_s, noise_, &z, &R);
-      if (tr.kf.update(z, TrackCov::Identity(), R).is_ok()) {
+      if (tr.kf.update(z, H, R).is_ok()) {
         hit = true;
         tr.last_centroid = PreviousCentroid{polar.range_m, polar.azimuth_rad, time_s};
         tr.amplitude_db += params_.amplitude_alpha * (cf.amplitude_db - tr.amplitude_db);
@@ -455,6 +457,25 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     manager_.update_moving(&tr, std::hypot(vx, vy));
   }
 
+  // Unassigned clusters near an unmatched track's prediction seed no track.
+  for (std::size_t c = 0; c < nc; ++c) cluster_suppressed_[c] = 0;
+  if (params_.birth_exclusion_m > 0.0f) {
+    const float r = params_.birth_exclusion_m;
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (track_match_[t] >= 0) continue;
+      const float px = predicted_[t].px_m, py = predicted_[t].py_m;
+      auto it =
+          std::lower_bound(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(nc), px - r,
+                           [clusters](std::int32_t a, float v) { return clusters[a].px_m < v; });
+      for (; it != order_.begin() + static_cast<std::ptrdiff_t>(nc); ++it) {
+        const ClusterFeatures& c = clusters[*it];
+        if (c.px_m > px + r) break;
+        const float dx = c.px_m - px, dy = c.py_m - py;
+        if (dx * dx + dy * dy <= r * r) cluster_suppressed_[static_cast<std::size_t>(*it)] = 1;
+      }
+    }
+  }
+
   // Deletions, keeping the id order.
   std::size_t w = 0;
   for (std::size_t t = 0; t < nt; ++t) {
@@ -467,10 +488,12 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   }
   tracks_.truncate(w);
 
-  // Births: every cluster no track gated, in a canonical order (by content).
+  // Births: every unassigned cluster, in a canonical order (by content), except those near a
+  // track left unmatched this frame (most likely that track's object on a poor-similarity frame:
+  // the track coasts instead of being duplicated).
   std::size_t nb = 0;
   for (std::size_t c = 0; c < nc; ++c) {
-    if (cluster_match_[c] >= 0 || cluster_gated_[c]) continue;
+    if (cluster_match_[c] >= 0 || cluster_suppressed_[c]) continue;
     if (!manager_.in_fov(clusters[c].px_m, clusters[c].py_m)) continue;
     births_[nb++] = static_cast<std::int32_t>(c);
   }
@@ -496,9 +519,10 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   if (capacity_.diagnostics) {
     TrackDiagnostics& d = out->diagnostics;
     for (std::size_t c = 0; c < nc; ++c) {
-      d.cluster_reason[c] = cluster_match_[c] >= 0 ? MatchReason::kMatched
-                            : cluster_gated_[c]    ? MatchReason::kBirthSuppressed
-                                                   : MatchReason::kNoCandidate;
+      d.cluster_reason[c] = cluster_match_[c] >= 0   ? MatchReason::kMatched
+                            : cluster_suppressed_[c] ? MatchReason::kBirthSuppressed
+                            : cluster_gated_[c]      ? MatchReason::kLostConflict
+                                                     : MatchReason::kNoCandidate;
     }
     for (std::size_t k = 0; k < nb; ++k) {
       bool born = false;

@@ -65,6 +65,8 @@ Status TrackerParams::validate() const noexcept {
     return Status::invalid("moving_hysteresis_mps", "must be in [0, moving_speed_mps]");
   if (!finite(amplitude_alpha) || amplitude_alpha <= 0.0f || amplitude_alpha > 1.0f)
     return Status::invalid("amplitude_alpha", "must be in (0, 1]");
+  if (!finite(birth_exclusion_m) || birth_exclusion_m < 0.0f)
+    return Status::invalid("birth_exclusion_m", "must be >= 0");
   return Status::ok();
 }
 

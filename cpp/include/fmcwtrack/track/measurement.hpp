@@ -1,9 +1,12 @@
 // The measurement z a matched cluster gives the Kalman filter (Algorithm 2 step 5, eqs. 8-10).
 //
-// z = [Px, Py, Vx, Vy, BXmax, BXmin, BYmax, BYmin], H = I. Position and box edges come straight
-// from the cluster features. The velocity combines the cluster's radial velocity Vr with a
-// tangential speed from the centroid's angular displacement since the track's previous matched
-// centroid (eq. 8), damped by xi (eqs. 9-10).
+// z = [Px, Py, Vx, Vy, BXmax - Px, BXmin - Px, BYmax - Py, BYmin - Py] with the matching H
+// (measurement_matrix()). The box edges are measured relative to the centroid: they come from the
+// same plots as the centroid, so measuring them as absolute positions would count the centroid's
+// displacement five times over and make the velocity jittery; as offsets they inform the shape
+// only, while the motion model still moves them with the centroid. The velocity combines the
+// cluster's radial velocity Vr with a tangential speed from the centroid's angular displacement
+// since the track's previous matched centroid (eq. 8), damped by xi (eqs. 9-10).
 //
 // Signs. Azimuth phi is measured from +y toward +x, so the line-of-sight unit vector is
 // u_r = (sin phi, cos phi) and the unit vector of increasing azimuth is u_t = (cos phi, -sin phi).
@@ -42,6 +45,9 @@ struct PreviousCentroid {
 
 // Eq. (8): tangential speed (m/s, positive toward increasing azimuth).
 float tangential_speed(const PreviousCentroid& prev, float azimuth_rad, double time_s) noexcept;
+
+// H of the measurement above: identity, with -1 at (edge, centroid) of each axis.
+TrackCov measurement_matrix() noexcept;
 
 // Builds z and R from cluster `c` observed at `time_s`.
 void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev, double time_s,

@@ -22,7 +22,7 @@ struct SimilarityParams {
   float w_amplitude = 0.15f;  // w5
   float d_thres_m = 2.5f;
   float v_thres_mps = 1.5f;
-  float area_thres_m2 = 4.0f;
+  float area_thres_m2 = 8.0f;
 };
 
 struct SimilarityTerms {

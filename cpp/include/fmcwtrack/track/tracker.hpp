@@ -4,7 +4,8 @@
 // frames are handled), associate the clusters to the predicted tracks (weighted similarity or the
 // Mahalanobis GNN baseline, resolved globally by an optimal assignment on each independent
 // component of the gated pairs), update matched tracks with the measurement of eqs. (8)-(10),
-// coast or delete the others, and seed a tentative track from every cluster that no track gated.
+// coast or delete the others, and seed a tentative track from every unassigned cluster that is
+// not next to an unmatched track (birth_exclusion_m).
 // configure() allocates everything; step() is noexcept and allocation-free.
 #pragma once
 
@@ -86,7 +87,7 @@ class Tracker {
   std::vector<std::int32_t> comp_rows_, comp_cols_, comp_assign_, track_first_pair_;
   std::vector<double> cost_;
   std::vector<std::int32_t> track_match_, cluster_match_;
-  std::vector<std::uint8_t> cluster_gated_, track_gated_;
+  std::vector<std::uint8_t> cluster_gated_, track_gated_, cluster_suppressed_;
   std::vector<std::int32_t> births_;
 };
 

@@ -35,21 +35,21 @@ enum class AssignmentSolver : std::uint8_t {
 
 struct TrackerParams {
   // --- Similarity, eqs. (2)-(7). Weights >= 0 summing to 1.
-  float w_distance = 0.30f;       // w1, S_dis
-  float w_velocity = 0.30f;       // w2, S_vel
-  float w_area = 0.10f;           // w3, S_area
-  float w_overlap = 0.15f;        // w4, S_overlap (box IoU)
-  float w_amplitude = 0.15f;      // w5, S_amp
-  float d_thres_m = 2.5f;         // eq. (3); also a hard gate: pairs farther apart never match
-  float v_thres_mps = 1.5f;       // eq. (4)
-  float area_thres_m2 = 4.0f;     // eq. (5)
-  float acceptance_gate = 0.55f;  // Algorithm 2 step 4: minimum Sim to associate
+  float w_distance = 0.30f;      // w1, S_dis
+  float w_velocity = 0.30f;      // w2, S_vel
+  float w_area = 0.10f;          // w3, S_area
+  float w_overlap = 0.15f;       // w4, S_overlap (box IoU)
+  float w_amplitude = 0.15f;     // w5, S_amp
+  float d_thres_m = 2.5f;        // eq. (3); also a hard gate: pairs farther apart never match
+  float v_thres_mps = 1.5f;      // eq. (4)
+  float area_thres_m2 = 8.0f;    // eq. (5)
+  float acceptance_gate = 0.6f;  // Algorithm 2 step 4: minimum Sim to associate
   Associator associator = Associator::kWeightedSimilarity;
   AssignmentSolver solver = AssignmentSolver::kOptimal;
   float gnn_gate_chi2 = 9.21f;  // baseline: squared Mahalanobis gate (99 %, 2 dof)
 
   // --- Kalman filter (Algorithm 2, eqs. 8-10).
-  float accel_psd_m2_per_s3 = 2.0f;         // white-acceleration spectral density per axis
+  float accel_psd_m2_per_s3 = 0.05f;        // white-acceleration spectral density per axis
   float shape_psd_m2_per_s = 0.05f;         // random walk of each box edge
   float meas_pos_sigma_m = 0.25f;           // cluster centroid noise
   float meas_vr_sigma_mps = 0.25f;          // cluster radial velocity noise
@@ -60,8 +60,8 @@ struct TrackerParams {
   float init_box_sigma_m = 0.5f;
 
   // --- Track management.
-  int confirm_hits = 3;      // M: confirmed after M hits ...
-  int confirm_window = 4;    // N: ... within N frames; a tentative that cannot make it is deleted
+  int confirm_hits = 4;      // M: confirmed after M hits ...
+  int confirm_window = 5;    // N: ... within N frames; a tentative that cannot make it is deleted
   int delete_misses = 6;     // K: consecutive misses that delete a confirmed track
   float max_coast_s = 0.5f;  // also deleted when unmatched for this long (dropped frames)
   float fov_min_range_m = 0.0f;
@@ -70,6 +70,8 @@ struct TrackerParams {
   float moving_speed_mps = 0.5f;       // moving when ground speed exceeds this ...
   float moving_hysteresis_mps = 0.2f;  // ... and static again below speed - hysteresis
   float amplitude_alpha = 0.3f;        // smoothing weight of a new amplitude, in (0, 1]
+  float birth_exclusion_m = 2.0f;      // unassigned clusters this close to an unmatched
+                                       // track's prediction seed no new track (0 = off)
 
   // Validates every field; the Status names the first bad one.
   Status validate() const noexcept;

@@ -1,0 +1,290 @@
+// fmcwtrack._core: the tracker (TrackerParams, TrackerCapacity, Tracker) and the assignment solver.
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "fmcwtrack/track/assignment.hpp"
+#include "fmcwtrack/track/tracker.hpp"
+
+namespace fmcwtrack::bindings {
+
+namespace {
+
+const char* associator_name(Associator a) {
+  return a == Associator::kMahalanobisGnn ? "mahalanobis_gnn" : "weighted_similarity";
+}
+const char* solver_name(AssignmentSolver s) {
+  return s == AssignmentSolver::kGreedy ? "greedy" : "optimal";
+}
+
+// Columns of the (n, 12) feature arrays exchanged with Python, in ClusterFeatures order.
+constexpr int kFeatureColumns = 12;
+
+class PyTracker {
+ public:
+  PyTracker(const TrackerCapacity& capacity, const TrackerParams& params) {
+    check(tracker_.configure(capacity, params), "TrackerParams");
+    frame_.configure(capacity);
+    buffer_.resize(capacity.max_clusters);
+  }
+
+  py::dict step(py::array_t<double, py::array::c_style | py::array::forcecast> features,
+                double time_s, py::object ego) {
+    if (features.ndim() != 2 || features.shape(1) != kFeatureColumns)
+      raise_status(Status::invalid("features", "must be an (n, 12) array of cluster features"));
+    const std::size_t n = static_cast<std::size_t>(features.shape(0));
+    if (n > buffer_.size()) buffer_.resize(n);
+    const double* f = features.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double* r = f + i * kFeatureColumns;
+      ClusterFeatures& c = buffer_[i];
+      c.px_m = static_cast<float>(r[0]);
+      c.py_m = static_cast<float>(r[1]);
+      c.vr_mps = static_cast<float>(r[2]);
+      c.area_m2 = static_cast<float>(r[3]);
+      c.amplitude_db = static_cast<float>(r[4]);
+      c.bx_max_m = static_cast<float>(r[5]);
+      c.bx_min_m = static_cast<float>(r[6]);
+      c.by_max_m = static_cast<float>(r[7]);
+      c.by_min_m = static_cast<float>(r[8]);
+      c.count = std::isfinite(r[9]) ? static_cast<std::int32_t>(r[9]) : 0;
+      c.range_m = static_cast<float>(r[10]);
+      c.azimuth_rad = static_cast<float>(r[11]);
+    }
+    EgoMotion e;
+    const EgoMotion* ep = nullptr;
+    if (!ego.is_none()) {
+      const auto v = ego.cast<std::vector<double>>();
+      if (v.size() != 3) raise_status(Status::invalid("ego", "must be (vx, vy, yaw_rate)"));
+      e.vx_mps = static_cast<float>(v[0]);
+      e.vy_mps = static_cast<float>(v[1]);
+      e.yaw_rate_rad_per_s = static_cast<float>(v[2]);
+      ep = &e;
+    }
+    Status s;
+    {
+      py::gil_scoped_release release;
+      s = tracker_.step(buffer_.data(), n, time_s, ep, &frame_);
+    }
+    check(s, "Tracker.step");
+    return result();
+  }
+
+  py::dict result() const {
+    const std::size_t m = frame_.tracks.size();
+    py::array_t<std::uint64_t> id(m);
+    py::array_t<std::uint8_t> status(m);
+    py::array_t<bool> moving(m);
+    py::array_t<float> state({m, std::size_t{8}});
+    py::array_t<float> cov({m, std::size_t{8}, std::size_t{8}});
+    py::array_t<float> world({m, std::size_t{2}});
+    py::array_t<float> amp(m);
+    py::array_t<std::int32_t> age(m), hits(m), misses(m), cluster(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      const TrackRecord& r = frame_.tracks[i];
+      id.mutable_at(i) = r.id;
+      status.mutable_at(i) = static_cast<std::uint8_t>(r.status);
+      moving.mutable_at(i) = r.moving;
+      std::memcpy(state.mutable_data(i, 0), r.state, sizeof(r.state));
+      std::memcpy(cov.mutable_data(i, 0, 0), r.covariance, sizeof(r.covariance));
+      world.mutable_at(i, 0) = r.world_x_m;
+      world.mutable_at(i, 1) = r.world_y_m;
+      amp.mutable_at(i) = r.amplitude_db;
+      age.mutable_at(i) = r.age;
+      hits.mutable_at(i) = r.hits;
+      misses.mutable_at(i) = r.misses;
+      cluster.mutable_at(i) = r.cluster;
+    }
+    const TrackerStats& st = frame_.stats;
+    py::dict stats;
+    stats["clusters_in"] = st.clusters_in;
+    stats["clusters_ignored"] = st.clusters_ignored;
+    stats["candidate_pairs"] = st.candidate_pairs;
+    stats["components"] = st.components;
+    stats["largest_component"] = st.largest_component;
+    stats["matched"] = st.matched;
+    stats["born"] = st.born;
+    stats["births_dropped"] = st.births_dropped;
+    stats["deleted"] = st.deleted;
+    stats["filter_failures"] = st.filter_failures;
+    py::dict d;
+    d["id"] = id;
+    d["status"] = status;
+    d["moving"] = moving;
+    d["state"] = state;
+    d["covariance"] = cov;
+    d["world"] = world;
+    d["amplitude"] = amp;
+    d["age"] = age;
+    d["hits"] = hits;
+    d["misses"] = misses;
+    d["cluster"] = cluster;
+    d["stats"] = stats;
+    return d;
+  }
+
+  py::dict diagnostics() const {
+    if (!tracker_.capacity().diagnostics)
+      raise_status(Status::invalid("diagnostics", "tracker was built without diagnostics=True"));
+    const TrackDiagnostics& dg = frame_.diagnostics;
+    const std::size_t r = dg.rows, c = dg.cols;
+    py::dict d;
+    auto mat = [&](const std::vector<float>& v) {
+      py::array_t<float> a({r, c});
+      if (r * c > 0) std::memcpy(a.mutable_data(), v.data(), r * c * sizeof(float));
+      return a;
+    };
+    d["track_ids"] = py::array_t<std::uint64_t>(r, dg.row_ids.data());
+    d["distance"] = mat(dg.distance);
+    d["velocity"] = mat(dg.velocity);
+    d["area"] = mat(dg.area);
+    d["overlap"] = mat(dg.overlap);
+    d["amplitude"] = mat(dg.amplitude);
+    d["total"] = mat(dg.total);
+    py::array_t<bool> gated({r, c});
+    for (std::size_t k = 0; k < r * c; ++k) gated.mutable_data()[k] = dg.gated[k] != 0;
+    d["gated"] = gated;
+    py::array_t<std::uint8_t> tr(r), cr(c);
+    for (std::size_t k = 0; k < r; ++k)
+      tr.mutable_at(k) = static_cast<std::uint8_t>(dg.track_reason[k]);
+    for (std::size_t k = 0; k < c; ++k)
+      cr.mutable_at(k) = static_cast<std::uint8_t>(dg.cluster_reason[k]);
+    d["track_reason"] = tr;
+    d["cluster_reason"] = cr;
+    return d;
+  }
+
+  void reset() { tracker_.reset(); }
+  std::size_t num_tracks() const { return tracker_.num_tracks(); }
+  std::uint64_t next_id() const { return tracker_.next_id(); }
+
+ private:
+  Tracker tracker_;
+  TrackFrame frame_;
+  std::vector<ClusterFeatures> buffer_;
+};
+
+py::tuple linear_sum_assignment(py::array_t<double, py::array::c_style | py::array::forcecast> cost,
+                                bool maximize) {
+  if (cost.ndim() != 2) raise_status(Status::invalid("cost", "must be a 2-D array"));
+  const std::size_t nr = static_cast<std::size_t>(cost.shape(0));
+  const std::size_t nc = static_cast<std::size_t>(cost.shape(1));
+  std::vector<double> c(cost.data(), cost.data() + nr * nc);
+  if (maximize)
+    for (double& v : c) v = -v;
+  std::vector<std::int32_t> a(nr, -1);
+  if (nr > 0 && nc > 0) {
+    LinearAssignment la;
+    check(la.configure(nr, nc), "linear_sum_assignment");
+    Status s;
+    {
+      py::gil_scoped_release release;
+      s = la.solve(c.data(), nr, nc, a.data());
+    }
+    check(s, "linear_sum_assignment");
+  }
+  std::vector<std::int64_t> rows, cols;
+  for (std::size_t i = 0; i < nr; ++i) {
+    if (a[i] < 0) continue;
+    rows.push_back(static_cast<std::int64_t>(i));
+    cols.push_back(a[i]);
+  }
+  return py::make_tuple(py::array_t<std::int64_t>(rows.size(), rows.data()),
+                        py::array_t<std::int64_t>(cols.size(), cols.data()));
+}
+
+}  // namespace
+
+void register_track(py::module_& m) {
+  py::class_<TrackerParams> p(m, "TrackerParams",
+                              "Tunables of the tracker (cpp/include/fmcwtrack/track/"
+                              "tracker_params.hpp); defaults are the C++ defaults.");
+  p.def(py::init<>())
+      .def_readwrite("w_distance", &TrackerParams::w_distance)
+      .def_readwrite("w_velocity", &TrackerParams::w_velocity)
+      .def_readwrite("w_area", &TrackerParams::w_area)
+      .def_readwrite("w_overlap", &TrackerParams::w_overlap)
+      .def_readwrite("w_amplitude", &TrackerParams::w_amplitude)
+      .def_readwrite("d_thres_m", &TrackerParams::d_thres_m)
+      .def_readwrite("v_thres_mps", &TrackerParams::v_thres_mps)
+      .def_readwrite("area_thres_m2", &TrackerParams::area_thres_m2)
+      .def_readwrite("acceptance_gate", &TrackerParams::acceptance_gate)
+      .def_property(
+          "associator",
+          [](const TrackerParams& t) { return std::string(associator_name(t.associator)); },
+          [](TrackerParams& t, const std::string& v) {
+            if (v == "weighted_similarity") {
+              t.associator = Associator::kWeightedSimilarity;
+            } else if (v == "mahalanobis_gnn") {
+              t.associator = Associator::kMahalanobisGnn;
+            } else {
+              raise_status(Status::invalid("associator",
+                                           "must be 'weighted_similarity' or 'mahalanobis_gnn'"));
+            }
+          })
+      .def_property(
+          "solver", [](const TrackerParams& t) { return std::string(solver_name(t.solver)); },
+          [](TrackerParams& t, const std::string& v) {
+            if (v == "optimal") {
+              t.solver = AssignmentSolver::kOptimal;
+            } else if (v == "greedy") {
+              t.solver = AssignmentSolver::kGreedy;
+            } else {
+              raise_status(Status::invalid("solver", "must be 'optimal' or 'greedy'"));
+            }
+          })
+      .def_readwrite("gnn_gate_chi2", &TrackerParams::gnn_gate_chi2)
+      .def_readwrite("accel_psd_m2_per_s3", &TrackerParams::accel_psd_m2_per_s3)
+      .def_readwrite("shape_psd_m2_per_s", &TrackerParams::shape_psd_m2_per_s)
+      .def_readwrite("meas_pos_sigma_m", &TrackerParams::meas_pos_sigma_m)
+      .def_readwrite("meas_vr_sigma_mps", &TrackerParams::meas_vr_sigma_mps)
+      .def_readwrite("meas_box_sigma_m", &TrackerParams::meas_box_sigma_m)
+      .def_readwrite("tangential_prior_sigma_mps", &TrackerParams::tangential_prior_sigma_mps)
+      .def_readwrite("xi", &TrackerParams::xi)
+      .def_readwrite("init_pos_sigma_m", &TrackerParams::init_pos_sigma_m)
+      .def_readwrite("init_box_sigma_m", &TrackerParams::init_box_sigma_m)
+      .def_readwrite("confirm_hits", &TrackerParams::confirm_hits)
+      .def_readwrite("confirm_window", &TrackerParams::confirm_window)
+      .def_readwrite("delete_misses", &TrackerParams::delete_misses)
+      .def_readwrite("max_coast_s", &TrackerParams::max_coast_s)
+      .def_readwrite("fov_min_range_m", &TrackerParams::fov_min_range_m)
+      .def_readwrite("fov_max_range_m", &TrackerParams::fov_max_range_m)
+      .def_readwrite("fov_max_azimuth_rad", &TrackerParams::fov_max_azimuth_rad)
+      .def_readwrite("moving_speed_mps", &TrackerParams::moving_speed_mps)
+      .def_readwrite("moving_hysteresis_mps", &TrackerParams::moving_hysteresis_mps)
+      .def_readwrite("amplitude_alpha", &TrackerParams::amplitude_alpha)
+      .def_readwrite("birth_exclusion_m", &TrackerParams::birth_exclusion_m)
+      .def(
+          "validate", [](const TrackerParams& t) { check(t.validate(), "TrackerParams"); },
+          "Raises StatusError naming the first invalid field.");
+
+  py::class_<TrackerCapacity>(m, "TrackerCapacity", "Sizes fixed when the tracker is built.")
+      .def(py::init<>())
+      .def_readwrite("max_tracks", &TrackerCapacity::max_tracks)
+      .def_readwrite("max_clusters", &TrackerCapacity::max_clusters)
+      .def_readwrite("diagnostics", &TrackerCapacity::diagnostics);
+
+  py::class_<PyTracker>(m, "Tracker", "The C++ tracker over (n, 12) cluster-feature arrays.")
+      .def(py::init<const TrackerCapacity&, const TrackerParams&>(), py::arg("capacity"),
+           py::arg("params"))
+      .def("step", &PyTracker::step, py::arg("features"), py::arg("time"),
+           py::arg("ego") = py::none(),
+           "One frame: features (n, 12) in ClusterFeatures order (px, py, vr, area, amplitude, "
+           "bx_max, bx_min, by_max, by_min, count, range, azimuth). Returns a dict of arrays.")
+      .def("diagnostics", &PyTracker::diagnostics)
+      .def("reset", &PyTracker::reset)
+      .def_property_readonly("num_tracks", &PyTracker::num_tracks)
+      .def_property_readonly("next_id", &PyTracker::next_id);
+
+  m.def("linear_sum_assignment", &linear_sum_assignment, py::arg("cost"),
+        py::arg("maximize") = false,
+        "Optimal rectangular assignment (Jonker-Volgenant), same contract as "
+        "scipy.optimize.linear_sum_assignment: returns (row_ind, col_ind).");
+}
+
+}  // namespace fmcwtrack::bindings

@@ -1,0 +1,284 @@
+"""Tracking: the paper's weighted-feature-similarity tracker (eqs. 2-10, Algorithm 2).
+
+The algorithm lives in C++ (``cpp/include/fmcwtrack/track/``); this module is the thin Python
+layer: :class:`TrackParams` (a frozen, keyword-only dataclass whose defaults come from the bound
+C++ struct, loadable from the ``[track]`` table of a parameter file) and :class:`Tracker`, one
+call per frame, arrays in, a structured array in the tracks schema out.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .errors import FmcwtrackError
+from .io import schema
+from .params import from_mapping, load_params_file
+
+_CORE = _core.TrackerParams()
+_CAP = _core.TrackerCapacity()
+
+WEIGHTS = ("w_distance", "w_velocity", "w_area", "w_overlap", "w_amplitude")
+ASSOCIATORS = ("weighted_similarity", "mahalanobis_gnn")
+SOLVERS = ("optimal", "greedy")
+#: Reasons reported by :meth:`Tracker.diagnostics` (C++ MatchReason, by value).
+MATCH_REASONS = ("matched", "no_candidate", "lost_conflict", "birth_suppressed", "capacity")
+
+#: Columns of the (n, 12) cluster-feature arrays the core takes (ClusterFeatures order), and the
+#: names accepted for each in a structured array (first match wins).
+FEATURE_COLUMNS = (
+    ("px_m", "px", "x"),
+    ("py_m", "py", "y"),
+    ("vr_mps", "vr", "velocity"),
+    ("area_m2", "area"),
+    ("amplitude_db", "amplitude"),
+    ("bx_max_m", "bx_max", "xmax"),
+    ("bx_min_m", "bx_min", "xmin"),
+    ("by_max_m", "by_max", "ymax"),
+    ("by_min_m", "by_min", "ymin"),
+    ("count",),
+    ("range_m", "range"),
+    ("azimuth_rad", "azimuth"),
+)
+
+
+def _d(name: str):
+    """Default of a C++ field, floats shortened to the decimal that round-trips to float32."""
+    v = getattr(_CORE, name)
+    if isinstance(v, float):
+        return float(str(np.float32(v)))
+    return v
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class TrackParams:
+    """Every tunable of the tracker, with the C++ defaults (units in the names; docs/track.md)."""
+
+    # Similarity, eqs. (2)-(7): weights >= 0 summing to 1, thresholds, acceptance gate.
+    w_distance: float = _d("w_distance")
+    w_velocity: float = _d("w_velocity")
+    w_area: float = _d("w_area")
+    w_overlap: float = _d("w_overlap")
+    w_amplitude: float = _d("w_amplitude")
+    d_thres_m: float = _d("d_thres_m")
+    v_thres_mps: float = _d("v_thres_mps")
+    area_thres_m2: float = _d("area_thres_m2")
+    acceptance_gate: float = _d("acceptance_gate")
+    associator: str = _d("associator")
+    solver: str = _d("solver")
+    gnn_gate_chi2: float = _d("gnn_gate_chi2")
+    # Kalman filter.
+    accel_psd_m2_per_s3: float = _d("accel_psd_m2_per_s3")
+    shape_psd_m2_per_s: float = _d("shape_psd_m2_per_s")
+    meas_pos_sigma_m: float = _d("meas_pos_sigma_m")
+    meas_vr_sigma_mps: float = _d("meas_vr_sigma_mps")
+    meas_box_sigma_m: float = _d("meas_box_sigma_m")
+    tangential_prior_sigma_mps: float = _d("tangential_prior_sigma_mps")
+    xi: float = _d("xi")
+    init_pos_sigma_m: float = _d("init_pos_sigma_m")
+    init_box_sigma_m: float = _d("init_box_sigma_m")
+    # Track management.
+    confirm_hits: int = _d("confirm_hits")
+    confirm_window: int = _d("confirm_window")
+    delete_misses: int = _d("delete_misses")
+    max_coast_s: float = _d("max_coast_s")
+    fov_min_range_m: float = _d("fov_min_range_m")
+    fov_max_range_m: float = _d("fov_max_range_m")
+    fov_max_azimuth_rad: float = _d("fov_max_azimuth_rad")
+    moving_speed_mps: float = _d("moving_speed_mps")
+    moving_hysteresis_mps: float = _d("moving_hysteresis_mps")
+    amplitude_alpha: float = _d("amplitude_alpha")
+    birth_exclusion_m: float = _d("birth_exclusion_m")
+    # Capacity (sizes fixed when the tracker is built).
+    max_tracks: int = _CAP.max_tracks
+    max_clusters: int = _CAP.max_clusters
+
+    def __post_init__(self):
+        weights = {k: getattr(self, k) for k in WEIGHTS}
+        for k, v in weights.items():
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+                raise FmcwtrackError(f"TrackParams: {k} = {v!r}: must be a finite number")
+            if v < 0:
+                raise FmcwtrackError(f"TrackParams: {k} = {v!r}: weights must be >= 0")
+        total = sum(weights.values())
+        if abs(total - 1.0) > 1e-4:
+            listed = ", ".join(f"{k}={v:g}" for k, v in weights.items())
+            raise FmcwtrackError(f"TrackParams: weights must sum to 1, got {total:g} ({listed})")
+        if self.associator not in ASSOCIATORS:
+            raise FmcwtrackError(
+                f"TrackParams: associator = {self.associator!r}: must be one of "
+                f"{', '.join(ASSOCIATORS)}"
+            )
+        if self.solver not in SOLVERS:
+            raise FmcwtrackError(
+                f"TrackParams: solver = {self.solver!r}: must be one of {', '.join(SOLVERS)}"
+            )
+        for k in ("max_tracks", "max_clusters"):
+            v = getattr(self, k)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+                raise FmcwtrackError(f"TrackParams: {k} = {v!r}: must be an integer >= 1")
+        core = self._core_params()
+        try:
+            core.validate()
+        except _core.StatusError as e:
+            field = str(e).split(": ")[1] if ": " in str(e) else ""
+            value = f" = {getattr(self, field)!r}" if hasattr(self, field) else ""
+            raise FmcwtrackError(f"TrackParams: {field}{value}: {str(e).split(': ')[-1]}") from None
+
+    def _core_params(self) -> Any:
+        core = _core.TrackerParams()
+        for f in dataclasses.fields(self):
+            if f.name in ("max_tracks", "max_clusters"):
+                continue
+            setattr(core, f.name, getattr(self, f.name))
+        return core
+
+    def to_core(self, diagnostics: bool = False) -> tuple[Any, Any]:
+        """(TrackerCapacity, TrackerParams) for the C++ tracker."""
+        cap = _core.TrackerCapacity()
+        cap.max_tracks = self.max_tracks
+        cap.max_clusters = self.max_clusters
+        cap.diagnostics = diagnostics
+        return cap, self._core_params()
+
+    @classmethod
+    def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "[track]") -> TrackParams:
+        return from_mapping(cls, mapping, where)
+
+    @classmethod
+    def from_file(cls, path: str | os.PathLike | None) -> TrackParams:
+        """The ``[track]`` table of a TOML parameter file (defaults when absent)."""
+        return cls.from_mapping(load_params_file(path).get("track"), f"{path}: [track]")
+
+
+def features_array(features) -> np.ndarray:
+    """Cluster features as the core's (n, 12) float64 array (see FEATURE_COLUMNS).
+
+    Takes an (n, 12) array, or a structured array / dict of arrays with the names of
+    FEATURE_COLUMNS. ``count``, ``range`` and ``azimuth`` may be absent (range and azimuth are
+    recomputed from the centroid in C++ anyway); ``area`` defaults to the box area.
+    """
+    if isinstance(features, np.ndarray) and features.dtype.names is None:
+        arr = np.asarray(features, dtype=np.float64)
+        if arr.ndim == 1 and arr.size == 0:
+            arr = arr.reshape(0, 12)
+        if arr.ndim != 2 or arr.shape[1] != 12:
+            raise FmcwtrackError(f"features: expected an (n, 12) array, got shape {arr.shape}")
+        return np.ascontiguousarray(arr)
+    names = features.dtype.names if isinstance(features, np.ndarray) else tuple(features)
+    cols = []
+    for aliases in FEATURE_COLUMNS:
+        name = next((a for a in aliases if a in names), None)
+        cols.append(None if name is None else np.asarray(features[name], dtype=np.float64))
+    n = next((len(c) for c in cols if c is not None), 0)
+    required = (0, 1, 2, 4, 5, 6, 7, 8)
+    for i in required:
+        if cols[i] is None:
+            raise FmcwtrackError(f"features: missing field '{FEATURE_COLUMNS[i][0]}'")
+    if cols[3] is None:
+        cols[3] = np.maximum(cols[5] - cols[6], 0) * np.maximum(cols[7] - cols[8], 0)
+    if cols[9] is None:
+        cols[9] = np.ones(n)
+    if cols[10] is None:
+        cols[10] = np.hypot(cols[0], cols[1])
+    if cols[11] is None:
+        cols[11] = np.arctan2(cols[0], cols[1])
+    return np.ascontiguousarray(np.stack(cols, axis=1)) if n else np.zeros((0, 12))
+
+
+def _ego_tuple(ego) -> tuple[float, float, float] | None:
+    if ego is None:
+        return None
+    if isinstance(ego, np.ndarray) and ego.dtype.names:
+        ego = ego.reshape(-1)[0]
+    if isinstance(ego, (np.void, dict)) or hasattr(ego, "dtype"):
+        try:
+            vals = (float(ego["vx"]), float(ego["vy"]), float(ego["yaw_rate"]))
+        except (KeyError, ValueError, IndexError):
+            raise FmcwtrackError("ego: needs fields vx, vy, yaw_rate") from None
+    else:
+        vals = tuple(float(v) for v in ego)
+        if len(vals) != 3:
+            raise FmcwtrackError("ego: expected (vx, vy, yaw_rate)")
+    for name, v in zip(("vx", "vy", "yaw_rate"), vals, strict=True):
+        if not math.isfinite(v):
+            raise FmcwtrackError(f"ego: {name} = {v!r} is not finite")
+    return vals
+
+
+class Tracker:
+    """The tracker over a stream of frames.
+
+    ``step(detections, time, ego=None)`` clusters one frame of detections (in C++) and tracks;
+    ``step_clusters(features, time, ego=None)`` tracks already-clustered features. Both return a
+    structured array of ``schema.TRACKS_DTYPE`` (confirmed and coasting tracks; tentative ones
+    too with ``include_tentative=True``), ordered by track id. The full state of every live track
+    (including covariance, age, hits, misses) of the last frame is in :attr:`last`.
+    """
+
+    def __init__(
+        self,
+        params: TrackParams | None = None,
+        cluster_params=None,
+        *,
+        include_tentative: bool = False,
+        diagnostics: bool = False,
+    ):
+        self.params = params if params is not None else TrackParams()
+        if not isinstance(self.params, TrackParams):
+            raise FmcwtrackError("Tracker: params must be a TrackParams")
+        self.cluster_params = cluster_params
+        self.include_tentative = include_tentative
+        cap, core = self.params.to_core(diagnostics)
+        self._core = _core.Tracker(cap, core)
+        self._pipeline = None
+        self._frame = 0
+        self.last: dict[str, np.ndarray] = {}
+
+    def step_clusters(self, features, time: float, ego=None, frame: int | None = None):
+        """Tracks one frame of cluster features; returns the tracks of that frame."""
+        arr = features_array(features)
+        out = self._core.step(arr, float(time), _ego_tuple(ego))
+        return self._finish(out, float(time), frame)
+
+    def step(self, detections, time: float, ego=None, frame: int | None = None):
+        """Clusters one frame of detections (fields x, y, velocity, amplitude) and tracks it."""
+        from ._pipeline import cluster_features
+
+        feats = cluster_features(detections, self.cluster_params)
+        return self.step_clusters(feats, time, ego, frame)
+
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        """Similarity split by term for the last frame (rows: tracks before births)."""
+        return self._core.diagnostics()
+
+    def _finish(self, out: dict, time: float, frame: int | None) -> np.ndarray:
+        self.last = out
+        fr = self._frame if frame is None else int(frame)
+        self._frame = fr + 1
+        keep = np.ones(len(out["id"]), bool) if self.include_tentative else out["status"] != 0
+        return tracks_array(out, keep, fr, time)
+
+
+def tracks_array(out: dict, keep: np.ndarray, frame: int, time: float) -> np.ndarray:
+    """The tracks-schema rows of a core step result."""
+    st = out["state"][keep]
+    rows = np.zeros(int(keep.sum()), dtype=schema.TRACKS_DTYPE)
+    rows["frame"] = frame
+    rows["time"] = time
+    rows["track_id"] = out["id"][keep].astype(np.int64)
+    rows["status"] = np.asarray(schema.TRACK_STATUSES)[out["status"][keep]]
+    rows["moving"] = out["moving"][keep]
+    rows["x"], rows["y"], rows["vx"], rows["vy"] = st[:, 0], st[:, 1], st[:, 2], st[:, 3]
+    rows["xmax"], rows["xmin"], rows["ymax"], rows["ymin"] = st[:, 4], st[:, 5], st[:, 6], st[:, 7]
+    rows["world_x"] = out["world"][keep, 0]
+    rows["world_y"] = out["world"][keep, 1]
+    return rows
+
+
+__all__ = ["TrackParams", "Tracker", "features_array", "tracks_array"]
