@@ -66,7 +66,7 @@ def cluster_of(p: np.ndarray, min_range=0.24, min_az=0.03) -> np.ndarray:
     return np.array([x, y, p[:, 2].mean(), area, p[:, 3].mean(), x1, x0, y1, y0, len(p), r, az])
 
 
-def false_alarms(rng, rate, r_max=30.0, az_max=np.deg2rad(60), v_max=8.8):
+def false_alarms(rng, rate, r_max=30.0, az_max=1.0472, v_max=8.8):
     n = rng.poisson(rate)
     r = np.sqrt(rng.uniform(2.0**2, r_max**2, n))
     az = rng.uniform(-az_max, az_max, n)
