@@ -1,6 +1,7 @@
 // fmcwtrack._core: the tracker (TrackerParams, TrackerCapacity, Tracker) and the assignment solver.
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -69,7 +70,11 @@ class PyTracker {
     Status s;
     {
       py::gil_scoped_release release;
+      const auto t0 = std::chrono::steady_clock::now();
       s = tracker_.step(buffer_.data(), n, time_s, ep, &frame_);
+      last_step_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now() - t0)
+                          .count();
     }
     check(s, "Tracker.step");
     return result();
@@ -160,6 +165,7 @@ class PyTracker {
   }
 
   void reset() { tracker_.reset(); }
+  long long last_step_ns() const { return last_step_ns_; }
   std::size_t num_tracks() const { return tracker_.num_tracks(); }
   std::uint64_t next_id() const { return tracker_.next_id(); }
 
@@ -167,6 +173,7 @@ class PyTracker {
   Tracker tracker_;
   TrackFrame frame_;
   std::vector<ClusterFeatures> buffer_;
+  long long last_step_ns_ = 0;
 };
 
 py::tuple linear_sum_assignment(py::array_t<double, py::array::c_style | py::array::forcecast> cost,
@@ -279,7 +286,9 @@ void register_track(py::module_& m) {
       .def("diagnostics", &PyTracker::diagnostics)
       .def("reset", &PyTracker::reset)
       .def_property_readonly("num_tracks", &PyTracker::num_tracks)
-      .def_property_readonly("next_id", &PyTracker::next_id);
+      .def_property_readonly("next_id", &PyTracker::next_id)
+      .def_property_readonly("last_step_ns", &PyTracker::last_step_ns,
+                             "Wall time of the last C++ step() alone (benchmarks).");
 
   m.def("linear_sum_assignment", &linear_sum_assignment, py::arg("cost"),
         py::arg("maximize") = false,

@@ -121,7 +121,7 @@ TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteOver100kSteps) {
       TrackState z;
       TrackCov R;
       cluster_measurement(c, prev, t, noise, &z, &R);
-      if (!kf.update(z, measurement_matrix(), R).is_ok()) ++failures;
+      if (!kf.update_identity(z, R).is_ok()) ++failures;
       prev = PreviousCentroid{c.range_m, c.azimuth_rad, t};
     }
     ASSERT_TRUE(symmetric_pd(kf.covariance())) << "step " << k;
@@ -147,6 +147,32 @@ TEST(Kalman, FailedUpdateCommitsNothing) {
   EXPECT_EQ(kf.covariance(), P);
 }
 
+TEST(Kalman, IdentityUpdateEqualsGeneralUpdate) {
+  std::mt19937 rng(4);
+  std::normal_distribution<float> n01(0.0f, 1.0f);
+  for (int trial = 0; trial < 50; ++trial) {
+    TrackCov M, N;
+    for (int i = 0; i < 64; ++i) {
+      M.data()[i] = n01(rng);
+      N.data()[i] = n01(rng);
+    }
+    const TrackCov P = M * M.transpose() + TrackCov::Identity();
+    const TrackCov R = 0.1f * (N * N.transpose()) + 0.1f * TrackCov::Identity();
+    TrackState x, z;
+    for (int i = 0; i < 8; ++i) {
+      x(i) = n01(rng);
+      z(i) = n01(rng);
+    }
+    TrackFilter a, b;
+    ASSERT_TRUE(a.init(x, P).is_ok());
+    ASSERT_TRUE(b.init(x, P).is_ok());
+    ASSERT_TRUE(a.update(z, TrackCov::Identity(), R).is_ok());
+    ASSERT_TRUE(b.update_identity(z, R).is_ok());
+    EXPECT_LT((a.state() - b.state()).cwiseAbs().maxCoeff(), 1e-4f);
+    EXPECT_LT((a.covariance() - b.covariance()).cwiseAbs().maxCoeff(), 1e-4f);
+  }
+}
+
 TEST(Kalman, MatchesClosedFormScalarUpdate) {
   // One axis, H = I: the posterior of a scalar Gaussian update, checked by hand.
   KalmanFilter<1, 1> kf;
@@ -166,6 +192,14 @@ TEST(MotionModel, BoxEdgesMoveWithCentroid) {
   EXPECT_FLOAT_EQ(y(kPy), 0.0f);
   EXPECT_FLOAT_EQ(y(kBxMax) - y(kPx), 0.5f);
   EXPECT_FLOAT_EQ(y(kByMin) - y(kPy), -0.5f);
+  TrackState x2 = x;
+  TrackCov P = TrackCov::Random();
+  P = (P * P.transpose()).eval();
+  TrackCov P2 = P;
+  cv_apply(0.5f, &x2, &P2);
+  EXPECT_LT((x2 - y).cwiseAbs().maxCoeff(), 1e-6f);
+  const TrackCov A = cv_transition(0.5f);
+  EXPECT_LT((P2 - A * P * A.transpose()).cwiseAbs().maxCoeff(), 1e-5f);
   const TrackCov Q = cv_process_noise(0.1f, 2.0f, 0.05f);
   EXPECT_TRUE(TrackFilter::is_positive_definite(Q));
   EXPECT_NEAR(Q(kPx, kPx), 2.0f * 0.001f / 3.0f, 1e-9);

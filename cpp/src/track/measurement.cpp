@@ -34,15 +34,6 @@ void polar_velocity_covariance(float azimuth_rad, float sigma_r, float sigma_t, 
   *cyy = vr * c * c + vt * s * s;
 }
 
-TrackCov measurement_matrix() noexcept {
-  TrackCov H = TrackCov::Identity();
-  H(kBxMax, kPx) = -1.0f;
-  H(kBxMin, kPx) = -1.0f;
-  H(kByMax, kPy) = -1.0f;
-  H(kByMin, kPy) = -1.0f;
-  return H;
-}
-
 void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev, double time_s,
                          const MeasurementNoise& noise, TrackState* z, TrackCov* R) noexcept {
   const float phi = c.azimuth_rad;
@@ -53,10 +44,10 @@ void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev,
   (*z)(kPy) = c.py_m;
   (*z)(kVx) = c.vr_mps * s + xi * vt * co;  // eq. (9)
   (*z)(kVy) = c.vr_mps * co - xi * vt * s;  // eq. (10), our signs
-  (*z)(kBxMax) = c.bx_max_m - c.px_m;
-  (*z)(kBxMin) = c.bx_min_m - c.px_m;
-  (*z)(kByMax) = c.by_max_m - c.py_m;
-  (*z)(kByMin) = c.by_min_m - c.py_m;
+  (*z)(kBxMax) = c.bx_max_m;
+  (*z)(kBxMin) = c.bx_min_m;
+  (*z)(kByMax) = c.by_max_m;
+  (*z)(kByMin) = c.by_min_m;
 
   const double dt = time_s - prev.time_s;
   const float dtf = dt > 1e-6 ? static_cast<float>(dt) : 1e-6f;
@@ -74,7 +65,14 @@ void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev,
   (*R)(kVx, kVy) = cxy;
   (*R)(kVy, kVx) = cxy;
   (*R)(kVy, kVy) = cyy;
-  for (int k = kBxMax; k <= kByMin; ++k) (*R)(k, k) = vb;
+  // Edges share the centroid's noise (see the header).
+  const int groups[2][3] = {{kPx, kBxMax, kBxMin}, {kPy, kByMax, kByMin}};
+  for (const auto& g : groups) {
+    for (int i : g)
+      for (int j : g) (*R)(i, j) = vp;
+    (*R)(g[1], g[1]) += vb;
+    (*R)(g[2], g[2]) += vb;
+  }
 }
 
 }  // namespace fmcwtrack

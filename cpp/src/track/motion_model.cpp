@@ -15,6 +15,19 @@ TrackCov cv_transition(float dt_s) noexcept {
   return A;
 }
 
+void cv_apply(float dt_s, TrackState* x, TrackCov* P) noexcept {
+  // Rows moved by each velocity: every position-like entry of that axis.
+  const int rows_x[3] = {kPx, kBxMax, kBxMin};
+  const int rows_y[3] = {kPy, kByMax, kByMin};
+  for (int i : rows_x) (*x)(i) += dt_s * (*x)(kVx);
+  for (int i : rows_y) (*x)(i) += dt_s * (*x)(kVy);
+  // P <- A P: add dt * (velocity row) to each moved row; then P <- P A^T on the columns.
+  for (int i : rows_x) P->row(i) += dt_s * P->row(kVx);
+  for (int i : rows_y) P->row(i) += dt_s * P->row(kVy);
+  for (int j : rows_x) P->col(j) += dt_s * P->col(kVx);
+  for (int j : rows_y) P->col(j) += dt_s * P->col(kVy);
+}
+
 TrackCov cv_process_noise(float dt_s, float accel_psd, float shape_psd) noexcept {
   const float dt2 = dt_s * dt_s;
   const float qpp = accel_psd * dt2 * dt_s / 3.0f;  // position-position

@@ -417,7 +417,6 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   if (capacity_.diagnostics) fill_diagnostics(nt, nc, out);
 
   // Steps 5-10: update the matched tracks; the others coast.
-  const TrackCov H = measurement_matrix();
   for (std::size_t t = 0; t < nt; ++t) {
     Track& tr = tracks_[t];
     const std::int32_t c = track_match_[t];
@@ -430,7 +429,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       TrackState z;
       TrackCov R;
       cluster_measurement(polar, tr.last_centroid, time_s, noise_, &z, &R);
-      if (tr.kf.update(z, H, R).is_ok()) {
+      if (tr.kf.update_identity(z, R).is_ok()) {
         hit = true;
         tr.last_centroid = PreviousCentroid{polar.range_m, polar.azimuth_rad, time_s};
         tr.amplitude_db += params_.amplitude_alpha * (cf.amplitude_db - tr.amplitude_db);

@@ -50,6 +50,21 @@ class KalmanFilter {
     return Status::ok();
   }
 
+  // Steps 1-2 with a structured transition: `transition(&x, &P)` must set x = A x and
+  // P = A P A^T (for sparse A this is much cheaper than the dense products); then P += Q.
+  template <typename Transition>
+  Status predict_with(Transition&& transition, const StateCov& Q) noexcept {
+    State x = x_;
+    StateCov P = P_;
+    transition(&x, &P);
+    P = symmetrised(P + Q);
+    if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
+      return Status(StatusCode::kNumericalError, "predict", "non-finite or degenerate result");
+    x_ = x;
+    P_ = P;
+    return Status::ok();
+  }
+
   // Innovation covariance S = H P H^T + R (for gating).
   MeasCov innovation_covariance(const MeasMatrix& H, const MeasCov& R) const noexcept {
     return symmetrised(H * P_ * H.transpose() + R);
@@ -70,6 +85,29 @@ class KalmanFilter {
     const State x = x_ + K * y;
     const StateCov I_KH = StateCov::Identity() - K * H;
     const StateCov P = symmetrised(I_KH * P_ * I_KH.transpose() + K * R * K.transpose());
+    if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
+      return Status(StatusCode::kNumericalError, "update", "non-finite or degenerate result");
+    x_ = x;
+    P_ = P;
+    return Status::ok();
+  }
+
+  // Steps 7-10 for H = I (MeasSize == StateSize), with the same checks: the Joseph form reduces
+  // to (I - K) P (I - K)^T + K R K^T, and K = P S^-1 = (S^-1 P)^T.
+  Status update_identity(const Meas& z, const MeasCov& R) noexcept {
+    static_assert(MeasSize == StateSize, "update_identity needs H = I");
+    if (!z.allFinite() || !R.allFinite())
+      return Status(StatusCode::kNumericalError, "measurement", "non-finite z or R");
+    const Meas y = z - x_;
+    const MeasCov S = symmetrised(P_ + R);
+    const Eigen::LDLT<MeasCov> ldlt(S);
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
+        !(ldlt.vectorD().array() > 0.0f).all())
+      return Status(StatusCode::kNumericalError, "innovation", "S not positive-definite");
+    const Gain K = ldlt.solve(P_).transpose();
+    const State x = x_ + K * y;
+    const StateCov I_K = StateCov::Identity() - K;
+    const StateCov P = symmetrised(I_K * P_ * I_K.transpose() + K * R * K.transpose());
     if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
       return Status(StatusCode::kNumericalError, "update", "non-finite or degenerate result");
     x_ = x;

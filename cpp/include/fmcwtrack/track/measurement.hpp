@@ -1,10 +1,12 @@
 // The measurement z a matched cluster gives the Kalman filter (Algorithm 2 step 5, eqs. 8-10).
 //
-// z = [Px, Py, Vx, Vy, BXmax - Px, BXmin - Px, BYmax - Py, BYmin - Py] with the matching H
-// (measurement_matrix()). The box edges are measured relative to the centroid: they come from the
-// same plots as the centroid, so measuring them as absolute positions would count the centroid's
-// displacement five times over and make the velocity jittery; as offsets they inform the shape
-// only, while the motion model still moves them with the centroid. The velocity combines the
+// z = [Px, Py, Vx, Vy, BXmax, BXmin, BYmax, BYmin], H = I. The box edges come from the same plots
+// as the centroid, so their noise is the centroid's plus their own: R gives each edge the
+// variance sigma_pos^2 + sigma_box^2 and the covariance sigma_pos^2 with its axis's centroid and
+// other edge. This is exactly measuring the edges as offsets from the centroid with independent
+// noise sigma_box (H with -1 at (edge, centroid)), written so that H = I. Treating the edges as
+// independent absolute measurements instead would count the centroid's jitter five times over
+// and make the velocity jittery. The velocity combines the
 // cluster's radial velocity Vr with a tangential speed from the centroid's angular displacement
 // since the track's previous matched centroid (eq. 8), damped by xi (eqs. 9-10).
 //
@@ -16,8 +18,8 @@
 // The paper's eq. (10) has "+": with its angle convention the tangential axis points the other
 // way; ours is the one for which V = Vr u_r + V_t u_t is the velocity.
 //
-// Noise. R is block-diagonal: sigma_pos^2 on the position, sigma_box^2 on the edges, and on the
-// velocity sigma_vr^2 along u_r plus sigma_t^2 along u_t, where
+// Noise. R has sigma_pos^2 on the position, the edge terms above, and on the velocity sigma_vr^2
+// along u_r plus sigma_t^2 along u_t, where
 //   sigma_t^2 = (xi * sqrt(2) * sigma_pos / dt)^2 + ((1 - xi) * sigma_tangential_prior)^2:
 // the first term is the differenced centroid noise, the second the tangential speed that xi < 1
 // deliberately leaves out of the measurement (an unknown of typical size sigma_tangential_prior).
@@ -45,9 +47,6 @@ struct PreviousCentroid {
 
 // Eq. (8): tangential speed (m/s, positive toward increasing azimuth).
 float tangential_speed(const PreviousCentroid& prev, float azimuth_rad, double time_s) noexcept;
-
-// H of the measurement above: identity, with -1 at (edge, centroid) of each axis.
-TrackCov measurement_matrix() noexcept;
 
 // Builds z and R from cluster `c` observed at `time_s`.
 void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev, double time_s,

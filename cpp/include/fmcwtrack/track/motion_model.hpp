@@ -21,6 +21,10 @@ using TrackCov = Eigen::Matrix<float, state_index::kSize, state_index::kSize>;
 // A(dt), the transition matrix, so that x(t+dt) = A x(t).
 TrackCov cv_transition(float dt_s) noexcept;
 
+// x = A(dt) x and P = A(dt) P A(dt)^T in place, by row and column operations (A = I + dt E is
+// sparse: 96 multiply-adds instead of two dense 8x8 products).
+void cv_apply(float dt_s, TrackState* x, TrackCov* P) noexcept;
+
 // Q(dt) for accel_psd q_a (m^2/s^3) and shape_psd q_s (m^2/s).
 TrackCov cv_process_noise(float dt_s, float accel_psd, float shape_psd) noexcept;
 
