@@ -117,6 +117,8 @@ class PyTracker {
     stats["births_dropped"] = st.births_dropped;
     stats["deleted"] = st.deleted;
     stats["filter_failures"] = st.filter_failures;
+    stats["fragments_merged"] = st.fragments_merged;
+    stats["duplicates_removed"] = st.duplicates_removed;
     py::dict d;
     d["id"] = id;
     d["status"] = status;
@@ -266,6 +268,7 @@ void register_track(py::module_& m) {
       .def_readwrite("moving_hysteresis_mps", &TrackerParams::moving_hysteresis_mps)
       .def_readwrite("amplitude_alpha", &TrackerParams::amplitude_alpha)
       .def_readwrite("birth_exclusion_m", &TrackerParams::birth_exclusion_m)
+      .def_readwrite("fragment_margin_m", &TrackerParams::fragment_margin_m)
       .def(
           "validate", [](const TrackerParams& t) { check(t.validate(), "TrackerParams"); },
           "Raises StatusError naming the first invalid field.");

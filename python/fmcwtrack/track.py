@@ -27,7 +27,14 @@ WEIGHTS = ("w_distance", "w_velocity", "w_area", "w_overlap", "w_amplitude")
 ASSOCIATORS = ("weighted_similarity", "mahalanobis_gnn")
 SOLVERS = ("optimal", "greedy")
 #: Reasons reported by :meth:`Tracker.diagnostics` (C++ MatchReason, by value).
-MATCH_REASONS = ("matched", "no_candidate", "lost_conflict", "birth_suppressed", "capacity")
+MATCH_REASONS = (
+    "matched",
+    "no_candidate",
+    "lost_conflict",
+    "birth_suppressed",
+    "capacity",
+    "merged_fragment",
+)
 
 #: Columns of the (n, 12) cluster-feature arrays the core takes (ClusterFeatures order), and the
 #: names accepted for each in a structured array (first match wins).
@@ -94,6 +101,7 @@ class TrackParams:
     moving_hysteresis_mps: float = _d("moving_hysteresis_mps")
     amplitude_alpha: float = _d("amplitude_alpha")
     birth_exclusion_m: float = _d("birth_exclusion_m")
+    fragment_margin_m: float = _d("fragment_margin_m")
     # Capacity (sizes fixed when the tracker is built).
     max_tracks: int = _CAP.max_tracks
     max_clusters: int = _CAP.max_clusters

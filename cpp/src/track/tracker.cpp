@@ -34,6 +34,23 @@ bool feature_less(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
   return a.count < b.count;
 }
 
+// Adds cluster `c` to the merged measurement `m`: count-weighted means, union of the boxes.
+void merge_features(const ClusterFeatures& c, ClusterFeatures* m) noexcept {
+  const float w1 = static_cast<float>(m->count > 0 ? m->count : 1);
+  const float w2 = static_cast<float>(c.count > 0 ? c.count : 1);
+  const float inv = 1.0f / (w1 + w2);
+  m->px_m = (w1 * m->px_m + w2 * c.px_m) * inv;
+  m->py_m = (w1 * m->py_m + w2 * c.py_m) * inv;
+  m->vr_mps = (w1 * m->vr_mps + w2 * c.vr_mps) * inv;
+  m->amplitude_db = (w1 * m->amplitude_db + w2 * c.amplitude_db) * inv;
+  m->bx_max_m = std::max(m->bx_max_m, c.bx_max_m);
+  m->bx_min_m = std::min(m->bx_min_m, c.bx_min_m);
+  m->by_max_m = std::max(m->by_max_m, c.by_max_m);
+  m->by_min_m = std::min(m->by_min_m, c.by_min_m);
+  m->area_m2 = (m->bx_max_m - m->bx_min_m) * (m->by_max_m - m->by_min_m);
+  m->count = static_cast<std::int32_t>(w1 + w2);
+}
+
 }  // namespace
 
 void TrackFrame::configure(const TrackerCapacity& capacity) {
@@ -98,6 +115,11 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   cluster_match_.assign(nc, -1);
   cluster_gated_.assign(nc, 0);
   cluster_suppressed_.assign(nc, 0);
+  merged_.assign(nt, ClusterFeatures());
+  fragment_of_.assign(nc, -1);
+  fragment_d2_.assign(nc, 0.0f);
+  duplicate_.assign(nt, 0);
+  track_order_.assign(nt, 0);
   track_gated_.assign(nt, 0);
   births_.assign(nc, 0);
   configured_ = true;
@@ -416,6 +438,57 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   }
   if (capacity_.diagnostics) fill_diagnostics(nt, nc, out);
 
+  // Fragments: an unassigned cluster whose centroid lies inside the predicted box (grown by
+  // fragment_margin_m) of a matched track is another piece of that track's object (an extended
+  // target split by the clustering): it joins the track's measurement and seeds nothing.
+  for (std::size_t t = 0; t < nt; ++t)
+    if (track_match_[t] >= 0) merged_[t] = clusters[static_cast<std::size_t>(track_match_[t])];
+  for (std::size_t c = 0; c < nc; ++c) {
+    fragment_of_[c] = -1;
+    fragment_d2_[c] = 0.0f;
+  }
+  if (params_.fragment_margin_m > 0.0f) {
+    const float m = params_.fragment_margin_m;
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (track_match_[t] < 0) continue;
+      const ClusterFeatures& p = predicted_[t];
+      const float x0 = p.bx_min_m - m, x1 = p.bx_max_m + m;
+      const float y0 = p.by_min_m - m, y1 = p.by_max_m + m;
+      auto it =
+          std::lower_bound(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(nc), x0,
+                           [clusters](std::int32_t a, float v) { return clusters[a].px_m < v; });
+      for (; it != order_.begin() + static_cast<std::ptrdiff_t>(nc); ++it) {
+        const std::size_t c = static_cast<std::size_t>(*it);
+        const ClusterFeatures& f = clusters[c];
+        if (f.px_m > x1) break;
+        if (cluster_match_[c] >= 0 || f.py_m < y0 || f.py_m > y1) continue;
+        const float dx = f.px_m - p.px_m, dy = f.py_m - p.py_m;
+        const float d2 = dx * dx + dy * dy;
+        // The nearest track wins; ties go to the lower track index (older track).
+        if (fragment_of_[c] < 0 || d2 < fragment_d2_[c]) {
+          fragment_of_[c] = static_cast<std::int32_t>(t);
+          fragment_d2_[c] = d2;
+        }
+      }
+    }
+    // Merge in a canonical order (by track, then by cluster content) so that the float sums do
+    // not depend on the input order.
+    std::size_t nf = 0;
+    for (std::size_t c = 0; c < nc; ++c)
+      if (fragment_of_[c] >= 0) births_[nf++] = static_cast<std::int32_t>(c);
+    const std::int32_t* owner = fragment_of_.data();
+    std::sort(births_.begin(), births_.begin() + static_cast<std::ptrdiff_t>(nf),
+              [clusters, owner](std::int32_t a, std::int32_t b) {
+                if (owner[a] != owner[b]) return owner[a] < owner[b];
+                return feature_less(clusters[a], clusters[b]);
+              });
+    for (std::size_t k = 0; k < nf; ++k) {
+      const std::size_t c = static_cast<std::size_t>(births_[k]);
+      merge_features(clusters[c], &merged_[static_cast<std::size_t>(fragment_of_[c])]);
+      out->stats.fragments_merged++;
+    }
+  }
+
   // Steps 5-10: update the matched tracks; the others coast.
   for (std::size_t t = 0; t < nt; ++t) {
     Track& tr = tracks_[t];
@@ -423,7 +496,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     tr.cluster = c;
     bool hit = false;
     if (c >= 0) {
-      const ClusterFeatures& cf = clusters[static_cast<std::size_t>(c)];
+      const ClusterFeatures& cf = merged_[t];
       ClusterFeatures polar = cf;
       xy_to_polar(cf.px_m, cf.py_m, &polar.range_m, &polar.azimuth_rad);
       TrackState z;
@@ -475,9 +548,50 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     }
   }
 
+  // Duplicates: a track whose centroid lies inside the box of an older confirmed track moving
+  // alike (|dV| < v_thres_mps) is the same object (two fragments that seeded two tracks); the
+  // younger one goes.
+  for (std::size_t t = 0; t < nt; ++t) duplicate_[t] = 0;
+  if (params_.fragment_margin_m > 0.0f && nt > 1) {
+    for (std::size_t t = 0; t < nt; ++t) track_order_[t] = static_cast<std::int32_t>(t);
+    const BoundedVector<Track>& tk = tracks_;
+    std::sort(track_order_.begin(), track_order_.begin() + static_cast<std::ptrdiff_t>(nt),
+              [&tk](std::int32_t a, std::int32_t b) {
+                const float xa = tk[static_cast<std::size_t>(a)].kf.state()(kPx);
+                const float xb = tk[static_cast<std::size_t>(b)].kf.state()(kPx);
+                if (xa != xb) return xa < xb;
+                return tk[static_cast<std::size_t>(a)].id < tk[static_cast<std::size_t>(b)].id;
+              });
+    const float v2 = params_.v_thres_mps * params_.v_thres_mps;
+    for (std::size_t i = 0; i < nt; ++i) {
+      const Track& a = tracks_[i];
+      if (a.status == TrackStatus::kTentative || duplicate_[i]) continue;
+      const auto& xa = a.kf.state();
+      auto it = std::lower_bound(track_order_.begin(),
+                                 track_order_.begin() + static_cast<std::ptrdiff_t>(nt), xa(kBxMin),
+                                 [&tk](std::int32_t t, float v) {
+                                   return tk[static_cast<std::size_t>(t)].kf.state()(kPx) < v;
+                                 });
+      for (; it != track_order_.begin() + static_cast<std::ptrdiff_t>(nt); ++it) {
+        const std::size_t j = static_cast<std::size_t>(*it);
+        const auto& xb = tracks_[j].kf.state();
+        if (xb(kPx) > xa(kBxMax)) break;
+        if (j == i || tracks_[j].id < a.id) continue;
+        if (xb(kPy) < xa(kByMin) || xb(kPy) > xa(kByMax)) continue;
+        const float dvx = xb(kVx) - xa(kVx), dvy = xb(kVy) - xa(kVy);
+        if (dvx * dvx + dvy * dvy < v2) duplicate_[j] = 1;
+      }
+    }
+  }
+
   // Deletions, keeping the id order.
   std::size_t w = 0;
   for (std::size_t t = 0; t < nt; ++t) {
+    if (duplicate_[t]) {
+      out->stats.duplicates_removed++;
+      out->stats.deleted++;
+      continue;
+    }
     if (manager_.should_delete(tracks_[t], time_s)) {
       out->stats.deleted++;
       continue;
@@ -492,7 +606,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   // the track coasts instead of being duplicated).
   std::size_t nb = 0;
   for (std::size_t c = 0; c < nc; ++c) {
-    if (cluster_match_[c] >= 0 || cluster_suppressed_[c]) continue;
+    if (cluster_match_[c] >= 0 || cluster_suppressed_[c] || fragment_of_[c] >= 0) continue;
     if (!manager_.in_fov(clusters[c].px_m, clusters[c].py_m)) continue;
     births_[nb++] = static_cast<std::int32_t>(c);
   }
@@ -519,6 +633,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     TrackDiagnostics& d = out->diagnostics;
     for (std::size_t c = 0; c < nc; ++c) {
       d.cluster_reason[c] = cluster_match_[c] >= 0   ? MatchReason::kMatched
+                            : fragment_of_[c] >= 0   ? MatchReason::kMergedFragment
                             : cluster_suppressed_[c] ? MatchReason::kBirthSuppressed
                             : cluster_gated_[c]      ? MatchReason::kLostConflict
                                                      : MatchReason::kNoCandidate;

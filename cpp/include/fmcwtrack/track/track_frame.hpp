@@ -36,7 +36,9 @@ struct TrackerStats {
   std::size_t born = 0;
   std::size_t births_dropped = 0;  // new tracks not created because max_tracks was reached
   std::size_t deleted = 0;
-  std::size_t filter_failures = 0;  // updates rejected by the Kalman filter (track coasts)
+  std::size_t filter_failures = 0;     // updates rejected by the Kalman filter (track coasts)
+  std::size_t fragments_merged = 0;    // clusters merged into a matched track's measurement
+  std::size_t duplicates_removed = 0;  // tracks removed as duplicates of an older track
 };
 
 // Why a cluster or a track was (not) matched this frame.
@@ -46,6 +48,7 @@ enum class MatchReason : std::uint8_t {
   kLostConflict = 2,     // had candidates, but the global assignment gave them to others
   kBirthSuppressed = 3,  // cluster: unmatched but inside a track's gate, so it seeded nothing
   kCapacity = 4,         // cluster: would seed a track but max_tracks was reached, or ignored
+  kMergedFragment = 5,   // cluster: merged into a matched track's measurement (a fragment)
 };
 
 // Similarity split by term, dense over (predicted track row, cluster), filled only when the

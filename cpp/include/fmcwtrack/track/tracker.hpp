@@ -5,7 +5,10 @@
 // Mahalanobis GNN baseline, resolved globally by an optimal assignment on each independent
 // component of the gated pairs), update matched tracks with the measurement of eqs. (8)-(10),
 // coast or delete the others, and seed a tentative track from every unassigned cluster that is
-// not next to an unmatched track (birth_exclusion_m).
+// not next to an unmatched track (birth_exclusion_m). Extended objects split by the clustering are
+// handled on the track side: an unassigned cluster inside a matched track's predicted box (+
+// fragment_margin_m) is merged into that track's measurement, and a track inside an older
+// confirmed track's box moving alike is removed as its duplicate.
 // configure() allocates everything; step() is noexcept and allocation-free.
 #pragma once
 
@@ -89,6 +92,11 @@ class Tracker {
   std::vector<std::int32_t> track_match_, cluster_match_;
   std::vector<std::uint8_t> cluster_gated_, track_gated_, cluster_suppressed_;
   std::vector<std::int32_t> births_;
+  std::vector<ClusterFeatures> merged_;  // per track: its cluster plus merged fragments
+  std::vector<std::int32_t> fragment_of_;
+  std::vector<float> fragment_d2_;
+  std::vector<std::uint8_t> duplicate_;
+  std::vector<std::int32_t> track_order_;
 };
 
 }  // namespace fmcwtrack
