@@ -563,21 +563,29 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
                 return tk[static_cast<std::size_t>(a)].id < tk[static_cast<std::size_t>(b)].id;
               });
     const float v2 = params_.v_thres_mps * params_.v_thres_mps;
+    const float m = params_.fragment_margin_m;
+    float reach = 0.0f;  // widest box half-extent in x: bounds the sweep
+    for (std::size_t t = 0; t < nt; ++t) {
+      const auto& x = tracks_[t].kf.state();
+      reach = std::max(reach, std::max(x(kBxMax) - x(kPx), x(kPx) - x(kBxMin)));
+    }
     for (std::size_t i = 0; i < nt; ++i) {
       const Track& a = tracks_[i];
       if (a.status == TrackStatus::kTentative || duplicate_[i]) continue;
       const auto& xa = a.kf.state();
       auto it = std::lower_bound(track_order_.begin(),
-                                 track_order_.begin() + static_cast<std::ptrdiff_t>(nt), xa(kBxMin),
-                                 [&tk](std::int32_t t, float v) {
+                                 track_order_.begin() + static_cast<std::ptrdiff_t>(nt),
+                                 xa(kBxMin) - 2.0f * m - reach, [&tk](std::int32_t t, float v) {
                                    return tk[static_cast<std::size_t>(t)].kf.state()(kPx) < v;
                                  });
       for (; it != track_order_.begin() + static_cast<std::ptrdiff_t>(nt); ++it) {
         const std::size_t j = static_cast<std::size_t>(*it);
         const auto& xb = tracks_[j].kf.state();
-        if (xb(kPx) > xa(kBxMax)) break;
-        if (j == i || tracks_[j].id < a.id) continue;
-        if (xb(kPy) < xa(kByMin) || xb(kPy) > xa(kByMax)) continue;
+        if (xb(kPx) > xa(kBxMax) + 2.0f * m + reach) break;
+        if (j == i || tracks_[j].id < a.id || duplicate_[j]) continue;
+        // The two boxes, each grown by the margin, overlap.
+        if (xb(kBxMin) - m > xa(kBxMax) + m || xb(kBxMax) + m < xa(kBxMin) - m) continue;
+        if (xb(kByMin) - m > xa(kByMax) + m || xb(kByMax) + m < xa(kByMin) - m) continue;
         const float dvx = xb(kVx) - xa(kVx), dvy = xb(kVy) - xa(kVy);
         if (dvx * dvx + dvy * dvy < v2) duplicate_[j] = 1;
       }

@@ -73,7 +73,7 @@ struct TrackerParams {
   float birth_exclusion_m = 2.0f;      // unassigned clusters this close to an unmatched
                                        // track's prediction seed no new track (0 = off)
 
-  float fragment_margin_m = 0.5f;  // fragments: inside a matched track's box + this margin
+  float fragment_margin_m = 1.0f;  // fragments: inside a matched track's box + this margin
                                    // join its measurement (0 = off, also no duplicate removal)
 
   // Validates every field; the Status names the first bad one.
