@@ -9,7 +9,7 @@ velocity positive when receding).
 from . import _core, conventions
 from .cluster import ClusterParams, cluster
 from .config import RadarConfig
-from .detect import DetectParams, Detector
+from .detect import Detector, DetectParams
 from .errors import FmcwtrackError
 
 __version__ = _core.__version__

@@ -186,7 +186,30 @@ def estimate_angles(data: np.ndarray, params: DetectParams | None = None) -> lis
     return _core.estimate_angles(np.asarray(data, np.complex64), _params(params).to_core()[0])
 
 
+def to_detections_schema(
+    d: np.ndarray, frame: int, time: float, amplitude: str = "snr"
+) -> np.ndarray:
+    """One frame of ``Detector.process`` output as rows of the detections CSV schema.
+
+    ``amplitude="snr"`` (default) writes the detection's SNR in dB into the ``amplitude``
+    column, so amplitude thresholds downstream (clustering's A_thres, the tracker's S_amp) do
+    not depend on receiver gain or ADC scaling; ``"power"`` writes the integrated power in dB.
+    """
+    from .io.schema import DETECTIONS_DTYPE
+
+    if amplitude not in ("snr", "power"):
+        raise FmcwtrackError(f"amplitude must be 'snr' or 'power', not {amplitude!r}")
+    out = np.zeros(d.size, DETECTIONS_DTYPE)
+    out["frame"] = frame
+    out["time"] = time
+    for name in ("x", "y", "range", "azimuth", "velocity"):
+        out[name] = d[name]
+    out["amplitude"] = d["snr"] if amplitude == "snr" else d["amplitude"]
+    return out
+
+
 __all__ = [
+    "to_detections_schema",
     "DETECTION_DTYPE",
     "DetectParams",
     "Detector",

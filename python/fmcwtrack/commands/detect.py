@@ -32,6 +32,12 @@ def add_arguments(p):
         default=None,
         help="samples are Q before I (overrides the config)",
     )
+    p.add_argument(
+        "--amplitude",
+        choices=("snr", "power"),
+        default="snr",
+        help="what the amplitude column holds: SNR in dB (default) or integrated power in dB",
+    )
     swap.add_argument(
         "--no-iq-swap",
         dest="iq_swap",
@@ -40,12 +46,12 @@ def add_arguments(p):
     )
 
 
-def detect_capture(capture, config, params=None, progress: bool = False):
+def detect_capture(capture, config, params=None, progress: bool = False, amplitude: str = "snr"):
     """Runs the detector over every frame of ``capture``; returns a DETECTIONS_DTYPE array."""
     import numpy as np
     from tqdm import tqdm
 
-    from ..detect import Detector
+    from ..detect import Detector, to_detections_schema
     from ..io.schema import DETECTIONS_DTYPE
 
     det = Detector(config, params)
@@ -59,13 +65,9 @@ def detect_capture(capture, config, params=None, progress: bool = False):
         desc="detect",
     )
     for index, cube in enumerate(frames):
-        d = det.process(cube)
-        out = np.zeros(d.size, DETECTIONS_DTYPE)
-        out["frame"] = index
-        out["time"] = index * config.frame_period_s
-        for name in ("x", "y", "range", "azimuth", "velocity", "amplitude"):
-            out[name] = d[name]
-        parts.append(out)
+        parts.append(
+            to_detections_schema(det.process(cube), index, index * config.frame_period_s, amplitude)
+        )
     return np.concatenate(parts) if parts else np.zeros(0, DETECTIONS_DTYPE)
 
 
@@ -78,7 +80,9 @@ def run(args) -> int:
     config = RadarConfig.from_ti_cfg(args.cfg) if args.cfg else RadarConfig.default()
     params = DetectParams.from_toml(args.params) if args.params else DetectParams()
     capture = open_capture(args.capture, config, iq_swap=args.iq_swap)
-    detections = detect_capture(capture, config, params, progress=sys.stderr.isatty())
+    detections = detect_capture(
+        capture, config, params, progress=sys.stderr.isatty(), amplitude=args.amplitude
+    )
     write_detections(args.output, detections)
     n_frames = len(capture)
     print(f"{args.output}: {detections.size} detections in {n_frames} frames", file=sys.stderr)
