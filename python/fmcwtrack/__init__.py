@@ -7,10 +7,21 @@ velocity positive when receding).
 """
 
 from . import _core, conventions
+from .cluster import ClusterParams, cluster
 from .config import RadarConfig
+from .detect import Detector, DetectParams
 from .errors import FmcwtrackError
 
 __version__ = _core.__version__
 
-__all__ = ["FmcwtrackError", "RadarConfig", "__version__", "conventions"]
+__all__ = [
+    "ClusterParams",
+    "DetectParams",
+    "Detector",
+    "FmcwtrackError",
+    "RadarConfig",
+    "__version__",
+    "cluster",
+    "conventions",
+]
 from .track import TrackParams, Tracker  # noqa: E402
