@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "fmcwtrack/pipeline.hpp"
 #include "fmcwtrack/track/assignment.hpp"
 #include "fmcwtrack/track/tracker.hpp"
 
@@ -28,10 +29,63 @@ constexpr int kFeatureColumns = 12;
 
 class PyTracker {
  public:
-  PyTracker(const TrackerCapacity& capacity, const TrackerParams& params) {
-    check(tracker_.configure(capacity, params), "TrackerParams");
+  PyTracker(const TrackerCapacity& capacity, const TrackerParams& params,
+            const ClusterParams& cluster_params) {
+    cluster_capacity_.max_plots = 1024;
+    cluster_capacity_.max_clusters = capacity.max_clusters;
+    const Status s = pipeline_.configure(cluster_capacity_, cluster_params, capacity, params);
+    check(s, "Tracker");
     frame_.configure(capacity);
     buffer_.resize(capacity.max_clusters);
+  }
+
+  // One frame of plots: clustering (Algorithm 1) then tracking, both in C++.
+  py::dict step_plots(py::array_t<float, py::array::c_style | py::array::forcecast> x,
+                      py::array_t<float, py::array::c_style | py::array::forcecast> y,
+                      py::array_t<float, py::array::c_style | py::array::forcecast> velocity,
+                      py::array_t<float, py::array::c_style | py::array::forcecast> amplitude,
+                      double time_s, py::object ego) {
+    const std::size_t n = static_cast<std::size_t>(x.size());
+    if (x.ndim() != 1 || y.ndim() != 1 || velocity.ndim() != 1 || amplitude.ndim() != 1 ||
+        static_cast<std::size_t>(y.size()) != n || static_cast<std::size_t>(velocity.size()) != n ||
+        static_cast<std::size_t>(amplitude.size()) != n)
+      raise_status(Status::invalid("plots", "x, y, velocity, amplitude: 1-D, same length"));
+    if (n > cluster_capacity_.max_plots) {
+      std::size_t cap = cluster_capacity_.max_plots;
+      while (cap < n) cap *= 2;
+      cluster_capacity_.max_plots = cap;
+      check(pipeline_.resize_clusterer(cluster_capacity_), "Tracker");
+    }
+    if (plots_.size() < n) plots_.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      plots_[i] = Plot{x.data()[i], y.data()[i], amplitude.data()[i], velocity.data()[i]};
+    EgoMotion e;
+    const EgoMotion* ep = parse_ego(ego, &e);
+    Status s;
+    {
+      py::gil_scoped_release release;
+      const auto t0 = std::chrono::steady_clock::now();
+      s = pipeline_.step(plots_.data(), n, time_s, ep, &frame_);
+      last_step_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now() - t0)
+                          .count();
+    }
+    check(s, "Tracker.step");
+    py::dict d = result();
+    const auto& labels = pipeline_.clusters().labels;
+    d["labels"] = py::array_t<std::int32_t>(labels.size(), labels.data());
+    d["num_clusters"] = pipeline_.clusters().features.size();
+    return d;
+  }
+
+  static const EgoMotion* parse_ego(py::object ego, EgoMotion* e) {
+    if (ego.is_none()) return nullptr;
+    const auto v = ego.cast<std::vector<double>>();
+    if (v.size() != 3) raise_status(Status::invalid("ego", "must be (vx, vy, yaw_rate)"));
+    e->vx_mps = static_cast<float>(v[0]);
+    e->vy_mps = static_cast<float>(v[1]);
+    e->yaw_rate_rad_per_s = static_cast<float>(v[2]);
+    return e;
   }
 
   py::dict step(py::array_t<double, py::array::c_style | py::array::forcecast> features,
@@ -58,20 +112,12 @@ class PyTracker {
       c.azimuth_rad = static_cast<float>(r[11]);
     }
     EgoMotion e;
-    const EgoMotion* ep = nullptr;
-    if (!ego.is_none()) {
-      const auto v = ego.cast<std::vector<double>>();
-      if (v.size() != 3) raise_status(Status::invalid("ego", "must be (vx, vy, yaw_rate)"));
-      e.vx_mps = static_cast<float>(v[0]);
-      e.vy_mps = static_cast<float>(v[1]);
-      e.yaw_rate_rad_per_s = static_cast<float>(v[2]);
-      ep = &e;
-    }
+    const EgoMotion* ep = parse_ego(ego, &e);
     Status s;
     {
       py::gil_scoped_release release;
       const auto t0 = std::chrono::steady_clock::now();
-      s = tracker_.step(buffer_.data(), n, time_s, ep, &frame_);
+      s = pipeline_.tracker().step(buffer_.data(), n, time_s, ep, &frame_);
       last_step_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
                           std::chrono::steady_clock::now() - t0)
                           .count();
@@ -136,7 +182,7 @@ class PyTracker {
   }
 
   py::dict diagnostics() const {
-    if (!tracker_.capacity().diagnostics)
+    if (!pipeline_.tracker().capacity().diagnostics)
       raise_status(Status::invalid("diagnostics", "tracker was built without diagnostics=True"));
     const TrackDiagnostics& dg = frame_.diagnostics;
     const std::size_t r = dg.rows, c = dg.cols;
@@ -166,14 +212,16 @@ class PyTracker {
     return d;
   }
 
-  void reset() { tracker_.reset(); }
+  void reset() { pipeline_.tracker().reset(); }
   long long last_step_ns() const { return last_step_ns_; }
-  std::size_t num_tracks() const { return tracker_.num_tracks(); }
-  std::uint64_t next_id() const { return tracker_.next_id(); }
+  std::size_t num_tracks() const { return pipeline_.tracker().num_tracks(); }
+  std::uint64_t next_id() const { return pipeline_.tracker().next_id(); }
 
  private:
-  Tracker tracker_;
+  Pipeline pipeline_;
+  ClusterCapacity cluster_capacity_;
   TrackFrame frame_;
+  std::vector<Plot> plots_;
   std::vector<ClusterFeatures> buffer_;
   long long last_step_ns_ = 0;
 };
@@ -279,9 +327,18 @@ void register_track(py::module_& m) {
       .def_readwrite("max_clusters", &TrackerCapacity::max_clusters)
       .def_readwrite("diagnostics", &TrackerCapacity::diagnostics);
 
-  py::class_<PyTracker>(m, "Tracker", "The C++ tracker over (n, 12) cluster-feature arrays.")
-      .def(py::init<const TrackerCapacity&, const TrackerParams&>(), py::arg("capacity"),
-           py::arg("params"))
+  py::class_<PyTracker>(m, "Tracker",
+                        "The C++ pipeline: clustering + tracking (step_plots), or tracking of "
+                        "(n, 12) cluster-feature arrays (step).")
+      .def(py::init([](const TrackerCapacity& cap, const TrackerParams& params) {
+             return new PyTracker(cap, params, ClusterParams());
+           }),
+           py::arg("capacity"), py::arg("params"))
+      .def(py::init<const TrackerCapacity&, const TrackerParams&, const ClusterParams&>(),
+           py::arg("capacity"), py::arg("params"), py::arg("cluster_params"))
+      .def("step_plots", &PyTracker::step_plots, py::arg("x"), py::arg("y"), py::arg("velocity"),
+           py::arg("amplitude"), py::arg("time"), py::arg("ego") = py::none(),
+           "One frame of plots: clusters them (Algorithm 1) and tracks the clusters.")
       .def("step", &PyTracker::step, py::arg("features"), py::arg("time"),
            py::arg("ego") = py::none(),
            "One frame: features (n, 12) in ClusterFeatures order (px, py, vr, area, amplitude, "

@@ -199,6 +199,25 @@ def features_array(features) -> np.ndarray:
     return np.ascontiguousarray(np.stack(cols, axis=1)) if n else np.zeros((0, 12))
 
 
+def _plot_columns(points) -> tuple[np.ndarray, ...]:
+    names = getattr(getattr(points, "dtype", None), "names", None)
+    if names is None and isinstance(points, dict):
+        names = tuple(points)
+    if names is None:
+        raise FmcwtrackError(
+            "detections: expected a structured array or a dict with x, y, velocity, amplitude"
+        )
+    cols = []
+    for name in ("x", "y", "velocity", "amplitude"):
+        if name not in names:
+            raise FmcwtrackError(f"detections: missing field '{name}'")
+        col = np.ascontiguousarray(np.asarray(points[name], dtype=np.float32).reshape(-1))
+        cols.append(col)
+    if len({c.size for c in cols}) != 1:
+        raise FmcwtrackError("detections: fields x, y, velocity, amplitude differ in length")
+    return tuple(cols)
+
+
 def _ego_tuple(ego) -> tuple[float, float, float] | None:
     if ego is None:
         return None
@@ -243,8 +262,12 @@ class Tracker:
         self.cluster_params = cluster_params
         self.include_tentative = include_tentative
         cap, core = self.params.to_core(diagnostics)
-        self._core = _core.Tracker(cap, core)
-        self._pipeline = None
+        if cluster_params is None:
+            self._core = _core.Tracker(cap, core)
+        else:
+            if not hasattr(cluster_params, "to_core"):
+                raise FmcwtrackError("Tracker: cluster_params must be a ClusterParams")
+            self._core = _core.Tracker(cap, core, cluster_params.to_core())
         self._frame = 0
         self.last: dict[str, np.ndarray] = {}
 
@@ -255,11 +278,12 @@ class Tracker:
         return self._finish(out, float(time), frame)
 
     def step(self, detections, time: float, ego=None, frame: int | None = None):
-        """Clusters one frame of detections (fields x, y, velocity, amplitude) and tracks it."""
-        from ._pipeline import cluster_features
-
-        feats = cluster_features(detections, self.cluster_params)
-        return self.step_clusters(feats, time, ego, frame)
+        """Clusters one frame of detections (fields x, y, velocity, amplitude; a structured array
+        such as a frame of ``read_detections``, or a dict of arrays) and tracks the clusters,
+        in one C++ call. The labels of the plots are in ``last["labels"]``."""
+        x, y, v, a = _plot_columns(detections)
+        out = self._core.step_plots(x, y, v, a, float(time), _ego_tuple(ego))
+        return self._finish(out, float(time), frame)
 
     def diagnostics(self) -> dict[str, np.ndarray]:
         """Similarity split by term for the last frame (rows: tracks before births)."""

@@ -1,0 +1,31 @@
+#include "fmcwtrack/pipeline.hpp"
+
+namespace fmcwtrack {
+
+Status Pipeline::configure(const ClusterCapacity& cluster_capacity,
+                           const ClusterParams& cluster_params,
+                           const TrackerCapacity& track_capacity,
+                           const TrackerParams& track_params) {
+  configured_ = false;
+  FMCWTRACK_RETURN_IF_ERROR(clusterer_.configure(cluster_capacity, cluster_params));
+  FMCWTRACK_RETURN_IF_ERROR(tracker_.configure(track_capacity, track_params));
+  cluster_frame_.reserve(cluster_capacity);
+  configured_ = true;
+  return Status::ok();
+}
+
+Status Pipeline::resize_clusterer(const ClusterCapacity& cluster_capacity) {
+  FMCWTRACK_RETURN_IF_ERROR(clusterer_.configure(cluster_capacity, clusterer_.params()));
+  cluster_frame_.reserve(cluster_capacity);
+  return Status::ok();
+}
+
+Status Pipeline::step(const Plot* plots, std::size_t n, double time_s, const EgoMotion* ego,
+                      TrackFrame* out) noexcept {
+  if (!configured_) return Status(StatusCode::kNotConfigured, "pipeline", "configure() first");
+  FMCWTRACK_RETURN_IF_ERROR(clusterer_.process(plots, n, &cluster_frame_));
+  const BoundedVector<ClusterFeatures>& f = cluster_frame_.features;
+  return tracker_.step(f.data(), f.size(), time_s, ego, out);
+}
+
+}  // namespace fmcwtrack

@@ -1,0 +1,115 @@
+"""fmcwtrack track: cluster and track a detections file, write the tracks file."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+NAME = "track"
+HELP = "cluster and track detections.csv (Algorithm 1 + weighted-similarity tracker)"
+DESCRIPTION = (
+    "Clusters each frame of detections (the [cluster] table of --params) and tracks the "
+    "clusters (the [track] table), writing one row per track and frame in the tracks schema. "
+    "With --ego, the radar's own motion (frame, time, vx, vy, yaw_rate) gives the world "
+    "coordinates and the ground speed behind the moving flag."
+)
+ORDER = 40
+
+
+def add_arguments(p):
+    p.add_argument(
+        "detections", metavar="detections.csv", help="detections (frame, time, x, y, ...)"
+    )
+    p.add_argument("--ego", metavar="ego.csv", help="radar ego motion per frame")
+    p.add_argument("--params", metavar="P.toml", help="parameter file ([cluster], [track] tables)")
+    p.add_argument("-o", "--output", metavar="tracks.csv", required=True, help="output tracks")
+    p.add_argument(
+        "--include-tentative",
+        action="store_true",
+        help="also write tentative (not yet confirmed) tracks",
+    )
+
+
+def _ego_by_frame(ego, det_frames, path):
+    """ego rows keyed by frame; every detection frame needs one, at the same time."""
+    from ..errors import FmcwtrackError
+
+    by_frame = {int(r["frame"]): r for r in ego}
+    missing = [f for f in det_frames if f not in by_frame]
+    if missing:
+        shown = ", ".join(str(f) for f in missing[:5]) + (" ..." if len(missing) > 5 else "")
+        raise FmcwtrackError(f"{path}: no ego row for frame(s) {shown} of the detections")
+    return by_frame
+
+
+def run(args) -> int:
+    from ..errors import FmcwtrackError
+    from ..io import csv as fcsv
+    from ..io import schema
+    from ..params import load_params_file
+    from ..track import Tracker, TrackParams
+
+    table = load_params_file(args.params)
+    where = args.params or "parameters"
+    track_params = TrackParams.from_mapping(table.get("track"), f"{where}: [track]")
+    cluster_params = None
+    if "cluster" in table:
+        from ..cluster import ClusterParams
+
+        cluster_params = ClusterParams.from_mapping(table.get("cluster"), f"{where}: [cluster]")
+
+    dets = fcsv.read_detections(args.detections)
+    frames = fcsv.frames_of(dets)
+    det_frames = {f: (t, rows) for f, t, rows in frames}
+    ego_rows = None
+    order = [f for f, _, _ in frames]
+    if args.ego:
+        ego = fcsv.read_ego(args.ego)
+        ego_rows = _ego_by_frame(ego, order, args.ego)
+        # Frames with ego but no detections are still frames: the tracks coast through them.
+        order = sorted(set(order) | set(ego_rows))
+        for f in order:
+            if f in det_frames and f in ego_rows:
+                t_det, t_ego = det_frames[f][0], float(ego_rows[f]["time"])
+                if abs(t_det - t_ego) > 1e-6:
+                    raise FmcwtrackError(
+                        f"{args.ego}: frame {f}: time {t_ego:.6f} does not match the "
+                        f"detections' {t_det:.6f}"
+                    )
+
+    tracker = Tracker(track_params, cluster_params, include_tentative=args.include_tentative)
+    empty = np.zeros(0, dtype=schema.DETECTIONS_DTYPE)
+    out = []
+    try:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(order), unit="frame", file=sys.stderr, disable=not sys.stderr.isatty())
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        bar = None
+    last_time = None
+    for f in order:
+        if f in det_frames:
+            t, rows = det_frames[f]
+        else:
+            t, rows = float(ego_rows[f]["time"]), empty
+        if last_time is not None and not t > last_time:
+            raise FmcwtrackError(
+                f"{args.detections}: frame {f}: time {t:.6f} is not after the previous "
+                f"frame's {last_time:.6f}"
+            )
+        last_time = t
+        ego = ego_rows[f] if ego_rows is not None else None
+        out.append(tracker.step(rows, t, ego, frame=f))
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    tracks = np.concatenate(out) if out else np.zeros(0, dtype=schema.TRACKS_DTYPE)
+    fcsv.write_tracks(args.output, tracks)
+    n_ids = len(np.unique(tracks["track_id"])) if tracks.size else 0
+    sys.stderr.write(
+        f"fmcwtrack track: {len(order)} frames, {n_ids} tracks, {tracks.size} rows -> "
+        f"{args.output}\n"
+    )
+    return 0
