@@ -317,6 +317,7 @@ void register_track(py::module_& m) {
       .def_readwrite("amplitude_alpha", &TrackerParams::amplitude_alpha)
       .def_readwrite("birth_exclusion_m", &TrackerParams::birth_exclusion_m)
       .def_readwrite("fragment_margin_m", &TrackerParams::fragment_margin_m)
+      .def_readwrite("duplicate_speed_mps", &TrackerParams::duplicate_speed_mps)
       .def(
           "validate", [](const TrackerParams& t) { check(t.validate(), "TrackerParams"); },
           "Raises StatusError naming the first invalid field.");

@@ -102,6 +102,7 @@ class TrackParams:
     amplitude_alpha: float = _d("amplitude_alpha")
     birth_exclusion_m: float = _d("birth_exclusion_m")
     fragment_margin_m: float = _d("fragment_margin_m")
+    duplicate_speed_mps: float = _d("duplicate_speed_mps")
     # Capacity (sizes fixed when the tracker is built).
     max_tracks: int = _CAP.max_tracks
     max_clusters: int = _CAP.max_clusters

@@ -548,9 +548,9 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     }
   }
 
-  // Duplicates: a track whose centroid lies inside the box of an older confirmed track moving
-  // alike (|dV| < v_thres_mps) is the same object (two fragments that seeded two tracks); the
-  // younger one goes.
+  // Duplicates: a track whose box (grown by fragment_margin_m) overlaps the grown box of an older
+  // confirmed track moving alike (|dV| < duplicate_speed_mps) is the same object (two fragments
+  // that seeded two tracks); the younger one goes.
   for (std::size_t t = 0; t < nt; ++t) duplicate_[t] = 0;
   if (params_.fragment_margin_m > 0.0f && nt > 1) {
     for (std::size_t t = 0; t < nt; ++t) track_order_[t] = static_cast<std::int32_t>(t);
@@ -562,7 +562,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
                 if (xa != xb) return xa < xb;
                 return tk[static_cast<std::size_t>(a)].id < tk[static_cast<std::size_t>(b)].id;
               });
-    const float v2 = params_.v_thres_mps * params_.v_thres_mps;
+    const float v2 = params_.duplicate_speed_mps * params_.duplicate_speed_mps;
     const float m = params_.fragment_margin_m;
     float reach = 0.0f;  // widest box half-extent in x: bounds the sweep
     for (std::size_t t = 0; t < nt; ++t) {

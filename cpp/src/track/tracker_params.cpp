@@ -67,6 +67,8 @@ Status TrackerParams::validate() const noexcept {
     return Status::invalid("amplitude_alpha", "must be in (0, 1]");
   if (!finite(birth_exclusion_m) || birth_exclusion_m < 0.0f)
     return Status::invalid("birth_exclusion_m", "must be >= 0");
+  if (!finite(duplicate_speed_mps) || duplicate_speed_mps < 0.0f)
+    return Status::invalid("duplicate_speed_mps", "must be >= 0");
   if (!finite(fragment_margin_m) || fragment_margin_m < 0.0f)
     return Status::invalid("fragment_margin_m", "must be >= 0");
   return Status::ok();

@@ -76,6 +76,8 @@ struct TrackerParams {
   float fragment_margin_m = 1.0f;  // fragments: inside a matched track's box + this margin
                                    // join its measurement (0 = off, also no duplicate removal)
 
+  float duplicate_speed_mps = 0.5f;  // tracks with overlapping (grown) boxes and velocities
+                                     // closer than this are one object: the younger goes
   // Validates every field; the Status names the first bad one.
   Status validate() const noexcept;
 };
