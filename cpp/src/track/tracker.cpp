@@ -120,6 +120,9 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   fragment_d2_.assign(nc, 0.0f);
   duplicate_.assign(nt, 0);
   track_order_.assign(nt, 0);
+  track_px_.assign(nt, 0.0f);
+  sorted_track_px_.assign(nt, 0.0f);
+  sorted_px_.assign(nc, 0.0f);
   track_gated_.assign(nt, 0);
   births_.assign(nc, 0);
   configured_ = true;
@@ -169,6 +172,12 @@ float Tracker::pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) 
   return score;
 }
 
+std::ptrdiff_t Tracker::first_cluster_at(float x, std::size_t nc) const noexcept {
+  return std::lower_bound(sorted_px_.begin(), sorted_px_.begin() + static_cast<std::ptrdiff_t>(nc),
+                          x) -
+         sorted_px_.begin();
+}
+
 void Tracker::find_candidates(std::size_t nc, TrackFrame* out) noexcept {
   (void)out;
   const ClusterFeatures* cl = clusters_;
@@ -178,14 +187,14 @@ void Tracker::find_candidates(std::size_t nc, TrackFrame* out) noexcept {
               if (cl[a].px_m != cl[b].px_m) return cl[a].px_m < cl[b].px_m;
               return a < b;
             });
+  for (std::size_t k = 0; k < nc; ++k) sorted_px_[k] = cl[static_cast<std::size_t>(order_[k])].px_m;
   pairs_.clear();
   const std::size_t nt = tracks_.size();
   for (std::size_t t = 0; t < nt; ++t) {
     const float r = search_radius_[t];
     const float x0 = predicted_[t].px_m - r, x1 = predicted_[t].px_m + r;
     const float y0 = predicted_[t].py_m - r, y1 = predicted_[t].py_m + r;
-    auto it = std::lower_bound(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(nc), x0,
-                               [cl](std::int32_t a, float v) { return cl[a].px_m < v; });
+    auto it = order_.begin() + first_cluster_at(x0, nc);
     for (; it != order_.begin() + static_cast<std::ptrdiff_t>(nc); ++it) {
       const ClusterFeatures& c = cl[*it];
       if (c.px_m > x1) break;
@@ -400,11 +409,12 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   // Steps 1-2: predict.
   const std::size_t nt = tracks_.size();
   if (dt > 0.0) {
-    const TrackCov A = cv_transition(dtf);
     const TrackCov Q =
         cv_process_noise(dtf, params_.accel_psd_m2_per_s3, params_.shape_psd_m2_per_s);
+    // A x and A P A^T by row/column operations (cv_apply), equal to cv_transition(dt) products.
+    const auto transition = [dtf](TrackState* x, TrackCov* P) { cv_apply(dtf, x, P); };
     for (std::size_t t = 0; t < nt; ++t)
-      if (!tracks_[t].kf.predict(A, Q).is_ok()) out->stats.filter_failures++;
+      if (!tracks_[t].kf.predict_with(transition, Q).is_ok()) out->stats.filter_failures++;
   }
   for (std::size_t t = 0; t < nt; ++t) {
     predicted_[t] = predicted_features(tracks_[t]);
@@ -454,9 +464,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       const ClusterFeatures& p = predicted_[t];
       const float x0 = p.bx_min_m - m, x1 = p.bx_max_m + m;
       const float y0 = p.by_min_m - m, y1 = p.by_max_m + m;
-      auto it =
-          std::lower_bound(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(nc), x0,
-                           [clusters](std::int32_t a, float v) { return clusters[a].px_m < v; });
+      auto it = order_.begin() + first_cluster_at(x0, nc);
       for (; it != order_.begin() + static_cast<std::ptrdiff_t>(nc); ++it) {
         const std::size_t c = static_cast<std::size_t>(*it);
         const ClusterFeatures& f = clusters[c];
@@ -536,9 +544,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     for (std::size_t t = 0; t < nt; ++t) {
       if (track_match_[t] >= 0) continue;
       const float px = predicted_[t].px_m, py = predicted_[t].py_m;
-      auto it =
-          std::lower_bound(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(nc), px - r,
-                           [clusters](std::int32_t a, float v) { return clusters[a].px_m < v; });
+      auto it = order_.begin() + first_cluster_at(px - r, nc);
       for (; it != order_.begin() + static_cast<std::ptrdiff_t>(nc); ++it) {
         const ClusterFeatures& c = clusters[*it];
         if (c.px_m > px + r) break;
@@ -553,15 +559,18 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   // that seeded two tracks); the younger one goes.
   for (std::size_t t = 0; t < nt; ++t) duplicate_[t] = 0;
   if (params_.fragment_margin_m > 0.0f && nt > 1) {
-    for (std::size_t t = 0; t < nt; ++t) track_order_[t] = static_cast<std::int32_t>(t);
-    const BoundedVector<Track>& tk = tracks_;
+    for (std::size_t t = 0; t < nt; ++t) {
+      track_order_[t] = static_cast<std::int32_t>(t);
+      track_px_[t] = tracks_[t].kf.state()(kPx);
+    }
+    const float* tpx = track_px_.data();
     std::sort(track_order_.begin(), track_order_.begin() + static_cast<std::ptrdiff_t>(nt),
-              [&tk](std::int32_t a, std::int32_t b) {
-                const float xa = tk[static_cast<std::size_t>(a)].kf.state()(kPx);
-                const float xb = tk[static_cast<std::size_t>(b)].kf.state()(kPx);
-                if (xa != xb) return xa < xb;
-                return tk[static_cast<std::size_t>(a)].id < tk[static_cast<std::size_t>(b)].id;
+              [tpx](std::int32_t a, std::int32_t b) {
+                if (tpx[a] != tpx[b]) return tpx[a] < tpx[b];
+                return a < b;  // same order as ids: tracks_ is kept in id order
               });
+    for (std::size_t k = 0; k < nt; ++k)
+      sorted_track_px_[k] = tpx[static_cast<std::size_t>(track_order_[k])];
     const float v2 = params_.duplicate_speed_mps * params_.duplicate_speed_mps;
     const float m = params_.fragment_margin_m;
     float reach = 0.0f;  // widest box half-extent in x: bounds the sweep
@@ -573,11 +582,11 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       const Track& a = tracks_[i];
       if (a.status == TrackStatus::kTentative || duplicate_[i]) continue;
       const auto& xa = a.kf.state();
-      auto it = std::lower_bound(track_order_.begin(),
-                                 track_order_.begin() + static_cast<std::ptrdiff_t>(nt),
-                                 xa(kBxMin) - 2.0f * m - reach, [&tk](std::int32_t t, float v) {
-                                   return tk[static_cast<std::size_t>(t)].kf.state()(kPx) < v;
-                                 });
+      auto it = track_order_.begin() +
+                (std::lower_bound(sorted_track_px_.begin(),
+                                  sorted_track_px_.begin() + static_cast<std::ptrdiff_t>(nt),
+                                  xa(kBxMin) - 2.0f * m - reach) -
+                 sorted_track_px_.begin());
       for (; it != track_order_.begin() + static_cast<std::ptrdiff_t>(nt); ++it) {
         const std::size_t j = static_cast<std::size_t>(*it);
         const auto& xb = tracks_[j].kf.state();
@@ -655,19 +664,18 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   }
 
   // Output, ordered by id (tracks_ is kept in creation order).
-  out->tracks.clear();
   const double cy = std::cos(pose_yaw_), sy = std::sin(pose_yaw_);
-  for (const Track& tr : tracks_) {
-    TrackRecord rec;
+  out->tracks.resize_within_capacity(tracks_.size());  // tracks_ never exceeds max_tracks
+  for (std::size_t k = 0; k < tracks_.size(); ++k) {
+    const Track& tr = tracks_[k];
+    TrackRecord& rec = out->tracks[k];
     rec.id = tr.id;
     rec.status = tr.status;
     rec.moving = tr.moving;
     const auto& x = tr.kf.state();
-    const auto& P = tr.kf.covariance();
-    for (int i = 0; i < kSize; ++i) {
-      rec.state[i] = x(i);
-      for (int j = 0; j < kSize; ++j) rec.covariance[i * kSize + j] = P(i, j);
-    }
+    Eigen::Map<TrackState>(rec.state) = x;
+    // P is symmetric, so its column-major storage is also its row-major one.
+    Eigen::Map<TrackCov>(rec.covariance) = tr.kf.covariance();
     rec.world_x_m = static_cast<float>(pose_x_ + cy * x(kPx) - sy * x(kPy));
     rec.world_y_m = static_cast<float>(pose_y_ + sy * x(kPx) + cy * x(kPy));
     rec.amplitude_db = tr.amplitude_db;
@@ -675,7 +683,6 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     rec.hits = tr.hits;
     rec.misses = tr.misses;
     rec.cluster = tr.cluster;
-    out->tracks.push_back(rec);
   }
   have_time_ = true;
   last_time_s_ = time_s;

@@ -61,6 +61,8 @@ class Tracker {
   void assign_greedy() noexcept;
   bool init_track(const ClusterFeatures& c, double time_s, Track* t) noexcept;
   void fill_diagnostics(std::size_t nt, std::size_t nc, TrackFrame* out) noexcept;
+  // First position in order_ whose cluster has px >= x.
+  std::ptrdiff_t first_cluster_at(float x, std::size_t nc) const noexcept;
   float pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) const noexcept;
   std::int32_t find_root(std::int32_t v) noexcept;
 
@@ -97,6 +99,8 @@ class Tracker {
   std::vector<float> fragment_d2_;
   std::vector<std::uint8_t> duplicate_;
   std::vector<std::int32_t> track_order_;
+  std::vector<float> track_px_, sorted_track_px_;  // per track, and in track_order_
+  std::vector<float> sorted_px_;                   // cluster px in order_ (contiguous search)
 };
 
 }  // namespace fmcwtrack
