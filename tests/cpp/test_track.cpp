@@ -14,6 +14,7 @@
 #include "fmcwtrack/track/measurement.hpp"
 #include "fmcwtrack/track/motion_model.hpp"
 #include "fmcwtrack/track/similarity.hpp"
+#include "fmcwtrack/track/track_manager.hpp"
 #include "fmcwtrack/track/tracker.hpp"
 
 namespace fmcwtrack {
@@ -435,6 +436,24 @@ TEST(Tracker, StepDoesNotAllocate) {
                       .is_ok());
     EXPECT_EQ(scope.allocations(), 0u) << "mode " << mode;
     EXPECT_GE(rig.frame.tracks.size(), 50u);
+  }
+}
+
+TEST(TrackManager, FieldOfViewMatchesAtan2) {
+  TrackerParams p;
+  p.fov_min_range_m = 1.0f;
+  p.fov_max_range_m = 50.0f;
+  p.fov_max_azimuth_rad = 1.0f;
+  TrackManager m;
+  m.configure(p);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(-60.0f, 60.0f);
+  for (int k = 0; k < 2000; ++k) {
+    const float x = u(rng), y = u(rng);
+    const float r = std::hypot(x, y);
+    const bool expect = r >= 1.0f && r <= 50.0f && std::fabs(std::atan2(x, y)) <= 1.0f;
+    if (std::fabs(std::fabs(std::atan2(x, y)) - 1.0f) < 1e-4f) continue;  // float ties
+    EXPECT_EQ(m.in_fov(x, y), expect) << x << " " << y;
   }
 }
 

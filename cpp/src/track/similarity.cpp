@@ -24,8 +24,9 @@ float box_iou(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
 SimilarityTerms similarity(const ClusterFeatures& predicted, const ClusterFeatures& cluster,
                            const SimilarityParams& p) noexcept {
   SimilarityTerms t;
-  const float dist = std::hypot(predicted.px_m - cluster.px_m, predicted.py_m - cluster.py_m);
-  t.distance = clip01(1.0f - dist / p.d_thres_m);                                            // (3)
+  const float dx = predicted.px_m - cluster.px_m, dy = predicted.py_m - cluster.py_m;
+  const float dist = std::sqrt(dx * dx + dy * dy);  // (no overflow at radar scales)
+  t.distance = clip01(1.0f - dist / p.d_thres_m);   // (3)
   t.velocity = clip01(1.0f - std::fabs(predicted.vr_mps - cluster.vr_mps) / p.v_thres_mps);  // (4)
   t.area = clip01(1.0f - std::fabs(predicted.area_m2 - cluster.area_m2) / p.area_thres_m2);  // (5)
   t.overlap = box_iou(predicted, cluster);                                                   // (6)

@@ -43,9 +43,11 @@ bool TrackManager::should_delete(const Track& t, double time_s) const noexcept {
 }
 
 bool TrackManager::in_fov(float x_m, float y_m) const noexcept {
-  const float r = std::hypot(x_m, y_m);
-  if (r < p_.fov_min_range_m || r > p_.fov_max_range_m) return false;
-  return std::fabs(std::atan2(x_m, y_m)) <= p_.fov_max_azimuth_rad;
+  const float r2 = x_m * x_m + y_m * y_m;
+  if (r2 < p_.fov_min_range_m * p_.fov_min_range_m || r2 > p_.fov_max_range_m * p_.fov_max_range_m)
+    return false;
+  // |atan2(x, y)| <= az_max  <=>  y >= r cos(az_max), for az_max in (0, pi].
+  return y_m >= std::sqrt(r2) * cos_max_azimuth_;
 }
 
 void TrackManager::update_moving(Track* t, float ground_speed_mps) const noexcept {

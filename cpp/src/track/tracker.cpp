@@ -147,9 +147,11 @@ ClusterFeatures Tracker::predicted_features(const Track& t) const noexcept {
   f.by_max_m = x(kByMax);
   f.by_min_m = x(kByMin);
   f.area_m2 = std::max(0.0f, f.bx_max_m - f.bx_min_m) * std::max(0.0f, f.by_max_m - f.by_min_m);
-  xy_to_polar(f.px_m, f.py_m, &f.range_m, &f.azimuth_rad);
-  // Predicted radial velocity: the predicted velocity on the line of sight.
-  f.vr_mps = x(kVx) * std::sin(f.azimuth_rad) + x(kVy) * std::cos(f.azimuth_rad);
+  // Predicted radial velocity: the predicted velocity on the line of sight u_r = p / |p|
+  // (= (sin az, cos az)). The azimuth itself is not needed by the similarity.
+  f.range_m = std::sqrt(f.px_m * f.px_m + f.py_m * f.py_m);
+  f.azimuth_rad = 0.0f;
+  f.vr_mps = f.range_m > 0.0f ? (x(kVx) * f.px_m + x(kVy) * f.py_m) / f.range_m : 0.0f;
   f.amplitude_db = t.amplitude_db;
   f.count = 0;
   return f;
@@ -534,7 +536,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       vx += ego->vx_mps - ego->yaw_rate_rad_per_s * x(kPy);
       vy += ego->vy_mps + ego->yaw_rate_rad_per_s * x(kPx);
     }
-    manager_.update_moving(&tr, std::hypot(vx, vy));
+    manager_.update_moving(&tr, std::sqrt(vx * vx + vy * vy));
   }
 
   // Unassigned clusters near an unmatched track's prediction seed no track.
@@ -642,7 +644,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     tr.id = next_id_++;
     tr.cluster = births_[k];
     const auto& x = tr.kf.state();
-    manager_.update_moving(&tr, std::hypot(x(kVx), x(kVy)));
+    manager_.update_moving(&tr, std::sqrt(x(kVx) * x(kVx) + x(kVy) * x(kVy)));
     tracks_.push_back(tr);
     out->stats.born++;
   }

@@ -3,6 +3,8 @@
 // view. A tentative track that can no longer reach M hits within its first N frames is deleted.
 #pragma once
 
+#include <cmath>
+
 #include "fmcwtrack/track/track.hpp"
 #include "fmcwtrack/track/tracker_params.hpp"
 
@@ -10,7 +12,10 @@ namespace fmcwtrack {
 
 class TrackManager {
  public:
-  void configure(const TrackerParams& p) noexcept { p_ = p; }
+  void configure(const TrackerParams& p) noexcept {
+    p_ = p;
+    cos_max_azimuth_ = std::cos(p.fov_max_azimuth_rad);
+  }
 
   // Bookkeeping for a frame in which the track was matched (hit) or not (miss).
   void on_hit(Track* t) const noexcept;
@@ -27,6 +32,7 @@ class TrackManager {
  private:
   int window_hits(const Track& t) const noexcept;
   TrackerParams p_;
+  float cos_max_azimuth_ = 0.0f;
 };
 
 }  // namespace fmcwtrack
