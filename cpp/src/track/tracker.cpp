@@ -72,8 +72,9 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   configured_ = false;
   if (capacity.max_tracks < 1) return Status::invalid("max_tracks", "must be >= 1");
   if (capacity.max_clusters < 1) return Status::invalid("max_clusters", "must be >= 1");
+  // Division, not a product: no overflow with a 32-bit size_t.
   if (capacity.max_tracks > 65536 || capacity.max_clusters > 65536 ||
-      capacity.max_tracks * capacity.max_clusters > kMaxElements)
+      capacity.max_tracks > kMaxElements / capacity.max_clusters)
     return Status::invalid("max_tracks", "max_tracks * max_clusters exceeds 2^26");
   FMCWTRACK_RETURN_IF_ERROR(params.validate());
   capacity_ = capacity;
