@@ -11,6 +11,7 @@ from .cluster import ClusterParams, cluster
 from .config import RadarConfig
 from .detect import Detector, DetectParams
 from .errors import FmcwtrackError
+from .track import TrackParams, Tracker
 
 __version__ = _core.__version__
 
@@ -20,8 +21,9 @@ __all__ = [
     "Detector",
     "FmcwtrackError",
     "RadarConfig",
+    "TrackParams",
+    "Tracker",
     "__version__",
     "cluster",
     "conventions",
 ]
-from .track import TrackParams, Tracker  # noqa: E402
