@@ -11,7 +11,7 @@ from .cluster import ClusterParams, cluster
 from .config import RadarConfig
 from .detect import Detector, DetectParams
 from .errors import FmcwtrackError
-from .track import TrackParams, Tracker
+from .track import Tracker, TrackParams
 
 __version__ = _core.__version__
 
