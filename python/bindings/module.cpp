@@ -27,6 +27,7 @@ void register_io(py::module_& m);
 void register_detect(py::module_& m);
 void register_cluster(py::module_& m);
 void register_ego(py::module_& m);
+void register_track(py::module_& m);
 
 }  // namespace fmcwtrack::bindings
 
@@ -47,4 +48,5 @@ PYBIND11_MODULE(_core, m) {
   fb::register_detect(m);
   fb::register_cluster(m);
   fb::register_ego(m);
+  fb::register_track(m);
 }

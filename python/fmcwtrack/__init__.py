@@ -9,8 +9,9 @@ velocity positive when receding).
 from . import _core, conventions
 from .cluster import ClusterParams, cluster
 from .config import RadarConfig
-from .detect import DetectParams, Detector
+from .detect import Detector, DetectParams
 from .errors import FmcwtrackError
+from .track import Tracker, TrackParams
 
 __version__ = _core.__version__
 
@@ -20,6 +21,8 @@ __all__ = [
     "Detector",
     "FmcwtrackError",
     "RadarConfig",
+    "TrackParams",
+    "Tracker",
     "__version__",
     "cluster",
     "conventions",
