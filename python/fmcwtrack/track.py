@@ -256,6 +256,7 @@ class Tracker:
         *,
         include_tentative: bool = False,
         diagnostics: bool = False,
+        ego_params=None,
     ):
         self.params = params if params is not None else TrackParams()
         if not isinstance(self.params, TrackParams):
@@ -271,6 +272,10 @@ class Tracker:
             self._core = _core.Tracker(cap, core, cluster_params.to_core())
         self._frame = 0
         self.last: dict[str, np.ndarray] = {}
+        # Moving radar (fmcwtrack.ego, docs/ego.md): step() goes through the C++ EgoPipeline
+        # once ego motion is given or ego_params is set; without ego motion it equals this path.
+        self.ego_params = ego_params
+        self._ego_pipe = None
 
     def step_clusters(self, features, time: float, ego=None, frame: int | None = None):
         """Tracks one frame of cluster features; returns the tracks of that frame."""
@@ -281,13 +286,42 @@ class Tracker:
     def step(self, detections, time: float, ego=None, frame: int | None = None):
         """Clusters one frame of detections (fields x, y, velocity, amplitude; a structured array
         such as a frame of ``read_detections``, or a dict of arrays) and tracks the clusters,
-        in one C++ call. The labels of the plots are in ``last["labels"]``."""
+        in one C++ call. The labels of the plots are in ``last["labels"]``.
+
+        With ``ego`` (vx, vy, yaw_rate) or ``ego_params`` (an ``fmcwtrack.ego.EgoParams``) the
+        frame goes through the ego-motion pipeline (docs/ego.md): radial velocities compensated
+        before clustering, the filter in the world frame, ``world_x, world_y`` from the
+        integrated pose, ``vx, vy`` over the ground (radar axes), moving flags from the plots;
+        ``last`` then also holds ``plot_moving``, ``compensated_velocity`` and ``ego``."""
         x, y, v, a = _plot_columns(detections)
+        if ego is not None or self.ego_params is not None or self._ego_pipe is not None:
+            return self._step_ego(x, y, v, a, float(time), ego, frame)
         out = self._core.step_plots(x, y, v, a, float(time), _ego_tuple(ego))
         return self._finish(out, float(time), frame)
 
+    def _step_ego(self, x, y, v, a, time: float, ego, frame: int | None):
+        if self._ego_pipe is None:
+            from .cluster import ClusterParams
+            from .ego import EgoParams
+
+            if self._frame > 0:
+                raise FmcwtrackError(
+                    "Tracker.step: ego motion given after frames without it; build the Tracker "
+                    "with ego_params=EgoParams() to track a moving radar from its first frame"
+                )
+            ep = self.ego_params if self.ego_params is not None else EgoParams()
+            cp = self.cluster_params if self.cluster_params is not None else ClusterParams()
+            cap, core = self.params.to_core(False)
+            self._ego_pipe = _core.EgoPipeline(
+                ep.to_core(), cp.to_core(), cap, core, max(4096, 2 * len(x))
+            )
+        out = self._ego_pipe.step(x, y, v, a, time, _ego_tuple(ego))
+        return self._finish(out, time, frame)
+
     def diagnostics(self) -> dict[str, np.ndarray]:
         """Similarity split by term for the last frame (rows: tracks before births)."""
+        if self._ego_pipe is not None:
+            raise FmcwtrackError("Tracker.diagnostics: not available on the ego-motion path")
         return self._core.diagnostics()
 
     def _finish(self, out: dict, time: float, frame: int | None) -> np.ndarray:

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
@@ -10,8 +11,10 @@
 #include "alloc_counter.hpp"
 #include "fmcwtrack/core/units_and_frames.hpp"
 #include "fmcwtrack/ego/ego_motion.hpp"
+#include "fmcwtrack/ego/ego_pipeline.hpp"
 #include "fmcwtrack/ego/moving_flag.hpp"
 #include "fmcwtrack/ego/world_frame.hpp"
+#include "fmcwtrack/pipeline.hpp"
 
 namespace fmcwtrack {
 namespace {
@@ -782,6 +785,165 @@ TEST(WorldFrame, ClusterAndBoxTransforms) {
   const Box back = box_to_radar(turn, b);
   EXPECT_NEAR(back.x_min_m, 0.5f, 1e-5f);
   EXPECT_NEAR(back.y_max_m, 11.0f, 1e-5f);
+}
+
+// ---------------------------------------------------------------- pipeline (ego + clustering +
+// tracking)
+
+// Point-level frames of a static post at world (2, 20) and a pedestrian walking at 1.2 m/s across
+// (world frame), seen by a radar driving along +y at `speed` m/s: 4 plots each per frame.
+std::vector<std::vector<Plot>> drive_frames(int frames, float speed, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> np(0.0f, 0.05f);
+  std::normal_distribution<float> nv(0.0f, 0.06f);
+  std::vector<std::vector<Plot>> out;
+  for (int k = 0; k < frames; ++k) {
+    const float t = 0.05f * static_cast<float>(k);
+    const float ry = speed * t;  // radar position (world), no yaw
+    std::vector<Plot> f;
+    auto add = [&](float wx, float wy, float gvx, float gvy, float amp) {
+      for (int i = 0; i < 4; ++i) {
+        Plot p;
+        p.x_m = wx + 0.15f * static_cast<float>(i % 2) + np(rng);
+        p.y_m = wy - ry + 0.15f * static_cast<float>(i / 2) + np(rng);
+        const float r = std::hypot(p.x_m, p.y_m);
+        // (v_target - v_radar) . LOS, positive receding.
+        p.velocity_mps = (gvx * p.x_m + (gvy - speed) * p.y_m) / r + nv(rng);
+        p.amplitude_db = amp;
+        f.push_back(p);
+      }
+    };
+    add(2.0f, 20.0f, 0.0f, 0.0f, 25.0f);
+    add(-4.0f + 1.2f * t, 12.0f + 0.0f * t, 1.2f, 0.0f, 15.0f);
+    out.push_back(f);
+  }
+  return out;
+}
+
+EgoPipelineConfig small_pipeline_config() {
+  EgoPipelineConfig c;
+  c.cluster.max_plots = 256;
+  c.cluster.max_clusters = 64;
+  c.track.max_tracks = 64;
+  c.track.max_clusters = 64;
+  return c;
+}
+
+TEST(EgoPipeline, StaticRadarEqualsThePlainPipeline) {
+  const auto frames = drive_frames(60, 0.0f, 21);
+  const EgoPipelineConfig cfg = small_pipeline_config();
+  EgoPipeline ego;
+  ASSERT_TRUE(ego.configure(cfg, EgoParams{}, ClusterParams{}, TrackerParams{}).is_ok());
+  EgoPipelineFrame ef;
+  ef.configure(cfg);
+  Pipeline plain;
+  ASSERT_TRUE(plain.configure(cfg.cluster, ClusterParams{}, cfg.track, TrackerParams{}).is_ok());
+  TrackFrame pf;
+  pf.configure(cfg.track);
+  const EgoMotion zero{};
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    std::vector<Plot> a = frames[k];
+    const double t = 0.05 * static_cast<double>(k);
+    ASSERT_TRUE(ego.step(a.data(), a.size(), t, &zero, &ef).is_ok());
+    ASSERT_TRUE(plain.step(frames[k].data(), frames[k].size(), t, nullptr, &pf).is_ok());
+    ASSERT_EQ(ef.tracks.tracks.size(), pf.tracks.size());
+    for (std::size_t i = 0; i < pf.tracks.size(); ++i) {
+      const TrackRecord& x = ef.tracks.tracks[i];
+      const TrackRecord& y = pf.tracks[i];
+      EXPECT_EQ(x.id, y.id);
+      EXPECT_EQ(x.moving, y.moving);
+      EXPECT_EQ(x.status, y.status);
+      EXPECT_EQ(std::memcmp(x.state, y.state, sizeof(x.state)), 0);
+      EXPECT_EQ(std::memcmp(x.covariance, y.covariance, sizeof(x.covariance)), 0);
+      EXPECT_EQ(x.world_x_m, y.world_x_m);
+      EXPECT_EQ(x.world_y_m, y.world_y_m);
+    }
+  }
+}
+
+TEST(EgoPipeline, MovingRadarTracksInTheWorldFrame) {
+  const auto frames = drive_frames(40, 5.0f, 22);
+  const EgoPipelineConfig cfg = small_pipeline_config();
+  for (FilterFrame ff : {FilterFrame::kWorld, FilterFrame::kRadar}) {
+    EgoParams p;
+    p.tracking.filter_frame = ff;
+    EgoPipeline pipe;
+    ASSERT_TRUE(pipe.configure(cfg, p, ClusterParams{}, TrackerParams{}).is_ok());
+    EgoPipelineFrame f;
+    f.configure(cfg);
+    const EgoMotion ego{0.0f, 5.0f, 0.0f};
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      std::vector<Plot> a = frames[k];
+      ASSERT_TRUE(pipe.step(a.data(), a.size(), 0.05 * static_cast<double>(k), &ego, &f).is_ok());
+      if (k == 0) {
+        // The post's plots approach at 5 cos(az) m/s; compensated they are ~0 and static.
+        for (std::size_t i = 0; i < 4; ++i) {
+          EXPECT_NEAR(a[i].velocity_mps, 0.0f, 0.3f);
+          EXPECT_EQ(f.moving[i], 0);
+        }
+      }
+    }
+    EXPECT_NEAR(f.ego.pose.y_m, 5.0 * 0.05 * 39, 1e-3);
+    int seen = 0;
+    for (const TrackRecord& r : f.tracks.tracks) {
+      if (r.status == TrackStatus::kTentative) continue;
+      if (std::fabs(r.world_x_m - 2.07f) < 0.5f && std::fabs(r.world_y_m - 20.07f) < 0.5f) {
+        ++seen;  // the post: static over the ground, and where it is in the world
+        EXPECT_FALSE(r.moving);
+        EXPECT_NEAR(r.state[state_index::kVx], 0.0f, 0.5f);
+        EXPECT_NEAR(r.state[state_index::kVy], 0.0f, 0.5f);
+        EXPECT_NEAR(r.state[state_index::kPy], 20.07f - 5.0f * 0.05f * 39, 0.5f);
+      }
+      const float ped_x = -4.0f + 1.2f * 0.05f * 39 + 0.07f;
+      if (std::fabs(r.world_x_m - ped_x) < 0.6f && std::fabs(r.world_y_m - 12.07f) < 0.6f) {
+        ++seen;  // the pedestrian: moving at 1.2 m/s across, over the ground
+        EXPECT_TRUE(r.moving);
+        EXPECT_NEAR(r.state[state_index::kVx], 1.2f, 0.5f);
+      }
+    }
+    if (seen != 2) {
+      for (const TrackRecord& r : f.tracks.tracks)
+        std::printf("track %d status %d moving %d world (%.2f %.2f) v (%.2f %.2f)\n",
+                    static_cast<int>(r.id), static_cast<int>(r.status), r.moving ? 1 : 0,
+                    r.world_x_m, r.world_y_m, r.state[2], r.state[3]);
+    }
+    EXPECT_EQ(seen, 2) << static_cast<int>(ff);
+  }
+}
+
+TEST(EgoPipeline, StepDoesNotAllocate) {
+  const auto frames = drive_frames(30, 5.0f, 23);
+  const EgoPipelineConfig cfg = small_pipeline_config();
+  EgoParams p;
+  p.motion.estimate_from_radar = true;
+  EgoPipeline pipe;
+  ASSERT_TRUE(pipe.configure(cfg, p, ClusterParams{}, TrackerParams{}).is_ok());
+  EgoPipelineFrame f;
+  f.configure(cfg);
+  std::vector<std::vector<Plot>> copies = frames;
+  const EgoMotion ego{0.0f, 5.0f, 0.01f};
+  test::AllocationScope scope;
+  for (std::size_t k = 0; k < copies.size(); ++k) {
+    ASSERT_TRUE(pipe.step(copies[k].data(), copies[k].size(), 0.05 * static_cast<double>(k),
+                          k % 2 ? &ego : nullptr, &f)
+                    .is_ok());
+  }
+  EXPECT_EQ(scope.allocations(), 0u);
+}
+
+TEST(EgoPipeline, RejectsBadEgo) {
+  const EgoPipelineConfig cfg = small_pipeline_config();
+  EgoPipeline pipe;
+  ASSERT_TRUE(pipe.configure(cfg, EgoParams{}, ClusterParams{}, TrackerParams{}).is_ok());
+  EgoPipelineFrame f;
+  f.configure(cfg);
+  std::vector<Plot> plots(3, Plot{1.0f, 10.0f, 20.0f, -5.0f});
+  const EgoMotion bad{0.0f, kNaN, 0.0f};
+  EXPECT_STREQ(pipe.step(plots.data(), plots.size(), 0.0, &bad, &f).field(), "ego");
+  EgoParams p;
+  p.tracking.moving.off_fraction = 0.9f;
+  EXPECT_STREQ(pipe.configure(cfg, p, ClusterParams{}, TrackerParams{}).field(),
+               "moving_off_fraction");
 }
 
 }  // namespace

@@ -13,6 +13,11 @@ DESCRIPTION = (
     "clusters (the [track] table), writing one row per track and frame in the tracks schema. "
     "With --ego, the radar's own motion (frame, time, vx, vy, yaw_rate) gives the world "
     "coordinates and the ground speed behind the moving flag."
+    " A moving radar (docs/ego.md): --ego compensates the radial velocities before clustering and"
+    " tracks in the world frame; a detection frame without an ego row is an error naming it, or,"
+    " with --interpolate-ego, is interpolated between its neighbours; --estimate-ego estimates the"
+    " ego velocity from the detections when there is no ego.csv; --moving-only writes only"
+    " moving tracks."
 )
 ORDER = 40
 
@@ -24,6 +29,17 @@ def add_arguments(p):
     p.add_argument("--ego", metavar="ego.csv", help="radar ego motion per frame")
     p.add_argument("--params", metavar="P.toml", help="parameter file ([cluster], [track] tables)")
     p.add_argument("-o", "--output", metavar="tracks.csv", required=True, help="output tracks")
+    p.add_argument(
+        "--interpolate-ego",
+        action="store_true",
+        help="interpolate ego rows missing for some frames between their neighbours",
+    )
+    p.add_argument(
+        "--estimate-ego",
+        action="store_true",
+        help="without --ego: estimate the radar's velocity from the detections (RANSAC)",
+    )
+    p.add_argument("--moving-only", action="store_true", help="write only moving tracks")
     p.add_argument(
         "--include-tentative",
         action="store_true",
@@ -64,8 +80,26 @@ def run(args) -> int:
     det_frames = {f: (t, rows) for f, t, rows in frames}
     ego_rows = None
     order = [f for f, _, _ in frames]
+    ego_params = None
+    if args.ego or args.estimate_ego or "ego" in table:
+        import dataclasses
+
+        from ..ego import EgoParams, align_ego
+
+        ego_params = EgoParams.from_mapping(table.get("ego"), f"{where}: [ego]")
+        if args.estimate_ego and not args.ego:
+            ego_params = dataclasses.replace(ego_params, estimate_from_radar=True)
     if args.ego:
         ego = fcsv.read_ego(args.ego)
+        if args.interpolate_ego:
+            # Detection frames missing from ego.csv, between two of its rows, are interpolated;
+            # frames outside its range, or at other times, are errors naming the frames.
+            try:
+                aligned = align_ego(ego, dets, interpolate=True, time_tolerance_s=1e-6)
+            except FmcwtrackError as e:
+                raise FmcwtrackError(f"{args.ego}: {str(e).removeprefix('ego: ')}") from None
+            ego = np.concatenate([ego[~np.isin(ego["frame"], aligned["frame"])], aligned])
+            ego = ego[np.argsort(ego["frame"], kind="stable")]
         ego_rows = _ego_by_frame(ego, order, args.ego)
         # Frames with ego but no detections are still frames: the tracks coast through them.
         order = sorted(set(order) | set(ego_rows))
@@ -78,7 +112,12 @@ def run(args) -> int:
                         f"detections' {t_det:.6f}"
                     )
 
-    tracker = Tracker(track_params, cluster_params, include_tentative=args.include_tentative)
+    tracker = Tracker(
+        track_params,
+        cluster_params,
+        include_tentative=args.include_tentative,
+        ego_params=ego_params,
+    )
     empty = np.zeros(0, dtype=schema.DETECTIONS_DTYPE)
     out = []
     try:
@@ -106,6 +145,8 @@ def run(args) -> int:
     if bar is not None:
         bar.close()
     tracks = np.concatenate(out) if out else np.zeros(0, dtype=schema.TRACKS_DTYPE)
+    if args.moving_only:
+        tracks = tracks[tracks["moving"] == 1]
     fcsv.write_tracks(args.output, tracks)
     n_ids = len(np.unique(tracks["track_id"])) if tracks.size else 0
     sys.stderr.write(

@@ -7,15 +7,9 @@
 #include <cstdint>
 
 #include "fmcwtrack/core/status.hpp"
+#include "fmcwtrack/ego/ego_motion_state.hpp"  // EgoMotion (one definition, shared)
 
 namespace fmcwtrack {
-
-// The radar's own motion over the ground for one frame, in its own frame (core/units_and_frames).
-struct EgoMotion {
-  float vx_mps = 0.0f;
-  float vy_mps = 0.0f;
-  float yaw_rate_rad_per_s = 0.0f;  // counter-clockwise seen from above
-};
 
 struct TrackerCapacity {
   std::size_t max_tracks = 256;    // live tracks; when full, new clusters seed no track
