@@ -208,6 +208,10 @@ flags and the filter frame for a moving radar), as one flat struct. Defaults are
                       "Lower inlier fraction: unreliable.");
   FMCWTRACK_EGO_FIELD("max_condition", motion.estimation.max_condition,
                       "Larger condition number (poor azimuth spread): unreliable.");
+  FMCWTRACK_EGO_FIELD("min_directions", motion.estimation.min_directions,
+                      "Fewer distinct inlier directions: unreliable.");
+  FMCWTRACK_EGO_FIELD("direction_gap_rad", motion.estimation.direction_gap_rad,
+                      "Inlier azimuths further apart than this are distinct directions (rad).");
   FMCWTRACK_EGO_FIELD("covariance_sigma_floor_mps", motion.estimation.covariance_sigma_floor_mps,
                       "Lower bound of the fit's residual sigma in its covariance (m/s).");
   FMCWTRACK_EGO_FIELD("filter_accel_sigma_mps2", motion.filter.accel_sigma_mps2,

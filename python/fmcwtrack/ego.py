@@ -50,6 +50,8 @@ class EgoParams:
     min_inlier_fraction: float = _D["min_inlier_fraction"]
     max_condition: float = _D["max_condition"]
     covariance_sigma_floor_mps: float = _D["covariance_sigma_floor_mps"]
+    min_directions: int = _D["min_directions"]
+    direction_gap_rad: float = _D["direction_gap_rad"]
     filter_accel_sigma_mps2: float = _D["filter_accel_sigma_mps2"]
     filter_gate: float = _D["filter_gate"]
     filter_max_rejects: int = _D["filter_max_rejects"]
@@ -157,7 +159,8 @@ EGO_ESTIMATE_DTYPE = np.dtype(
         ("valid", np.bool_),  # an ego velocity is available (else vx = vy = 0: static assumed)
         ("unreliable", np.bool_),  # this frame's fit was unreliable (see flags)
         ("flags", np.int64),  # EgoFitFlags bits: 1 too few plots, 2 too few inliers,
-        #                       4 low inlier fraction, 8 ill-conditioned (poor azimuth spread)
+        #                       4 low inlier fraction, 8 ill-conditioned (poor azimuth spread),
+        #                       16 fewer than min_directions distinct inlier directions
         ("fit_vx", np.float64),  # this frame's own fit, before the filter
         ("fit_vy", np.float64),
         ("inliers", np.int64),
@@ -173,6 +176,7 @@ FIT_TOO_FEW_PLOTS = 1
 FIT_TOO_FEW_INLIERS = 2
 FIT_LOW_INLIER_FRACTION = 4
 FIT_ILL_CONDITIONED = 8
+FIT_FEW_DIRECTIONS = 16
 
 
 def estimate_ego_velocity(detections, params: EgoParams | None = None) -> np.ndarray:

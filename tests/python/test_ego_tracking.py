@@ -14,9 +14,14 @@ from fmcwtrack.errors import FmcwtrackError
 from fmcwtrack.io.csv import frames_of
 from fmcwtrack.track import Tracker
 
-sim = pytest.importorskip("fmcwtrack.sim")
-if not hasattr(sim, "simulate_points"):
-    pytest.skip("the point-level simulator is not merged yet", allow_module_level=True)
+try:
+    from fmcwtrack import sim
+except ImportError:  # pragma: no cover
+    sim = None
+needs_sim = pytest.mark.skipif(
+    sim is None or not hasattr(sim, "simulate_points"),
+    reason="the point-level simulator is not merged yet",
+)
 
 
 def run_stream(r, ego_params=None, use_ego=True):
@@ -86,6 +91,8 @@ def scene_metrics(r, rows, lasts, plot_moving):
 
 @pytest.fixture(scope="module")
 def scenario_c():
+    if sim is None or not hasattr(sim, "simulate_points"):
+        pytest.skip("the point-level simulator is not merged yet")
     sc = sim.load_scenario("C")
     return [sim.simulate_points(sc, seed) for seed in sc.runs]
 
@@ -121,6 +128,7 @@ def test_scenario_c_ego_from_the_radar_alone(scenario_c):
         assert m["pedestrian_world_error_m"] <= 0.5, m
 
 
+@needs_sim
 @pytest.mark.parametrize("scene", ["default", "crossing"])
 def test_static_radar_gives_exactly_the_trackers_result(scene):
     sc = sim.load_scenario(scene)
@@ -182,3 +190,72 @@ def test_cli_track_with_ego_and_moving_only(tmp_path, scenario_c, capsys):
     est = tmp_path / "est.csv"
     assert main(["track", str(det), "--estimate-ego", "-o", str(est), "--moving-only"]) == 0
     assert read_tracks(est).size > 0
+
+
+# --- Without the simulator: a small point-level drive of our own -----------------------------
+
+
+DET = np.dtype([("x", float), ("y", float), ("velocity", float), ("amplitude", float)])
+
+
+def own_drive(rng, frames=40, speed=5.0):
+    """A post at world (2, 20) and a pedestrian crossing at 1.2 m/s from world (-4, 12), four
+    plots each per frame, seen from a radar driving along +y at ``speed`` (no yaw)."""
+    out = []
+    for k in range(frames):
+        t = 0.05 * k
+        rows = []
+        for wx, wy, gvx, amp in ((2.0, 20.0, 0.0, 25.0), (-4.0 + 1.2 * t, 12.0, 1.2, 15.0)):
+            x = wx + np.array([0, 0.15, 0, 0.15]) + rng.normal(0, 0.05, 4)
+            y = wy - speed * t + np.array([0, 0, 0.15, 0.15]) + rng.normal(0, 0.05, 4)
+            r = np.hypot(x, y)
+            v = (gvx * x - speed * y) / r + rng.normal(0, 0.06, 4)
+            rows += list(zip(x, y, v, np.full(4, amp), strict=True))
+        out.append((t, np.array(rows, dtype=DET)))
+    return out
+
+
+def test_own_drive_static_radar_is_exact(rng):
+    plain, ego = Tracker(), Tracker(ego_params=EgoParams())
+    for t, det in own_drive(rng, speed=0.0):
+        np.testing.assert_array_equal(plain.step(det, t), ego.step(det, t, ego=(0.0, 0.0, 0.0)))
+        np.testing.assert_array_equal(plain.last["state"], ego.last["state"])
+
+
+@pytest.mark.parametrize("filter_frame", ["world", "radar"])
+def test_own_drive_moving_radar(rng, filter_frame):
+    tr = Tracker(ego_params=EgoParams(filter_frame=filter_frame))
+    for t, det in own_drive(rng):
+        out = tr.step(det, t, ego=(0.0, 5.0, 0.0))
+    assert tr.last["ego"]["pose"][1] == pytest.approx(5.0 * 0.05 * 39)
+    post = out[np.hypot(out["world_x"] - 2.07, out["world_y"] - 20.07) < 0.5]
+    ped = out[np.hypot(out["world_x"] - (-4 + 1.2 * 1.95 + 0.07), out["world_y"] - 12.07) < 0.6]
+    assert len(post) == 1 and len(ped) == 1
+    assert not post["moving"][0] and ped["moving"][0]
+    assert post["y"][0] == pytest.approx(20.07 - 5.0 * 1.95, abs=0.5)  # radar frame
+    assert abs(post["vy"][0]) < 0.5  # over the ground
+    assert ped["vx"][0] == pytest.approx(1.2, abs=0.5)
+    # Compensated velocities: the post's plots are ~0 m/s over the ground.
+    assert np.abs(tr.last["compensated_velocity"][:4]).max() < 0.3
+    assert not tr.last["plot_moving"][:4].any()
+
+
+def test_own_drive_ego_estimated_from_the_plots(rng):
+    tr = Tracker(ego_params=EgoParams(estimate_from_radar=True))
+    for t, det in own_drive(rng, frames=20):  # both objects >= 7 m away: compact, < 2 deg wide
+        tr.step(det, t)
+        # Two compact objects alone are fitted exactly by a wrong ego velocity (two directions,
+        # two unknowns): the fit says so, and the radar is then treated as static.
+        assert tr.last["ego"]["unreliable"] and not tr.last["ego"]["valid"]
+        assert tr.last["ego"]["vy"] == 0.0
+
+
+def test_own_drive_bad_ego(rng):
+    frames = own_drive(rng, frames=2)
+    tr = Tracker(ego_params=EgoParams())
+    with pytest.raises(ValueError, match="ego"):
+        tr.step(frames[0][1], frames[0][0], ego=(np.nan, 5.0, 0.0))
+    tr = Tracker()
+    tr.step(frames[0][1], frames[0][0])
+    with pytest.raises(FmcwtrackError, match="ego motion given after frames without it"):
+        tr.step(frames[1][1], frames[1][0], ego=(0.0, 5.0, 0.0))

@@ -1,5 +1,6 @@
 #include "fmcwtrack/ego/ego_velocity.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -76,11 +77,15 @@ Status EgoVelocityEstimator::configure(const Config& config, const Params& param
   if (!(std::isfinite(params.covariance_sigma_floor_mps) &&
         params.covariance_sigma_floor_mps >= 0.0f))
     return Status::invalid("covariance_sigma_floor_mps", "must be finite and >= 0");
+  if (params.min_directions < 1) return Status::invalid("min_directions", "must be >= 1");
+  if (!(std::isfinite(params.direction_gap_rad) && params.direction_gap_rad >= 0.0f))
+    return Status::invalid("direction_gap_rad", "must be finite and >= 0");
   config_ = config;
   params_ = params;
   s_.reset_capacity(config.max_plots);
   c_.reset_capacity(config.max_plots);
   v_.reset_capacity(config.max_plots);
+  az_.reset_capacity(config.max_plots);
   configured_ = true;
   return Status::ok();
 }
@@ -186,13 +191,19 @@ Status EgoVelocityEstimator::estimate(const Plot* plots, std::size_t n, const Eg
 
   double ss = 0.0;
   int inl = 0;
+  az_.clear();
   for (std::size_t i = 0; i < m; ++i) {
     const double r = static_cast<double>(v[i]) + (vx * s[i] + vy * c[i]);
     if (std::fabs(r) < t) {
       ss += r * r;
       ++inl;
+      az_.push_back(std::atan2(s[i], c[i]));
     }
   }
+  std::sort(az_.begin(), az_.end());
+  int directions = az_.empty() ? 0 : 1;
+  for (std::size_t i = 1; i < az_.size(); ++i)
+    if (az_[i] - az_[i - 1] > params_.direction_gap_rad) ++directions;
   const double rms = inl > 0 ? std::sqrt(ss / inl) : 0.0;
   const double cond = condition_of(nm);
   fit.vx_mps = static_cast<float>(vx);
@@ -216,6 +227,7 @@ Status EgoVelocityEstimator::estimate(const Plot* plots, std::size_t n, const Eg
       static_cast<double>(params_.min_inlier_fraction) * static_cast<double>(m))
     fit.flags |= kEgoFitLowInlierFraction;
   if (!(cond <= params_.max_condition)) fit.flags |= kEgoFitIllConditioned;
+  if (directions < params_.min_directions) fit.flags |= kEgoFitFewDirections;
   *out = fit;
   return Status::ok();
 }

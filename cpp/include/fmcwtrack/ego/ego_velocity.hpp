@@ -16,7 +16,10 @@
 // The fit is `unreliable` (reason bits below) when: fewer than 2 usable plots; fewer than
 // `min_inliers` inliers; an inlier fraction below `min_inlier_fraction`; or an ill-conditioned
 // normal matrix sum [s^2 sc; sc c^2] over the inliers (condition number above `max_condition`),
-// which is what too narrow an azimuth spread gives (vx is unobservable near boresight alone).
+// which is what too narrow an azimuth spread gives (vx is unobservable near boresight alone);
+// or inliers from fewer than `min_directions` distinct directions (azimuths more than
+// `direction_gap_rad` apart): two objects alone (a post and a pedestrian) are fitted exactly by a
+// wrong (vx, vy), two equations for two unknowns, with no residual to show it.
 // The covariance of (vx, vy) is sigma^2 (J^T J)^-1 with sigma = max(residual RMS,
 // covariance_sigma_floor_mps), for a filter downstream.
 //
@@ -42,6 +45,7 @@ enum EgoFitFlags : std::uint32_t {
   kEgoFitTooFewInliers = 1u << 1,      // inliers < min_inliers
   kEgoFitLowInlierFraction = 1u << 2,  // inliers / usable < min_inlier_fraction
   kEgoFitIllConditioned = 1u << 3,     // poor azimuth spread
+  kEgoFitFewDirections = 1u << 4,      // inliers from fewer than min_directions azimuths
 };
 
 struct EgoVelocityFit {
@@ -74,6 +78,8 @@ class EgoVelocityEstimator {
     float min_inlier_fraction = 0.3f;           // lower: unreliable
     float max_condition = 100.0f;               // larger: unreliable (poor azimuth spread)
     float covariance_sigma_floor_mps = 0.03f;   // lower bound of sigma in the covariance
+    std::int32_t min_directions = 3;            // distinct inlier directions needed
+    float direction_gap_rad = 0.05f;            // azimuths further apart are distinct
   };
 
   [[nodiscard]] Status configure(const Config& config, const Params& params);
@@ -90,9 +96,10 @@ class EgoVelocityEstimator {
   Config config_{};
   Params params_{};
   bool configured_ = false;
-  BoundedVector<float> s_;  // sin az
-  BoundedVector<float> c_;  // cos az
-  BoundedVector<float> v_;  // radial velocity
+  BoundedVector<float> s_;   // sin az
+  BoundedVector<float> c_;   // cos az
+  BoundedVector<float> v_;   // radial velocity
+  BoundedVector<float> az_;  // scratch: inlier azimuths
 };
 
 }  // namespace fmcwtrack
