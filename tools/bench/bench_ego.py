@@ -71,6 +71,41 @@ def main() -> int:
                 note=f"error ours {err_ours:.3f} m/s, sklearn {err_ref:.3f} m/s",
             )
         )
+    # Ego-motion pipeline overhead: a whole frame (ego stage + clustering + tracking) against the
+    # tracker's own pipeline (clustering + tracking) on the same 60-plot frames.
+    from fmcwtrack.track import Tracker
+
+    frames = []
+    for _ in range(40):
+        d = frame(rng, 40, 20)
+        full = np.zeros(
+            d.size, [("x", float), ("y", float), ("velocity", float), ("amplitude", float)]
+        )
+        for c in ("x", "y", "velocity"):
+            full[c] = d[c]
+        full["amplitude"] = rng.uniform(10, 30, d.size)
+        frames.append(full)
+
+    def stream(ego):
+        tr = Tracker(ego_params=EgoParams()) if ego else Tracker()
+        for k, f in enumerate(frames):
+            tr.step(f, 0.05 * k, ego=(0.3, 5.0, 0.0) if ego else None)
+
+    ours = measure(lambda: stream(True), repeat=max(3, repeat // 5))
+    ref = measure(lambda: stream(False), repeat=max(3, repeat // 5))
+    for m in (ours, ref):
+        m["median_ms"] /= len(frames)
+        m["min_ms"] /= len(frames)
+    rows.append(
+        row(
+            "ego pipeline",
+            "60 plots/frame, per frame",
+            ours,
+            "Tracker.step without ego",
+            ref,
+            note="ratio < 1: the ego stage's cost",
+        )
+    )
     emit(rows, args)
     return 0
 
