@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from ._rows import add_skip_option, read
+
 NAME = "cluster"
 HELP = "cluster detections (Algorithm 1 or DBSCAN) and write cluster features per frame"
 DESCRIPTION = (
@@ -19,6 +21,7 @@ def add_arguments(p):
     p.add_argument("detections", metavar="detections.csv", help="input detections")
     p.add_argument("--params", metavar="P.toml", help="parameter file; its [cluster] table is used")
     p.add_argument("-o", "--output", metavar="clusters.csv", required=True, help="output file")
+    add_skip_option(p)
 
 
 def run(args) -> int:
@@ -31,7 +34,7 @@ def run(args) -> int:
 
     table = load_params_file(args.params).get("cluster", {})
     params = ClusterParams.from_mapping(table, f"{args.params}: [cluster]")
-    detections = read_detections(args.detections)
+    detections = read(read_detections, args.detections, args)
     clusterer = Clusterer(params)  # grows to fit every frame: no overflow
     frames = frames_of(detections)
     ints = {"count"}

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+from ._rows import add_skip_option, read
+
 NAME = "evaluate"
 HELP = "score tracks against ground truth (MOTA, IDF1, F1, CME, BBOR, GOSPA, ...)"
 DESCRIPTION = (
@@ -32,6 +34,7 @@ def add_arguments(p):
         help="match gate on centre distance, m (default: 2)",
     )
     p.add_argument("--json", metavar="OUT", help="also write the metrics as JSON")
+    add_skip_option(p)
 
 
 def run(args) -> int:
@@ -42,8 +45,8 @@ def run(args) -> int:
 
     if not args.gate > 0:
         raise FmcwtrackError(f"--gate must be > 0, got {args.gate}")
-    tracks = csvio.read_tracks(args.tracks)
-    truth = csvio.read_truth(args.truth)
+    tracks = read(csvio.read_tracks, args.tracks, args)
+    truth = read(csvio.read_truth, args.truth, args)
     try:
         ev = evaluate_detailed(
             tracks, truth, gate=args.gate, moving_only=args.moving_only, world=args.world

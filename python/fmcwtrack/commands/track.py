@@ -6,6 +6,8 @@ import sys
 
 import numpy as np
 
+from ._rows import add_skip_option, read
+
 NAME = "track"
 HELP = "cluster and track detections.csv (Algorithm 1 + weighted-similarity tracker)"
 DESCRIPTION = (
@@ -29,6 +31,7 @@ def add_arguments(p):
         action="store_true",
         help="also write tentative (not yet confirmed) tracks",
     )
+    add_skip_option(p)
 
 
 def _ego_by_frame(ego, det_frames, path):
@@ -59,13 +62,13 @@ def run(args) -> int:
 
         cluster_params = ClusterParams.from_mapping(table.get("cluster"), f"{where}: [cluster]")
 
-    dets = fcsv.read_detections(args.detections)
+    dets = read(fcsv.read_detections, args.detections, args)
     frames = fcsv.frames_of(dets)
     det_frames = {f: (t, rows) for f, t, rows in frames}
     ego_rows = None
     order = [f for f, _, _ in frames]
     if args.ego:
-        ego = fcsv.read_ego(args.ego)
+        ego = read(fcsv.read_ego, args.ego, args)
         ego_rows = _ego_by_frame(ego, order, args.ego)
         # Frames with ego but no detections are still frames: the tracks coast through them.
         order = sorted(set(order) | set(ego_rows))

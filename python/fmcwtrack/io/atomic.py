@@ -1,10 +1,21 @@
-"""Atomic output: write to a temp file beside the target, then rename over it."""
+"""Atomic output: write to a temp file beside the target, then rename over it.
+
+The temp file is ``.<random>.tmp`` in the target's folder. It is removed on any error and on
+KeyboardInterrupt (SIGINT), so an interrupted or failed write leaves either the previous file
+or nothing, never a half-written one. A target that exists and is not a regular file (a
+device such as ``/dev/stdout`` or ``/dev/full``, a FIFO) is written directly: renaming over a
+device would replace it.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import stat
 import tempfile
+
+from ..errors import FmcwtrackError
 
 
 def _umask() -> int:
@@ -13,20 +24,50 @@ def _umask() -> int:
     return mask
 
 
+_WRITE_ERRNOS = {errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EIO, errno.EROFS}
+
+
+def _named(e: OSError, path: str) -> BaseException:
+    """A write error (disk full, file too large, ...) as a user error naming the output."""
+    if e.errno in _WRITE_ERRNOS or e.filename is None:
+        return FmcwtrackError(f"{path}: cannot write: {e.strerror or e}")
+    return e
+
+
 @contextlib.contextmanager
 def atomic_write(path: str | os.PathLike, mode: str = "w", **kwargs):
     """Yields a file object; on success the file replaces ``path``, on error nothing is left."""
     path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".", suffix=".tmp", dir=directory)
     try:
+        st = os.stat(path)
+    except OSError:
+        st = None
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise FmcwtrackError(f"{path}: is a directory, expected an output file")
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        try:
+            with open(path, mode, **kwargs) as f:  # a device or FIFO: cannot be replaced
+                yield f
+        except OSError as e:
+            raise _named(e, path) from None
+        return
+    directory = os.path.dirname(os.path.abspath(path))
+    tmp = None
+    try:
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=".", suffix=".tmp", dir=directory)
+        except OSError as e:
+            raise FmcwtrackError(f"{path}: cannot create output: {e.strerror or e}") from None
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual permissions
         with os.fdopen(fd, mode, **kwargs) as f:
             yield f
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+        tmp = None
+    except OSError as e:
+        raise _named(e, path) from None
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)

@@ -4,6 +4,12 @@ Readers return structured numpy arrays with exactly the schema's dtype. They che
 and every value: a missing column, a non-numeric value or a NaN/Inf in a required field raises
 ``FmcwtrackError`` naming the file, the line and the column. Extra columns are ignored. Writers
 are atomic (temp file, then rename), so a failed write leaves nothing half-written.
+
+Every reader takes ``skip_bad_rows``: with it, a row with a bad value (short, non-numeric,
+non-finite, not an integer, empty, an unknown status) is skipped instead of raising, and the
+reader returns ``(array, SkippedRows(count, first))``, ``first`` being the message of the first
+skipped row (None when nothing was skipped). A bad header or a file that is not text is still an
+error.
 """
 
 from __future__ import annotations
@@ -11,6 +17,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,7 +34,14 @@ _OPTIONAL = {
 }
 
 
-def _read(path, columns, kind, dtype):
+class SkippedRows(NamedTuple):
+    """What a reader with ``skip_bad_rows=True`` left out."""
+
+    count: int
+    first: str | None  # the error message of the first skipped row
+
+
+def _read(path, columns, kind, dtype, skip_bad_rows=False):
     path = os.fspath(path)
     try:
         f = open(path, newline="", encoding="utf-8")
@@ -52,19 +66,18 @@ def _read(path, columns, kind, dtype):
         present = [c for c in columns if c in index]
         rows = []
         line = 1
+        skipped, first = 0, None
         try:
             for line, row in enumerate(reader, start=2):
                 if not row or (len(row) == 1 and not row[0].strip()):
                     continue
-                values = []
-                for c in present:
-                    i = index[c]
-                    if i >= len(row):
-                        raise FmcwtrackError(
-                            f"{path}: line {line}: column '{c}' is missing (short row)"
-                        )
-                    values.append(_parse(row[i].strip(), dtype[c], path, line, c))
-                rows.append(tuple(values))
+                try:
+                    rows.append(_parse_row(row, present, index, dtype, path, line))
+                except FmcwtrackError as e:
+                    if not skip_bad_rows:
+                        raise
+                    skipped += 1
+                    first = first or str(e)
         except (csv.Error, UnicodeDecodeError) as e:
             raise FmcwtrackError(f"{path}: line {line}: not valid CSV ({e})") from None
 
@@ -73,13 +86,28 @@ def _read(path, columns, kind, dtype):
         sub = np.array(rows, dtype=[(c, dtype[c]) for c in present])
         for c in present:
             out[c] = sub[c]
-    return out, set(present), path
+    return out, set(present), path, SkippedRows(skipped, first)
+
+
+def _parse_row(row, present, index, dtype, path, line):
+    values = []
+    for c in present:
+        i = index[c]
+        if i >= len(row):
+            raise FmcwtrackError(f"{path}: line {line}: column '{c}' is missing (short row)")
+        values.append(_parse(row[i].strip(), dtype[c], path, line, c))
+    return tuple(values)
 
 
 def _parse(text, dt, path, line, column):
     if dt.kind == "U":
         if not text:
             raise FmcwtrackError(f"{path}: line {line}: column '{column}' is empty")
+        if column == "status" and text not in schema.TRACK_STATUSES:
+            raise FmcwtrackError(
+                f"{path}: line {line}: column 'status': {text!r} is not one of "
+                f"{', '.join(schema.TRACK_STATUSES)}"
+            )
         return text
     try:
         v = float(text)
@@ -98,10 +126,15 @@ def _parse(text, dt, path, line, column):
     return v
 
 
-def read_detections(path) -> np.ndarray:
-    """detections.csv -> array of ``schema.DETECTIONS_DTYPE``; derives (x, y) or (range, azimuth)."""
-    out, present, path = _read(
-        path, schema.DETECTIONS_COLUMNS, "detections", schema.DETECTIONS_DTYPE
+def _result(out, skipped, skip_bad_rows):
+    return (out, skipped) if skip_bad_rows else out
+
+
+def read_detections(path, skip_bad_rows: bool = False):
+    """detections.csv -> array of ``schema.DETECTIONS_DTYPE``; derives (x, y) or (range, azimuth).
+    With ``skip_bad_rows``: ``(array, SkippedRows)``."""
+    out, present, path, skipped = _read(
+        path, schema.DETECTIONS_COLUMNS, "detections", schema.DETECTIONS_DTYPE, skip_bad_rows
     )
     has_xy = {"x", "y"} <= present
     has_polar = {"range", "azimuth"} <= present
@@ -114,34 +147,36 @@ def read_detections(path) -> np.ndarray:
         out["range"] = np.hypot(out["x"], out["y"])
         out["azimuth"] = np.arctan2(out["x"], out["y"])
     _check_frames(out, path)
-    return out
+    return _result(out, skipped, skip_bad_rows)
 
 
-def read_ego(path) -> np.ndarray:
-    out, present, path = _read(path, schema.EGO_COLUMNS, "ego", schema.EGO_DTYPE)
+def read_ego(path, skip_bad_rows: bool = False):
+    """ego.csv -> array of ``schema.EGO_DTYPE`` (with ``skip_bad_rows``: ``(array, SkippedRows)``)."""
+    out, present, path, skipped = _read(
+        path, schema.EGO_COLUMNS, "ego", schema.EGO_DTYPE, skip_bad_rows
+    )
     _check_frames(out, path)
-    return out
+    return _result(out, skipped, skip_bad_rows)
 
 
-def read_truth(path) -> np.ndarray:
-    out, present, path = _read(path, schema.TRUTH_COLUMNS, "truth", schema.TRUTH_DTYPE)
+def read_truth(path, skip_bad_rows: bool = False):
+    """truth.csv -> array of ``schema.TRUTH_DTYPE`` (with ``skip_bad_rows``: ``(array, SkippedRows)``)."""
+    out, present, path, skipped = _read(
+        path, schema.TRUTH_COLUMNS, "truth", schema.TRUTH_DTYPE, skip_bad_rows
+    )
     _default_world(out, present)
     _check_frames(out, path)
-    return out
+    return _result(out, skipped, skip_bad_rows)
 
 
-def read_tracks(path) -> np.ndarray:
-    out, present, path = _read(path, schema.TRACKS_COLUMNS, "tracks", schema.TRACKS_DTYPE)
-    bad = ~np.isin(out["status"], schema.TRACK_STATUSES)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise FmcwtrackError(
-            f"{path}: row {i + 1}: column 'status': {out['status'][i]!r} is not one of "
-            f"{', '.join(schema.TRACK_STATUSES)}"
-        )
+def read_tracks(path, skip_bad_rows: bool = False):
+    """tracks.csv -> array of ``schema.TRACKS_DTYPE`` (with ``skip_bad_rows``: ``(array, SkippedRows)``)."""
+    out, present, path, skipped = _read(
+        path, schema.TRACKS_COLUMNS, "tracks", schema.TRACKS_DTYPE, skip_bad_rows
+    )
     _default_world(out, present)
     _check_frames(out, path)
-    return out
+    return _result(out, skipped, skip_bad_rows)
 
 
 def _default_world(out, present):
