@@ -29,6 +29,8 @@ def load_params_file(path: str | os.PathLike | None) -> dict[str, dict[str, Any]
         raise FmcwtrackError(f"{path}: cannot read parameter file: {e.strerror or e}") from None
     except tomllib.TOMLDecodeError as e:
         raise FmcwtrackError(f"{path}: malformed TOML: {e}") from None
+    except UnicodeDecodeError as e:
+        raise FmcwtrackError(f"{path}: not a UTF-8 text file (byte {e.start})") from None
     for key, value in data.items():
         if key not in SECTIONS:
             raise FmcwtrackError(f"{path}: unknown table [{key}] (known: {', '.join(SECTIONS)})")

@@ -15,6 +15,8 @@ DESCRIPTION = (
     "A group writes one sub-folder per member."
 )
 ORDER = 40
+#: The point level is vectorised over frames: a bound keeps a typo from exhausting memory.
+MAX_FRAMES = 1_000_000
 
 
 def add_arguments(p):
@@ -58,8 +60,8 @@ def run(args) -> int:
     from ..errors import FmcwtrackError
     from ..sim.output import write_run
 
-    if args.frames is not None and args.frames < 1:
-        raise FmcwtrackError("--frames must be at least 1")
+    if args.frames is not None and not 1 <= args.frames <= MAX_FRAMES:
+        raise FmcwtrackError(f"--frames must be between 1 and {MAX_FRAMES}, got {args.frames}")
     name = args.scenario
     is_file = name.endswith(".toml") or os.path.sep in name or os.path.isfile(name)
     members = [name] if is_file else sim.expand(name)

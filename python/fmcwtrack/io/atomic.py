@@ -4,7 +4,7 @@ The temp file is ``.<random>.tmp`` in the target's folder. It is removed on any 
 KeyboardInterrupt (SIGINT), so an interrupted or failed write leaves either the previous file
 or nothing, never a half-written one. A target that exists and is not a regular file (a
 device such as ``/dev/stdout`` or ``/dev/full``, a FIFO) is written directly: renaming over a
-device would replace it.
+device would replace it. Errors are OSErrors naming ``path`` (never the temp file).
 """
 
 from __future__ import annotations
@@ -15,8 +15,6 @@ import os
 import stat
 import tempfile
 
-from ..errors import FmcwtrackError
-
 
 def _umask() -> int:
     mask = os.umask(0)
@@ -24,13 +22,10 @@ def _umask() -> int:
     return mask
 
 
-_WRITE_ERRNOS = {errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EIO, errno.EROFS}
-
-
-def _named(e: OSError, path: str) -> BaseException:
-    """A write error (disk full, file too large, ...) as a user error naming the output."""
-    if e.errno in _WRITE_ERRNOS or e.filename is None:
-        return FmcwtrackError(f"{path}: cannot write: {e.strerror or e}")
+def _named(e: OSError, path: str) -> OSError:
+    """The same error, naming the output ``path`` (not the temp file, or nothing at all)."""
+    if e.filename is None or os.path.basename(str(e.filename)).endswith(".tmp"):
+        return type(e)(e.errno, e.strerror, path)
     return e
 
 
@@ -43,7 +38,7 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", **kwargs):
     except OSError:
         st = None
     if st is not None and stat.S_ISDIR(st.st_mode):
-        raise FmcwtrackError(f"{path}: is a directory, expected an output file")
+        raise IsADirectoryError(errno.EISDIR, "is a directory, expected an output file", path)
     if st is not None and not stat.S_ISREG(st.st_mode):
         try:
             with open(path, mode, **kwargs) as f:  # a device or FIFO: cannot be replaced
@@ -54,10 +49,7 @@ def atomic_write(path: str | os.PathLike, mode: str = "w", **kwargs):
     directory = os.path.dirname(os.path.abspath(path))
     tmp = None
     try:
-        try:
-            fd, tmp = tempfile.mkstemp(prefix=".", suffix=".tmp", dir=directory)
-        except OSError as e:
-            raise FmcwtrackError(f"{path}: cannot create output: {e.strerror or e}") from None
+        fd, tmp = tempfile.mkstemp(prefix=".", suffix=".tmp", dir=directory)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual permissions
         with os.fdopen(fd, mode, **kwargs) as f:
             yield f

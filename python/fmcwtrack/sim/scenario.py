@@ -554,6 +554,8 @@ def load_scenario_file(path: str | os.PathLike) -> Scenario:
         raise FmcwtrackError(f"{path}: cannot read scenario: {e.strerror or e}") from None
     except tomllib.TOMLDecodeError as e:
         raise FmcwtrackError(f"{path}: malformed TOML: {e}") from None
+    except UnicodeDecodeError as e:
+        raise FmcwtrackError(f"{path}: not a UTF-8 text file (byte {e.start})") from None
     return scenario_from_mapping(data, where=path, base_dir=os.path.dirname(os.path.abspath(path)))
 
 
