@@ -80,6 +80,12 @@ def run(args) -> int:
     config = RadarConfig.from_ti_cfg(args.cfg) if args.cfg else RadarConfig.default()
     params = DetectParams.from_toml(args.params) if args.params else DetectParams()
     capture = open_capture(args.capture, config, iq_swap=args.iq_swap)
+    tail = getattr(capture, "tail_bytes", 0)
+    if tail:
+        sys.stderr.write(
+            f"fmcwtrack: warning: {args.capture}: {tail} bytes after the last whole frame "
+            f"(truncated capture?) are ignored\n"
+        )
     detections = detect_capture(
         capture, config, params, progress=sys.stderr.isatty(), amplitude=args.amplitude
     )
