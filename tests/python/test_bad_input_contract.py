@@ -147,7 +147,7 @@ CASES = [
     Case("simulate", "unwritable output", ("simulate", "A", "--frames", "2", "-o",
          f"{UNWRITABLE_DIR}/sim"), ("/sys/sim",)),
     Case("simulate", "disk full", ("simulate", "A", "--frames", "2", "-o", "/dev/full"),
-         ("/dev/full",)),
+         ("/dev/full", "not a folder")),
     Case("simulate", "disk fills up mid-write", ("simulate", "A", "--frames", "200", "-o", OUT),
          ("detections.csv", "too large"), limit_file_size=True),
     # import --------------------------------------------------------------------------------
@@ -317,6 +317,126 @@ def test_disk_fills_up_keeps_the_previous_output(tmp_path):
     assert proc.returncode == 2 and "File too large" in proc.stderr, proc.stderr
     assert (d / "out" / "t.csv").read_text() == "previous\n"
     assert list(d.rglob(".*.tmp")) == []
+
+
+# --- The public API: the same classes raise FmcwtrackError or StatusError (both ValueError,
+# both caught by the CLI as user errors), or OSError naming the file; nothing else.
+
+
+def _api_cases(d: pathlib.Path):
+    import importlib
+
+    import fmcwtrack
+    from fmcwtrack import io as fio
+    from fmcwtrack import metrics, sim
+    from fmcwtrack.io import csv as csvio
+    from fmcwtrack.io.atomic import atomic_write
+    from fmcwtrack.params import load_params_file
+
+    cl = importlib.import_module("fmcwtrack.cluster")
+    cfg = fmcwtrack.RadarConfig.default()
+    shape = (cfg.chirps_per_frame, cfg.num_rx, cfg.samples_per_chirp)
+    det = fmcwtrack.Detector(cfg)
+    tracker = fmcwtrack.Tracker()
+    tracker.step(csvio.read_detections(d / "det.csv")[:3], 1.0)
+
+    def write_to(path):
+        with atomic_write(path) as f:
+            f.write("x" * 100_000)
+
+    fe, se = fmcwtrack.FmcwtrackError, fmcwtrack._core.StatusError
+    return [
+        ("RadarConfig.from_ti_cfg", "file missing", lambda: fmcwtrack.RadarConfig.from_ti_cfg(
+            d / "nope.cfg"), fe, "nope.cfg: cannot read config"),
+        ("RadarConfig.from_ti_cfg", "bad config", lambda: fmcwtrack.RadarConfig.from_ti_cfg(
+            d / "bad.cfg"), se, "bad.cfg:2: adcCfg"),
+        ("io.read_dca1000", "empty", lambda: fio.read_dca1000(d / "empty.bin", cfg), fe,
+         "shorter than one frame"),
+        ("io.read_dca1000", "truncated", lambda: _tail(fio.read_dca1000(d / "trunc.bin", cfg)),
+         None, ""),
+        ("io.write_dca1000", "wrong cube shape", lambda: fio.write_dca1000(
+            d / "out" / "w.bin", [np.zeros((2, 2, 2), np.complex64)], cfg), fe,
+         "cube 0 has shape (2, 2, 2)"),
+        ("Detector.process", "wrong cube shape", lambda: det.process(
+            np.zeros((3, 4, 5), np.complex64)), se, "cube: shape (3, 4, 5) does not match"),
+        ("Detector.process", "wrong dtype", lambda: det.process(np.zeros(shape)), se,
+         "must be complex64"),
+        ("io.csv.read_detections", "NaN", lambda: csvio.read_detections(d / "nan.csv"), fe,
+         "line 4: column 'y': non-finite"),
+        ("io.csv.read_tracks", "wrong columns", lambda: csvio.read_tracks(d / "det.csv"), fe,
+         "missing column 'track_id'"),
+        ("io.csv.write_tracks", "wrong columns", lambda: csvio.write_tracks(
+            d / "out" / "t.csv", np.zeros(2, [("x", float)])), fe, "lacks field 'frame'"),
+        ("params.load_params_file", "not TOML", lambda: load_params_file(d / "binary.toml"), fe,
+         "not a UTF-8 text file"),
+        ("sim.load_scenario_file", "bad config", lambda: sim.load_scenario_file(
+            d / "badscen.toml"), fe, "objects[0].colour: unknown key"),
+        ("TrackParams", "bad parameters", lambda: fmcwtrack.TrackParams(confirm_hits=-1), fe,
+         "confirm_hits = -1"),
+        ("ClusterParams", "bad parameters", lambda: cl.ClusterParams(eps_m=-1.0), se,
+         "eps_m: must be > 0"),
+        ("Tracker.step", "missing field", lambda: tracker.step({"x": [1.0]}, 2.0), fe,
+         "missing field 'y'"),
+        ("Tracker.step", "time going back", lambda: tracker.step(np.zeros(0, _det_dtype()), 0.5),
+         se, "not after the previous frame"),
+        ("Tracker.step", "NaN time", lambda: tracker.step(np.zeros(0, _det_dtype()),
+         float("nan")), se, "not finite"),
+        ("Tracker.step", "NaN plots", lambda: _nan_plots_ignored(fmcwtrack.Tracker()), None, ""),
+        ("cluster.cluster", "NaN plots", lambda: _nan_plots_ignored(None), None, ""),
+        ("metrics.evaluate", "empty truth", lambda: metrics.evaluate(
+            csvio.read_tracks(d / "tracks.csv"), np.zeros(0, csvio.schema.TRUTH_DTYPE)), fe,
+         "truth has no rows"),
+        ("io.atomic.atomic_write", "unwritable output", lambda: write_to(
+            f"{UNWRITABLE_DIR}/x.csv"), OSError, "/sys/x.csv"),
+        ("io.atomic.atomic_write", "disk full", lambda: write_to("/dev/full"), OSError,
+         "No space left on device: '/dev/full'"),
+    ]  # fmt: skip
+
+
+def _det_dtype():
+    from fmcwtrack.io import schema
+
+    return schema.DETECTIONS_DTYPE
+
+
+def _tail(cap):
+    assert len(cap) == 1 and cap.tail_bytes == cap.frame_bytes // 2
+
+
+def _nan_plots_ignored(tracker):
+    """Non-finite plots are not clustered (label -1); the finite ones are."""
+    import importlib
+
+    pts = np.zeros(4, _det_dtype())
+    pts["x"] = [1.0, np.nan, np.inf, 1.1]
+    pts["y"] = 5.0
+    pts["amplitude"] = 20.0
+    if tracker is None:
+        labels, _ = importlib.import_module("fmcwtrack.cluster").cluster(pts)
+    else:
+        tracker.step(pts, 0.0)
+        labels = tracker.last["labels"]
+    assert list(labels) == [0, -1, -1, 0]
+
+
+@pytest.fixture(scope="module")
+def api_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("api")
+    _scratch(d)
+    return d
+
+
+def test_api_contract(api_dir):
+    """Each public API entry, each bad input: the documented exception with its message, or
+    (expected None) a valid result; nothing else; no file left in the output folder."""
+    for entry, bad, fn, expected, text in _api_cases(api_dir):
+        if expected is None:
+            fn()
+            continue
+        with pytest.raises(expected) as info:
+            fn()
+        assert text in str(info.value), (entry, bad, str(info.value))
+    assert _leftovers(api_dir) == []
 
 
 def markdown(results_by_case) -> str:

@@ -60,6 +60,8 @@ def write_run(
     if level == "adc":
         _adc_module()  # fail before writing anything
     out_dir = os.fspath(out_dir)
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise FmcwtrackError(f"{out_dir}: exists and is not a folder")
     os.makedirs(out_dir, exist_ok=True)
     paths = {}
     scen = result.scenario.with_(seed=result.seed, frames=result.num_frames)
