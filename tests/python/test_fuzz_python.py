@@ -309,3 +309,33 @@ def test_regression_non_utf8_toml_is_a_user_error(tmp_path, loader):
     path.write_bytes(b"\x80")
     with pytest.raises(FmcwtrackError, match=r"p\.toml: not a UTF-8 text file \(byte 0\)"):
         loader(path)
+
+
+def test_regression_non_utf8_byte_names_its_line_and_column(tmp_path):
+    """Found by fuzzing: a byte that is not UTF-8 anywhere in a CSV was reported as
+    "line 1: not a CSV file" (the decoder works on whole chunks). Now the row and the column
+    holding it are named, and --skip-bad-rows can skip that row like any other bad row."""
+    path = tmp_path / "d.csv"
+    path.write_bytes(
+        b"frame,time,x,y,velocity,amplitude\n0,0,1,2,3,4\n0,0,1,\xff,3,4\n1,1,1,2,3,4\n"
+    )
+    with pytest.raises(FmcwtrackError, match=r"d\.csv: line 3: column 'y': not a number"):
+        csvio.read_detections(path)
+    arr, skipped = csvio.read_detections(path, skip_bad_rows=True)
+    assert len(arr) == 2 and skipped.count == 1
+    tracks = tmp_path / "t.csv"
+    cols = ",".join(schema.TRACKS_COLUMNS)
+    tracks.write_bytes(cols.encode() + b"\n0,0,1,confirm\xe9d,1,0,0,0,0,0,0,0,0,0,0\n")
+    with pytest.raises(FmcwtrackError, match=r"line 2: column 'status'"):
+        csvio.read_tracks(tracks)
+
+
+def test_regression_csv_error_names_the_failing_line(tmp_path):
+    """Found by fuzzing: a csv.Error on line N (here a field over the csv module's size limit)
+    was reported on line N-1 (the last line read)."""
+    path = tmp_path / "d.csv"
+    path.write_text(
+        'frame,time,x,y,velocity,amplitude\n0,0,1,2,3,4\n0,0,1,"' + "9" * 200_000 + "\n"
+    )
+    with pytest.raises(FmcwtrackError, match=r"d\.csv: line 3: not valid CSV"):
+        csvio.read_detections(path)

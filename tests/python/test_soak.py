@@ -41,7 +41,7 @@ def test_soak_20000_frames(soak):
     assert np.isfinite(r["min_eigenvalue"]) and r["min_eigenvalue"] > 0
     # Memory flat: the live set after warm-up grows by less than a few MiB (the simulator's
     # numpy temporaries make a couple of MiB of noise; a per-frame leak of 1 kB would be 20 MB).
-    assert abs(r["rss_growth_mib"]) < 6.0, r
+    assert abs(r["rss_growth_mib"]) < 4.0, r
     # Time steady: the median step of the second half is not slower than the first's (no growth
     # with run time; 1.5x allows for other processes on the machine).
     assert r["step_us_p50_second_half"] < 1.5 * r["step_us_p50_first_half"], r
@@ -75,3 +75,12 @@ def test_stream_has_targets_appearing_and_leaving(soak):
     assert per_frame.max() > per_frame.min()  # the number of moving objects changes
     frames = [f for f, _, _ in soak.frame_stream(2500, 1000, 2, 8.0)]
     assert frames == list(range(2500))
+
+
+@pytest.mark.slow
+def test_replayed_scene_memory_is_flat(soak):
+    """Without the simulator's temporaries (one scene replayed, time running on), the process's
+    resident memory does not move: the tracker allocates nothing per frame that it keeps."""
+    r = soak.run_soak(frames=12_000, segment=1200, seed=3, replay=True)
+    assert r["failures"] == []
+    assert abs(r["rss_growth_mib"]) < 0.5, r

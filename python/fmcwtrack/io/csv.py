@@ -44,7 +44,9 @@ class SkippedRows(NamedTuple):
 def _read(path, columns, kind, dtype, skip_bad_rows=False):
     path = os.fspath(path)
     try:
-        f = open(path, newline="", encoding="utf-8")
+        # Undecodable bytes become lone surrogates: the row and column holding them are then
+        # reported (a number does not parse, a text field is rejected) instead of "line 1".
+        f = open(path, newline="", encoding="utf-8", errors="surrogateescape")
     except OSError as e:
         raise FmcwtrackError(f"{path}: cannot open: {e.strerror or e}") from None
     with f:
@@ -79,7 +81,7 @@ def _read(path, columns, kind, dtype, skip_bad_rows=False):
                     skipped += 1
                     first = first or str(e)
         except (csv.Error, UnicodeDecodeError) as e:
-            raise FmcwtrackError(f"{path}: line {line}: not valid CSV ({e})") from None
+            raise FmcwtrackError(f"{path}: line {line + 1}: not valid CSV ({e})") from None
 
     out = np.zeros(len(rows), dtype=dtype)
     if rows:
@@ -103,6 +105,10 @@ def _parse(text, dt, path, line, column):
     if dt.kind == "U":
         if not text:
             raise FmcwtrackError(f"{path}: line {line}: column '{column}' is empty")
+        if not text.isprintable():  # control characters, or bytes that were not UTF-8
+            raise FmcwtrackError(
+                f"{path}: line {line}: column '{column}': not printable UTF-8 text: {text!r}"
+            )
         if column == "status" and text not in schema.TRACK_STATUSES:
             raise FmcwtrackError(
                 f"{path}: line {line}: column 'status': {text!r} is not one of "

@@ -202,7 +202,7 @@ def load_pc3(path: str | os.PathLike, column_order: str | None = None) -> Pc3Rec
                         raise FmcwtrackError(f"{where}: v8 row has no id list")
                     assoc[fn] = _ids(row[3], where)
         except (csv.Error, UnicodeDecodeError) as e:
-            raise FmcwtrackError(f"{path}: line {line}: not valid CSV ({e})") from None
+            raise FmcwtrackError(f"{path}: line {line + 1}: not valid CSV ({e})") from None
     if not frame_order:
         raise FmcwtrackError(f"{path}: no v6/v7/v8 rows: not a people-counting recording")
     if len(set(frame_order)) != len(frame_order) or any(
