@@ -14,7 +14,6 @@ import dataclasses
 import os
 import pathlib
 import resource
-import shutil
 import signal
 import subprocess
 import sys
@@ -32,14 +31,14 @@ UNWRITABLE_DIR = "/sys"
 class Case:
     command: str
     bad: str  # the class of bad input (a row of the docs table)
-    argv: tuple[str, ...]  # {d}: the scratch folder
+    argv: tuple[str, ...]  # {d}: the shared folder of inputs, {o}: the case's output folder
     must_name: tuple[str, ...]  # substrings the error line must contain
     code: int = 2
     limit_file_size: bool = False  # run under RLIMIT_FSIZE (a disk that fills up mid-write)
     stderr_has: str = ""  # for successful runs: an expected warning
 
 
-OUT = "{d}/out"  # every output goes under here; it must stay empty on error
+OUT = "{o}"  # every case's own output folder; it must stay empty on error
 
 CASES = [
     # detect --------------------------------------------------------------------------------
@@ -85,7 +84,7 @@ CASES = [
     Case("cluster", "disk full", ("cluster", "{d}/det.csv", "-o", "/dev/full"),
          ("/dev/full", "No space left")),
     Case("cluster", "disk fills up mid-write", ("cluster", "{d}/det.csv", "-o", f"{OUT}/c.csv"),
-         ("out/c.csv", "too large"), limit_file_size=True),
+         ("/c.csv", "too large"), limit_file_size=True),
     # track ---------------------------------------------------------------------------------
     Case("track", "file missing", ("track", "{d}/nope.csv", "-o", f"{OUT}/t.csv"),
          ("nope.csv", "cannot open")),
@@ -110,7 +109,7 @@ CASES = [
     Case("track", "disk full", ("track", "{d}/det.csv", "-o", "/dev/full"),
          ("/dev/full", "No space left")),
     Case("track", "disk fills up mid-write", ("track", "{d}/det.csv", "-o", f"{OUT}/t.csv"),
-         ("out/t.csv", "too large"), limit_file_size=True),
+         ("/t.csv", "too large"), limit_file_size=True),
     # evaluate ------------------------------------------------------------------------------
     Case("evaluate", "file missing", ("evaluate", "--tracks", "{d}/nope.csv", "--truth",
          "{d}/truth.csv"), ("nope.csv", "cannot open")),
@@ -223,7 +222,7 @@ def _scratch(d: pathlib.Path) -> None:
     (d / "trunc.toml").write_text('name = "x"\n[[objects]]\nclass = "sed')
     (d / "binary.toml").write_bytes(b"\x80\x81\xfe")
     (d / "badscen.toml").write_text('[[objects]]\nclass = "sedan"\ncolour = "red"\n')
-    (d / "out").mkdir()
+    (d / "out").mkdir(exist_ok=True)
 
 
 def _limit_file_size():
@@ -231,8 +230,8 @@ def _limit_file_size():
     resource.setrlimit(resource.RLIMIT_FSIZE, (3000, 3000))
 
 
-def run_case(case: Case, d: pathlib.Path) -> subprocess.CompletedProcess:
-    argv = [a.format(d=d) for a in case.argv]
+def run_case(case: Case, d: pathlib.Path, o: pathlib.Path | None = None):
+    argv = [a.format(d=d, o=o if o is not None else d / "out") for a in case.argv]
     return subprocess.run(
         [sys.executable, "-m", "fmcwtrack", *argv],
         capture_output=True,
@@ -245,30 +244,30 @@ def run_case(case: Case, d: pathlib.Path) -> subprocess.CompletedProcess:
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
-    """Runs every case once (in parallel: most of the time is interpreter start-up), each in a
-    fresh copy of the scratch folder."""
+    """Runs every case once, in parallel (most of the time is interpreter start-up): shared
+    inputs, one empty output folder per case."""
     base = tmp_path_factory.mktemp("contract")
-    _scratch(base / "src") if (base / "src").mkdir() is None else None
-    dirs = []
-    for i in range(len(CASES)):
-        d = base / f"c{i}"
-        shutil.copytree(base / "src", d)
-        dirs.append(d)
+    inputs = base / "in"
+    inputs.mkdir()
+    _scratch(inputs)
+    outs = [base / f"out{i}" for i in range(len(CASES))]
+    for o in outs:
+        o.mkdir()
     with concurrent.futures.ThreadPoolExecutor(6) as pool:
-        procs = list(pool.map(run_case, CASES, dirs))
-    return {c: (p, d) for c, p, d in zip(CASES, procs, dirs, strict=True)}
+        procs = list(pool.map(run_case, CASES, [inputs] * len(CASES), outs))
+    return {c: (p, o, inputs) for c, p, o in zip(CASES, procs, outs, strict=True)}
 
 
-def _leftovers(d: pathlib.Path) -> list[str]:
-    """Files the run left in the output folder, and temp files anywhere in the scratch folder."""
-    out = [str(p.relative_to(d)) for p in (d / "out").rglob("*") if p.is_file()]
+def _leftovers(o: pathlib.Path, d: pathlib.Path) -> list[str]:
+    """Files the run left in its output folder, and temp files among the inputs."""
+    out = [str(p.relative_to(o)) for p in o.rglob("*") if p.is_file()]
     tmp = [str(p.relative_to(d)) for p in d.rglob(".*.tmp")]
     return out + tmp
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: f"{c.command}-{c.bad}".replace(" ", "_"))
 def test_contract(results, case):
-    proc, d = results[case]
+    proc, o, d = results[case]
     assert "Traceback" not in proc.stderr, proc.stderr
     assert proc.returncode == case.code, (proc.returncode, proc.stderr)
     if case.code == 0:
@@ -279,7 +278,7 @@ def test_contract(results, case):
     assert len(errors) == 1 and lines[-1] == errors[0], proc.stderr
     for word in case.must_name:
         assert word in errors[0], (word, errors[0])
-    assert _leftovers(d) == [], _leftovers(d)
+    assert _leftovers(o, d) == [], _leftovers(o, d)
 
 
 def test_every_command_and_class_is_covered():
@@ -311,7 +310,7 @@ def test_disk_fills_up_keeps_the_previous_output(tmp_path):
     d = tmp_path
     _scratch(d)
     (d / "out" / "t.csv").write_text("previous\n")
-    case = Case("track", "disk fills up", ("track", "{d}/det.csv", "-o", f"{OUT}/t.csv"), (),
+    case = Case("track", "disk fills up", ("track", "{d}/det.csv", "-o", "{d}/out/t.csv"), (),
                 limit_file_size=True)  # fmt: skip
     proc = run_case(case, d)
     assert proc.returncode == 2 and "File too large" in proc.stderr, proc.stderr
@@ -436,15 +435,15 @@ def test_api_contract(api_dir):
         with pytest.raises(expected) as info:
             fn()
         assert text in str(info.value), (entry, bad, str(info.value))
-    assert _leftovers(api_dir) == []
+    assert _leftovers(api_dir / "out", api_dir) == []
 
 
 def markdown(results_by_case) -> str:
     rows = ["| command | bad input | exit | stderr |", "|---|---|---|---|"]
-    for case, (proc, d) in results_by_case.items():
+    for case, (proc, o, d) in results_by_case.items():
         line = proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else ""
-        line = line.replace(str(d), "D").replace("|", "\\|")
-        args = " ".join(case.argv).replace("{d}", "D")
+        line = line.replace(str(o), "OUT").replace(str(d), "D").replace("|", "\\|")
+        args = " ".join(case.argv).replace("{d}", "D").replace("{o}", "OUT")
         rows.append(f"| `{args}` | {case.bad} | {proc.returncode} | `{line}` |")
     return "\n".join(rows)
 
@@ -454,11 +453,11 @@ if __name__ == "__main__":  # prints the docs table from real runs
 
     with tempfile.TemporaryDirectory() as tmp:
         base = pathlib.Path(tmp)
-        (base / "src").mkdir()
-        _scratch(base / "src")
+        (base / "in").mkdir()
+        _scratch(base / "in")
         out = {}
         for i, case in enumerate(CASES):
-            d = base / f"c{i}"
-            shutil.copytree(base / "src", d)
-            out[case] = (run_case(case, d), d)
+            o = base / f"out{i}"
+            o.mkdir()
+            out[case] = (run_case(case, base / "in", o), o, base / "in")
         print(markdown(out))
