@@ -13,8 +13,6 @@ import concurrent.futures
 import dataclasses
 import os
 import pathlib
-import resource
-import signal
 import subprocess
 import sys
 
@@ -225,20 +223,21 @@ def _scratch(d: pathlib.Path) -> None:
     (d / "out").mkdir(exist_ok=True)
 
 
-def _limit_file_size():
-    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # write() then fails with EFBIG
-    resource.setrlimit(resource.RLIMIT_FSIZE, (3000, 3000))
+# A disk that fills up mid-write: the file-size limit makes write() fail with EFBIG once the
+# output passes 3,000 bytes (SIGXFSZ ignored). Set in the child itself (no preexec_fn: the
+# cases run from threads).
+_LIMITED = (
+    "import resource, runpy, signal, sys; signal.signal(signal.SIGXFSZ, signal.SIG_IGN); "
+    "resource.setrlimit(resource.RLIMIT_FSIZE, (3000, 3000)); sys.argv[0] = 'fmcwtrack'; "
+    "runpy.run_module('fmcwtrack', run_name='__main__')"
+)
 
 
 def run_case(case: Case, d: pathlib.Path, o: pathlib.Path | None = None):
     argv = [a.format(d=d, o=o if o is not None else d / "out") for a in case.argv]
+    head = ["-c", _LIMITED] if case.limit_file_size else ["-m", "fmcwtrack"]
     return subprocess.run(
-        [sys.executable, "-m", "fmcwtrack", *argv],
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=120,
-        preexec_fn=_limit_file_size if case.limit_file_size else None,
+        [sys.executable, *head, *argv], capture_output=True, text=True, env=ENV, timeout=120
     )
 
 
