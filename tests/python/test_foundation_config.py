@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 
 import pytest
-from fmcwtrack._core import StatusError
 
 import fmcwtrack
+from fmcwtrack._core import StatusError
 
 EXAMPLE = """\
 channelCfg 15 3 0
