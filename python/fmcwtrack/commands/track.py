@@ -6,6 +6,8 @@ import sys
 
 import numpy as np
 
+from ._rows import add_skip_option, read
+
 NAME = "track"
 HELP = "cluster and track detections.csv (Algorithm 1 + weighted-similarity tracker)"
 DESCRIPTION = (
@@ -45,6 +47,7 @@ def add_arguments(p):
         action="store_true",
         help="also write tentative (not yet confirmed) tracks",
     )
+    add_skip_option(p)
 
 
 def _ego_by_frame(ego, det_frames, path):
@@ -75,7 +78,7 @@ def run(args) -> int:
 
         cluster_params = ClusterParams.from_mapping(table.get("cluster"), f"{where}: [cluster]")
 
-    dets = fcsv.read_detections(args.detections)
+    dets = read(fcsv.read_detections, args.detections, args)
     frames = fcsv.frames_of(dets)
     det_frames = {f: (t, rows) for f, t, rows in frames}
     ego_rows = None
@@ -90,7 +93,7 @@ def run(args) -> int:
         if args.estimate_ego and not args.ego:
             ego_params = dataclasses.replace(ego_params, estimate_from_radar=True)
     if args.ego:
-        ego = fcsv.read_ego(args.ego)
+        ego = read(fcsv.read_ego, args.ego, args)
         if args.interpolate_ego:
             # Detection frames missing from ego.csv, between two of its rows, are interpolated;
             # frames outside its range, or at other times, are errors naming the frames.
