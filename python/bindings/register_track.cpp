@@ -318,6 +318,10 @@ void register_track(py::module_& m) {
       .def_readwrite("birth_exclusion_m", &TrackerParams::birth_exclusion_m)
       .def_readwrite("fragment_margin_m", &TrackerParams::fragment_margin_m)
       .def_readwrite("duplicate_speed_mps", &TrackerParams::duplicate_speed_mps)
+      .def_readwrite("box_centre_weight", &TrackerParams::box_centre_weight)
+      .def_readwrite("static_merge_margin_m", &TrackerParams::static_merge_margin_m)
+      .def_readwrite("static_merge_speed_mps", &TrackerParams::static_merge_speed_mps)
+      .def_readwrite("extent_memory_s", &TrackerParams::extent_memory_s)
       .def(
           "validate", [](const TrackerParams& t) { check(t.validate(), "TrackerParams"); },
           "Raises StatusError naming the first invalid field.");

@@ -103,6 +103,11 @@ class TrackParams:
     birth_exclusion_m: float = _d("birth_exclusion_m")
     fragment_margin_m: float = _d("fragment_margin_m")
     duplicate_speed_mps: float = _d("duplicate_speed_mps")
+    # Extended targets (docs/tuning.md).
+    box_centre_weight: float = _d("box_centre_weight")
+    static_merge_margin_m: float = _d("static_merge_margin_m")
+    static_merge_speed_mps: float = _d("static_merge_speed_mps")
+    extent_memory_s: float = _d("extent_memory_s")
     # Capacity (sizes fixed when the tracker is built).
     max_tracks: int = _CAP.max_tracks
     max_clusters: int = _CAP.max_clusters

@@ -51,7 +51,38 @@ void merge_features(const ClusterFeatures& c, ClusterFeatures* m) noexcept {
   m->count = static_cast<std::int32_t>(w1 + w2);
 }
 
+// The position the tracker measures: (1 - w) * plot mean + w * box centre (box_centre_weight).
+void apply_box_centre(float w, ClusterFeatures* c) noexcept {
+  if (w <= 0.0f) return;
+  const float bx = 0.5f * (c->bx_max_m + c->bx_min_m), by = 0.5f * (c->by_max_m + c->by_min_m);
+  c->px_m += w * (bx - c->px_m);
+  c->py_m += w * (by - c->py_m);
+}
+
 }  // namespace
+
+// Extent memory (extent_memory_s): a measured box smaller along an axis than `keep` times the
+// predicted one is extended to that size on its far side from the radar (the hidden side).
+void Tracker::apply_extent_memory(const ClusterFeatures& p, float keep,
+                                  ClusterFeatures* m) const noexcept {
+  const float ex = keep * (p.bx_max_m - p.bx_min_m), ey = keep * (p.by_max_m - p.by_min_m);
+  if (m->bx_max_m - m->bx_min_m < ex) {
+    if (m->bx_max_m + m->bx_min_m >= 0.0f) {
+      m->bx_max_m = m->bx_min_m + ex;
+    } else {
+      m->bx_min_m = m->bx_max_m - ex;
+    }
+  }
+  if (m->by_max_m - m->by_min_m < ey) {
+    if (m->by_max_m + m->by_min_m >= 0.0f) {
+      m->by_max_m = m->by_min_m + ey;
+    } else {
+      m->by_min_m = m->by_max_m - ey;
+    }
+  }
+  m->area_m2 = (m->bx_max_m - m->bx_min_m) * (m->by_max_m - m->by_min_m);
+  apply_box_centre(params_.box_centre_weight, m);
+}
 
 void TrackFrame::configure(const TrackerCapacity& capacity) {
   tracks.reset_capacity(capacity.max_tracks);
@@ -120,6 +151,9 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   fragment_of_.assign(nc, -1);
   fragment_d2_.assign(nc, 0.0f);
   duplicate_.assign(nt, 0);
+  adjusted_.assign(nc, ClusterFeatures());
+  track_static_.assign(nt, 0);
+  has_fragment_.assign(nt, 0);
   track_order_.assign(nt, 0);
   track_px_.assign(nt, 0.0f);
   sorted_track_px_.assign(nt, 0.0f);
@@ -397,6 +431,12 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   out->stats.clusters_in = n;
   out->stats.clusters_ignored = n - nc;
   out->time_s = time_s;
+  // From here on the tracker sees each cluster at its measurement point (box_centre_weight).
+  for (std::size_t i = 0; i < nc; ++i) {
+    adjusted_[i] = clusters[i];
+    apply_box_centre(params_.box_centre_weight, &adjusted_[i]);
+  }
+  clusters = adjusted_.data();
   clusters_ = clusters;
   const double dt = have_time_ ? time_s - last_time_s_ : 0.0;
   const float dtf = static_cast<float>(dt);
@@ -423,6 +463,18 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     predicted_[t] = predicted_features(tracks_[t]);
     track_match_[t] = -1;
     track_gated_[t] = 0;
+    {
+      // Static (for the merging of long static objects): predicted ground speed below
+      // static_merge_speed_mps.
+      const auto& x = tracks_[t].kf.state();
+      float vx = x(kVx), vy = x(kVy);
+      if (ego != nullptr) {
+        vx += ego->vx_mps - ego->yaw_rate_rad_per_s * x(kPy);
+        vy += ego->vy_mps + ego->yaw_rate_rad_per_s * x(kPx);
+      }
+      const float vs = params_.static_merge_speed_mps;
+      track_static_[t] = params_.static_merge_margin_m > 0.0f && vx * vx + vy * vy < vs * vs;
+    }
     if (params_.associator == Associator::kMahalanobisGnn) {
       const TrackCov& P = tracks_[t].kf.covariance();
       const float r2 = params_.meas_pos_sigma_m * params_.meas_pos_sigma_m;
@@ -460,11 +512,16 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     fragment_of_[c] = -1;
     fragment_d2_[c] = 0.0f;
   }
-  if (params_.fragment_margin_m > 0.0f) {
-    const float m = params_.fragment_margin_m;
+  if (params_.fragment_margin_m > 0.0f || params_.static_merge_margin_m > 0.0f) {
+    const float mf = params_.fragment_margin_m;
     for (std::size_t t = 0; t < nt; ++t) {
+      has_fragment_[t] = 0;
       if (track_match_[t] < 0) continue;
+      const bool st = track_static_[t] != 0;
+      const float m = st ? std::max(mf, params_.static_merge_margin_m) : mf;
+      if (m <= 0.0f) continue;
       const ClusterFeatures& p = predicted_[t];
+      const auto& xs = tracks_[t].kf.state();
       const float x0 = p.bx_min_m - m, x1 = p.bx_max_m + m;
       const float y0 = p.by_min_m - m, y1 = p.by_max_m + m;
       auto it = order_.begin() + first_cluster_at(x0, nc);
@@ -473,6 +530,14 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
         const ClusterFeatures& f = clusters[c];
         if (f.px_m > x1) break;
         if (cluster_match_[c] >= 0 || f.py_m < y0 || f.py_m > y1) continue;
+        const bool near = mf > 0.0f && f.px_m >= p.bx_min_m - mf && f.px_m <= p.bx_max_m + mf &&
+                          f.py_m >= p.by_min_m - mf && f.py_m <= p.by_max_m + mf;
+        if (!near) {
+          // Beyond fragment_margin_m (static tracks only): the radial velocities must agree.
+          const float r = std::sqrt(f.px_m * f.px_m + f.py_m * f.py_m);
+          const float vr = r > 0.0f ? (xs(kVx) * f.px_m + xs(kVy) * f.py_m) / r : 0.0f;
+          if (!(std::fabs(f.vr_mps - vr) < params_.duplicate_speed_mps)) continue;
+        }
         const float dx = f.px_m - p.px_m, dy = f.py_m - p.py_m;
         const float d2 = dx * dx + dy * dy;
         // The nearest track wins; ties go to the lower track index (older track).
@@ -496,18 +561,25 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     for (std::size_t k = 0; k < nf; ++k) {
       const std::size_t c = static_cast<std::size_t>(births_[k]);
       merge_features(clusters[c], &merged_[static_cast<std::size_t>(fragment_of_[c])]);
+      has_fragment_[static_cast<std::size_t>(fragment_of_[c])] = 1;
       out->stats.fragments_merged++;
     }
+    // The merged measurement's point: from its union box, as for a single cluster.
+    for (std::size_t t = 0; t < nt; ++t)
+      if (has_fragment_[t]) apply_box_centre(params_.box_centre_weight, &merged_[t]);
   }
 
   // Steps 5-10: update the matched tracks; the others coast.
+  const float keep =
+      params_.extent_memory_s > 0.0f ? std::exp(-dtf / params_.extent_memory_s) : 0.0f;
   for (std::size_t t = 0; t < nt; ++t) {
     Track& tr = tracks_[t];
     const std::int32_t c = track_match_[t];
     tr.cluster = c;
     bool hit = false;
     if (c >= 0) {
-      const ClusterFeatures& cf = merged_[t];
+      ClusterFeatures cf = merged_[t];
+      if (params_.extent_memory_s > 0.0f) apply_extent_memory(predicted_[t], keep, &cf);
       ClusterFeatures polar = cf;
       xy_to_polar(cf.px_m, cf.py_m, &polar.range_m, &polar.azimuth_rad);
       TrackState z;
@@ -561,7 +633,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   // confirmed track moving alike (|dV| < duplicate_speed_mps) is the same object (two fragments
   // that seeded two tracks); the younger one goes.
   for (std::size_t t = 0; t < nt; ++t) duplicate_[t] = 0;
-  if (params_.fragment_margin_m > 0.0f && nt > 1) {
+  if ((params_.fragment_margin_m > 0.0f || params_.static_merge_margin_m > 0.0f) && nt > 1) {
     for (std::size_t t = 0; t < nt; ++t) {
       track_order_[t] = static_cast<std::int32_t>(t);
       track_px_[t] = tracks_[t].kf.state()(kPx);
@@ -575,7 +647,11 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     for (std::size_t k = 0; k < nt; ++k)
       sorted_track_px_[k] = tpx[static_cast<std::size_t>(track_order_[k])];
     const float v2 = params_.duplicate_speed_mps * params_.duplicate_speed_mps;
-    const float m = params_.fragment_margin_m;
+    // Each box is grown by fragment_margin_m, or for two static tracks by half of
+    // static_merge_margin_m (boxes within static_merge_margin_m of each other), if larger.
+    const float mf = params_.fragment_margin_m;
+    const float ms = std::max(mf, 0.5f * params_.static_merge_margin_m);
+    const float m = std::max(mf, ms);  // bounds the sweep
     float reach = 0.0f;  // widest box half-extent in x: bounds the sweep
     for (std::size_t t = 0; t < nt; ++t) {
       const auto& x = tracks_[t].kf.state();
@@ -596,8 +672,10 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
         if (xb(kPx) > xa(kBxMax) + 2.0f * m + reach) break;
         if (j == i || tracks_[j].id < a.id || duplicate_[j]) continue;
         // The two boxes, each grown by the margin, overlap.
-        if (xb(kBxMin) - m > xa(kBxMax) + m || xb(kBxMax) + m < xa(kBxMin) - m) continue;
-        if (xb(kByMin) - m > xa(kByMax) + m || xb(kByMax) + m < xa(kByMin) - m) continue;
+        const float g = track_static_[i] && track_static_[j] ? ms : mf;
+        if (g <= 0.0f) continue;
+        if (xb(kBxMin) - g > xa(kBxMax) + g || xb(kBxMax) + g < xa(kBxMin) - g) continue;
+        if (xb(kByMin) - g > xa(kByMax) + g || xb(kByMax) + g < xa(kByMin) - g) continue;
         const float dvx = xb(kVx) - xa(kVx), dvy = xb(kVy) - xa(kVy);
         if (dvx * dvx + dvy * dvy < v2) duplicate_[j] = 1;
       }

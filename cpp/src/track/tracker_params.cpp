@@ -71,6 +71,14 @@ Status TrackerParams::validate() const noexcept {
     return Status::invalid("duplicate_speed_mps", "must be >= 0");
   if (!finite(fragment_margin_m) || fragment_margin_m < 0.0f)
     return Status::invalid("fragment_margin_m", "must be >= 0");
+  if (!finite(box_centre_weight) || box_centre_weight < 0.0f || box_centre_weight > 1.0f)
+    return Status::invalid("box_centre_weight", "must be in [0, 1]");
+  if (!finite(static_merge_margin_m) || static_merge_margin_m < 0.0f)
+    return Status::invalid("static_merge_margin_m", "must be >= 0");
+  if (!finite(static_merge_speed_mps) || static_merge_speed_mps < 0.0f)
+    return Status::invalid("static_merge_speed_mps", "must be >= 0");
+  if (!finite(extent_memory_s) || extent_memory_s < 0.0f)
+    return Status::invalid("extent_memory_s", "must be >= 0");
   return Status::ok();
 }
 

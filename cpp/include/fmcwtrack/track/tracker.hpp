@@ -56,6 +56,8 @@ class Tracker {
   };
 
   ClusterFeatures predicted_features(const Track& t) const noexcept;
+  void apply_extent_memory(const ClusterFeatures& predicted, float keep,
+                           ClusterFeatures* measured) const noexcept;
   void find_candidates(std::size_t nc, TrackFrame* out) noexcept;
   void assign_optimal(std::size_t nt, std::size_t nc, TrackFrame* out) noexcept;
   void assign_greedy() noexcept;
@@ -98,6 +100,8 @@ class Tracker {
   std::vector<std::int32_t> fragment_of_;
   std::vector<float> fragment_d2_;
   std::vector<std::uint8_t> duplicate_;
+  std::vector<ClusterFeatures> adjusted_;  // per cluster: measurement point (box_centre_weight)
+  std::vector<std::uint8_t> track_static_, has_fragment_;  // per track
   std::vector<std::int32_t> track_order_;
   std::vector<float> track_px_, sorted_track_px_;  // per track, and in track_order_
   std::vector<float> sorted_px_;                   // cluster px in order_ (contiguous search)

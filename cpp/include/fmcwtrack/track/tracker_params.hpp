@@ -78,6 +78,27 @@ struct TrackerParams {
 
   float duplicate_speed_mps = 0.5f;  // tracks with overlapping (grown) boxes and velocities
                                      // closer than this are one object: the younger goes
+
+  // --- Extended targets (docs/tuning.md). The position the tracker measures from a cluster is
+  // (1 - w) * plot mean + w * box centre, w = box_centre_weight in [0, 1]. The radar sees only
+  // the sides of an object that face it, and those sides hold most of the plots; the box of the
+  // visible sides is centred much nearer the object's centre than their plot mean (a car seen
+  // from the front: ~0.4 m instead of ~1.1 m). Applied to every cluster (also in the
+  // similarity) and again to a track's merged measurement. 0 = the paper's mean (eq. 1).
+  float box_centre_weight = 1.0f;
+  // A long static object (a guard rail, a fence) returns separate groups of plots metres apart.
+  // For a static track (ground speed below static_merge_speed_mps), an unassigned cluster within
+  // its box grown by static_merge_margin_m whose radial velocity agrees with the track's (within
+  // duplicate_speed_mps) is a fragment; two static tracks whose boxes come this close are
+  // duplicates. 0 = off (then fragment_margin_m applies to static tracks too).
+  float static_merge_margin_m = 2.5f;
+  float static_merge_speed_mps = 1.0f;
+  // Extent memory: an object seen from one side shows only part of its extent, and which part
+  // varies from frame to frame. When a measured box is smaller along an axis than the track's
+  // predicted box times exp(-dt / extent_memory_s), it is extended to that size on its far side
+  // from the radar (the hidden side), keeping the edge nearest the radar. The prior: the visible
+  // edge nearest the radar is the object's edge, the hidden part lies behind it. 0 = off.
+  float extent_memory_s = 2.0f;
   // Validates every field; the Status names the first bad one.
   Status validate() const noexcept;
 };
