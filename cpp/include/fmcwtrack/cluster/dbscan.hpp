@@ -81,9 +81,11 @@ enum class GateReference : std::uint8_t { kReaching = 0, kSeed = 1 };
 // Tunables. Defaults: tracking at the default radar (0.12 m range bins, 0.14 m/s Doppler bins,
 // pooled plots; pedestrians, bikes and cars at 2-40 m).
 struct ClusterParams {
-  // eps: a pooled car at 10-40 m gives plots ~0.3-1 m apart, a pedestrian's 1-3 plots lie
-  // within ~0.5 m; 1 m joins a car's plots yet keeps people 1.5 m apart separate.
-  float eps_m = 1.0f;
+  // eps: measured on (x, y, alpha*V) with the default alpha below. A car's visible plots at
+  // 10-30 m and the support posts of a guard rail lie up to ~2 m apart at equal radial
+  // velocity: 2 m joins them, while alpha keeps objects apart whose radial velocities differ
+  // by more than ~0.5 m/s (two people crossing; docs/tuning.md).
+  float eps_m = 2.0f;
   // MinPts, the point itself included (sklearn's min_samples).
   int min_pts = 3;
   // A_thres: a car's plots vary by ~10 dB across its body (specular points); a pedestrian
@@ -98,9 +100,13 @@ struct ClusterParams {
   bool velocity_gate = true;         // |dV| < V_thres to join
   bool amplitude_gate = true;        // |dA| < A_thres to join
   GateReference gate_reference = GateReference::kReaching;
-  int min_strong_cluster_size = 2;  // >= 1; smallest surviving cluster without a core point
+  // >= 1; smallest surviving cluster without a core point. 1: a pedestrian or a post often
+  // gives a single plot, and strong single plots (A >= the frame's mean) are kept; false
+  // alarms are then left to the tracker's M-of-N confirmation (docs/tuning.md).
+  int min_strong_cluster_size = 1;
   // alpha: distance on (x, y, alpha*V), seconds (metres per m/s); 0 = off. Both modes.
-  float velocity_scale_s = 0.0f;
+  // 4 s: 0.5 m/s of radial-velocity difference counts as 2 m (docs/tuning.md).
+  float velocity_scale_s = 4.0f;
   // Box rule of the features (features.hpp).
   float min_box_range_m = 0.24f;
   float min_box_azimuth_rad = 0.03f;

@@ -73,7 +73,7 @@ struct TrackerParams {
   float birth_exclusion_m = 2.0f;      // unassigned clusters this close to an unmatched
                                        // track's prediction seed no new track (0 = off)
 
-  float fragment_margin_m = 1.0f;  // fragments: inside a matched track's box + this margin
+  float fragment_margin_m = 0.75f;  // fragments: inside a matched track's box + this margin
                                    // join its measurement (0 = off, also no duplicate removal)
 
   float duplicate_speed_mps = 0.5f;  // tracks with overlapping (grown) boxes and velocities
@@ -92,13 +92,13 @@ struct TrackerParams {
   // duplicate_speed_mps) is a fragment; two static tracks whose boxes come this close are
   // duplicates. 0 = off (then fragment_margin_m applies to static tracks too).
   float static_merge_margin_m = 2.5f;
-  float static_merge_speed_mps = 1.0f;
+  float static_merge_speed_mps = 0.5f;
   // Extent memory: an object seen from one side shows only part of its extent, and which part
   // varies from frame to frame. When a measured box is smaller along an axis than the track's
   // predicted box times exp(-dt / extent_memory_s), it is extended to that size on its far side
   // from the radar (the hidden side), keeping the edge nearest the radar. The prior: the visible
   // edge nearest the radar is the object's edge, the hidden part lies behind it. 0 = off.
-  float extent_memory_s = 2.0f;
+  float extent_memory_s = 0.5f;
   // Validates every field; the Status names the first bad one.
   Status validate() const noexcept;
 };
