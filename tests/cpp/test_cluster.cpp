@@ -22,6 +22,7 @@ ClusterParams standard(float eps, int min_pts) {
   p.mode = ClusterMode::kStandard;
   p.eps_m = eps;
   p.min_pts = min_pts;
+  p.velocity_scale_s = 0.0f;  // plain DBSCAN on (x, y) (the default alpha is 4 s)
   return p;
 }
 
@@ -87,7 +88,8 @@ TEST(Cluster, StrongTwoPlotObstacleSurvivesOnlyInPaperMode) {
   EXPECT_EQ(v.labels[6], 1);
   EXPECT_EQ(v.labels[7], -1);
   EXPECT_EQ(v.features[1].count, 2);
-  // A single strong plot is dissolved by min_strong_cluster_size = 2, kept with 1.
+  // A single strong plot is dissolved by min_strong_cluster_size = 2, kept with 1 (the default).
+  paper.min_strong_cluster_size = 2;
   plots.resize(6);
   EXPECT_EQ(cluster_plots(plots, paper).stats.clusters, 1u);
   EXPECT_EQ(cluster_plots(plots, paper).stats.dissolved_clusters, 1u);

@@ -26,6 +26,8 @@ def points(x, y, velocity, amplitude):
 
 
 def standard(**kw):
+    # Plain DBSCAN on (x, y): the default velocity scaling (alpha = 4 s) off unless given.
+    kw.setdefault("velocity_scale_s", 0.0)
     return fmcwtrack.ClusterParams(mode="standard", **kw)
 
 
@@ -76,8 +78,11 @@ def test_gate_reference_seed_stops_velocity_drift():
     # gates chain them into one cluster, seed gates cannot (0.6 * 2 > V_thres = 1).
     x = np.arange(8) * 0.3
     p = points(x, np.full(8, 10.0), np.arange(8) * 0.6, np.full(8, 20.0))
-    reach, _ = fmcwtrack.cluster(p, fmcwtrack.ClusterParams())
-    seed, _ = fmcwtrack.cluster(p, fmcwtrack.ClusterParams(gate_reference="seed"))
+    # Distance on (x, y) only (the default alpha = 4 s would cut the drift by itself).
+    reach, _ = fmcwtrack.cluster(p, fmcwtrack.ClusterParams(velocity_scale_s=0.0))
+    seed, _ = fmcwtrack.cluster(
+        p, fmcwtrack.ClusterParams(gate_reference="seed", velocity_scale_s=0.0)
+    )
     assert len(set(reach.tolist())) == 1
     assert len(set(seed.tolist()) - {-1}) > 1
 
@@ -265,7 +270,7 @@ def test_cli_cluster_writes_one_row_per_cluster_per_frame(tmp_path):
     assert float(got[3]["time"]) == pytest.approx(0.15)
     # Standard mode from a parameter file merges the two targets.
     params = tmp_path / "p.toml"
-    params.write_text('[cluster]\nmode = "standard"\n')
+    params.write_text('[cluster]\nmode = "standard"\nvelocity_scale_s = 0.0\n')
     assert main(["cluster", str(det), "--params", str(params), "-o", str(out)]) == 0
     with open(out, newline="") as f:
         assert len(list(csv.DictReader(f))) == 3

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from fmcwtrack import cli
+from fmcwtrack.cluster import ClusterParams
 from fmcwtrack.io import csv as fcsv
 from fmcwtrack.io import schema
 from fmcwtrack.track import Tracker, TrackParams
@@ -194,7 +195,7 @@ def test_cli_track_writes_tracks(tmp_path, capsys):
     assert tracks.size > 0
     assert set(np.unique(tracks["status"])) <= {"confirmed", "coasting"}
     # Same as the library, frame for frame.
-    tr = Tracker(TrackParams(confirm_hits=3, confirm_window=4))
+    tr = Tracker(TrackParams(confirm_hits=3, confirm_window=4), ClusterParams(eps_m=1.0))
     ref = np.concatenate(
         [tr.step(d, float(d["time"][0]), frame=k) for k, (_, d) in enumerate(frames)]
     )

@@ -31,7 +31,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import fmcwtrack  # noqa: E402
 from fmcwtrack import metrics, sim  # noqa: E402
 from fmcwtrack.cluster import ClusterParams  # noqa: E402
-from fmcwtrack.track import TrackParams, Tracker  # noqa: E402
+from fmcwtrack.track import Tracker, TrackParams  # noqa: E402
 
 #: The scenes of the quality goal (issue 5), then the ones reported besides.
 GOAL_SCENES = ("A", "crossing", *sim.GROUPS["B"])

@@ -652,7 +652,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     const float mf = params_.fragment_margin_m;
     const float ms = std::max(mf, 0.5f * params_.static_merge_margin_m);
     const float m = std::max(mf, ms);  // bounds the sweep
-    float reach = 0.0f;  // widest box half-extent in x: bounds the sweep
+    float reach = 0.0f;                // widest box half-extent in x: bounds the sweep
     for (std::size_t t = 0; t < nt; ++t) {
       const auto& x = tracks_[t].kf.state();
       reach = std::max(reach, std::max(x(kBxMax) - x(kPx), x(kPx) - x(kBxMin)));

@@ -74,7 +74,7 @@ struct TrackerParams {
                                        // track's prediction seed no new track (0 = off)
 
   float fragment_margin_m = 0.75f;  // fragments: inside a matched track's box + this margin
-                                   // join its measurement (0 = off, also no duplicate removal)
+                                    // join its measurement (0 = off, also no duplicate removal)
 
   float duplicate_speed_mps = 0.5f;  // tracks with overlapping (grown) boxes and velocities
                                      // closer than this are one object: the younger goes
