@@ -39,7 +39,7 @@ FLOORS = {
     "B-sedan-tangential": GOAL,
 }
 #: Reported scenes (not in the goal): floors at what seed 1 measured minus 0.02.
-REPORTED = {"default": (0.945, 0.91), "dense": (0.68, 0.738)}
+REPORTED = {"default": (0.945, 0.91), "dense": (0.70, 0.754)}
 
 
 @pytest.mark.parametrize("scene", list(FLOORS) + list(REPORTED))
@@ -75,3 +75,30 @@ def test_overrides_change_the_result():
     old = ClusterParams(eps_m=1.0, velocity_scale_s=0.0, min_strong_cluster_size=2)
     row = ed.evaluate_scene("B-pedestrian-tangential", [1], TrackParams(), old)
     assert row["mota"] < 0.7
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("box_centre_weight", -0.1),
+        ("box_centre_weight", 1.5),
+        ("static_merge_margin_m", -1.0),
+        ("static_merge_speed_mps", float("nan")),
+        ("extent_memory_s", -0.5),
+    ],
+)
+def test_new_tracker_parameters_are_validated(field, value):
+    from fmcwtrack.errors import FmcwtrackError
+
+    with pytest.raises(FmcwtrackError, match=field):
+        TrackParams(**{field: value})
+
+
+def test_each_extended_target_rule_matters_on_its_scene():
+    # Switching one rule off loses what it is there for (seed 1, the sedan approaching
+    # radially, seen from the front): the box-centre measurement point and the extent memory.
+    base = ed.evaluate_scene("B-sedan-radial", [1], TrackParams(), ClusterParams())
+    for off in (TrackParams(box_centre_weight=0.0), TrackParams(extent_memory_s=0.0)):
+        row = ed.evaluate_scene("B-sedan-radial", [1], off, ClusterParams())
+        assert row["mota"] < base["mota"] - 0.04, (off, row, base)
+        assert row["cme"] > base["cme"], (off, row, base)

@@ -74,7 +74,7 @@ def run_tracker(result, track_params: TrackParams, cluster_params: ClusterParams
     starts = np.searchsorted(det["frame"], frames, side="left")
     ends = np.searchsorted(det["frame"], frames, side="right")
     out = []
-    for fr, t, a, b in zip(frames, times, starts, ends):
+    for fr, t, a, b in zip(frames, times, starts, ends, strict=True):
         out.append(tracker.step(det[a:b], float(t), frame=int(fr)))
     return np.concatenate(out) if out else np.zeros(0, fmcwtrack.io.schema.TRACKS_DTYPE)
 
@@ -119,7 +119,9 @@ def _fmt(v, spec=".3f"):
 
 def print_table(label: str, rows: list[dict]) -> None:
     print(f"\n## {label}\n")
-    head = "| scene | seeds | MOTA | IDF1 | ID sw | F1 | CME m | BBOR | min MOTA | min IDF1 | goal |"
+    head = (
+        "| scene | seeds | MOTA | IDF1 | ID sw | F1 | CME m | BBOR | min MOTA | min IDF1 | goal |"
+    )
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     for r in rows:
@@ -156,7 +158,9 @@ def main(argv=None) -> int:
     track_over, cluster_over = parse_overrides(args.set)
     cluster_params = ClusterParams(**cluster_over)
     associators = (
-        ("weighted_similarity", "mahalanobis_gnn") if args.associator == "both" else (args.associator,)
+        ("weighted_similarity", "mahalanobis_gnn")
+        if args.associator == "both"
+        else (args.associator,)
     )
     t0 = time.perf_counter()
     results = {}
@@ -166,13 +170,17 @@ def main(argv=None) -> int:
         results[assoc] = rows
         print_table(f"{assoc} (MOTA/IDF1/F1/CME/BBOR pooled over seeds {seeds})", rows)
     elapsed = time.perf_counter() - t0
-    print(f"\n{len(names)} scenes x {len(seeds)} seeds x {len(associators)} associators "
-          f"in {elapsed:.1f} s")
+    print(
+        f"\n{len(names)} scenes x {len(seeds)} seeds x {len(associators)} associators "
+        f"in {elapsed:.1f} s"
+    )
     goal_rows = [r for r in results.get("weighted_similarity", []) if r["scene"] in GOAL_SCENES]
     if goal_rows:
         met = [r["scene"] for r in goal_rows if r["mota"] >= GOAL_MOTA and r["idf1"] >= GOAL_IDF1]
-        print(f"goal (MOTA >= {GOAL_MOTA}, IDF1 >= {GOAL_IDF1}, weighted similarity): "
-              f"met on {len(met)}/{len(goal_rows)} scenes")
+        print(
+            f"goal (MOTA >= {GOAL_MOTA}, IDF1 >= {GOAL_IDF1}, weighted similarity): "
+            f"met on {len(met)}/{len(goal_rows)} scenes"
+        )
     if args.json:
         payload = {
             "seeds": seeds,

@@ -91,7 +91,7 @@ struct TrackerParams {
   // its box grown by static_merge_margin_m whose radial velocity agrees with the track's (within
   // duplicate_speed_mps) is a fragment; two static tracks whose boxes come this close are
   // duplicates. 0 = off (then fragment_margin_m applies to static tracks too).
-  float static_merge_margin_m = 2.5f;
+  float static_merge_margin_m = 0.0f;
   float static_merge_speed_mps = 0.5f;
   // Extent memory: an object seen from one side shows only part of its extent, and which part
   // varies from frame to frame. When a measured box is smaller along an axis than the track's
