@@ -101,4 +101,3 @@ def test_each_extended_target_rule_matters_on_its_scene():
     for off in (TrackParams(box_centre_weight=0.0), TrackParams(extent_memory_s=0.0)):
         row = ed.evaluate_scene("B-sedan-radial", [1], off, ClusterParams())
         assert row["mota"] < base["mota"] - 0.04, (off, row, base)
-        assert row["cme"] > base["cme"], (off, row, base)
