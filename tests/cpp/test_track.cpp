@@ -290,6 +290,17 @@ TEST(TrackerParams, RejectsBadWeightsAndFields) {
   p = TrackerParams();
   p.confirm_window = 2;
   EXPECT_STREQ(p.validate().field(), "confirm_window");
+  p = TrackerParams();
+  p.box_centre_weight = 1.5f;
+  EXPECT_STREQ(p.validate().field(), "box_centre_weight");
+  p = TrackerParams();
+  p.extent_memory_s = -1.0f;
+  EXPECT_STREQ(p.validate().field(), "extent_memory_s");
+  p = TrackerParams();
+  p.static_merge_margin_m = -1.0f;
+  EXPECT_STREQ(p.validate().field(), "static_merge_margin_m");
+  p = TrackerParams();
+  p.confirm_window = 2;
   Tracker tr;
   EXPECT_FALSE(tr.configure(TrackerCapacity{}, p).is_ok());
 }
@@ -421,6 +432,7 @@ TEST(Tracker, StepDoesNotAllocate) {
     TrackerParams p;
     p.associator = mode & 1 ? Associator::kMahalanobisGnn : Associator::kWeightedSimilarity;
     p.solver = mode & 2 ? AssignmentSolver::kGreedy : AssignmentSolver::kOptimal;
+    if (mode == 1) p.static_merge_margin_m = 2.5f;  // the optional static merging path too
     TrackerCapacity cap;
     cap.diagnostics = mode == 0;
     Rig rig(p, cap);
@@ -471,6 +483,36 @@ TEST(Tracker, DiagnosticsExplainMatches) {
   EXPECT_EQ(d.cluster_reason[1], MatchReason::kNoCandidate);
   EXPECT_NEAR(d.distance[0], 1.0f - 0.1f / TrackerParams().d_thres_m, 0.02f);
   EXPECT_EQ(d.gated[1], 0);
+}
+
+// Extent memory and the box-centre measurement point: a static object 4 m deep whose far part
+// is seen only every other frame keeps its full box, and its centre, with the memory on.
+TEST(Tracker, ExtentMemoryKeepsTheHiddenSide) {
+  float depth[2] = {0.0f, 0.0f}, centre[2] = {0.0f, 0.0f};
+  for (int m = 0; m < 2; ++m) {
+    TrackerParams p;
+    p.extent_memory_s = m == 0 ? 0.0f : 0.5f;
+    Rig rig(p);
+    for (int k = 0; k < 40; ++k) {
+      ClusterFeatures c = make_cluster(0.0f, 10.5f, 0.0f, 20.0f, 0.5f);
+      // Even frames: the whole object, y 10 .. 14, plots mostly on the near face (mean 10.5);
+      // odd frames: only the near part, y 10 .. 12.
+      c.by_max_m = k % 2 == 0 ? 14.0f : 12.0f;
+      c.area_m2 = (c.bx_max_m - c.bx_min_m) * (c.by_max_m - c.by_min_m);
+      ASSERT_TRUE(rig.step({c}, 0.05 * k).is_ok());
+    }
+    ASSERT_EQ(rig.frame.tracks.size(), 1u);
+    const float* x = rig.frame.tracks[0].state;
+    depth[m] = x[state_index::kByMax] - x[state_index::kByMin];
+    centre[m] = x[state_index::kPy];
+  }
+  // Without memory the box is the average of 4 m and 2 m; with it, nearer the 4 m seen.
+  EXPECT_NEAR(depth[0], 3.0f, 0.2f);
+  EXPECT_GT(depth[1], depth[0] + 0.15f);
+  // The measured point is the box centre (box_centre_weight 1), not the plot mean 10.5, and
+  // the memory moves it toward the hidden side.
+  EXPECT_GT(centre[0], 10.8f);
+  EXPECT_GT(centre[1], centre[0] + 0.07f);
 }
 
 }  // namespace
