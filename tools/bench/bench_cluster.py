@@ -17,7 +17,6 @@ import pathlib
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "python"))
 
 import numpy as np  # noqa: E402
 from _common import emit, measure, parser, row  # noqa: E402

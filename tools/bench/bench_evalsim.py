@@ -12,7 +12,6 @@ import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(HERE.parents[1] / "python"))
 
 from _common import emit, measure, parser, row  # noqa: E402
 

@@ -11,7 +11,9 @@ from __future__ import annotations
 import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _common  # noqa: E402,F401  (picks the dev build or the installed package)
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import struct  # noqa: E402

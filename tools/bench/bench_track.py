@@ -19,7 +19,6 @@ import sys
 import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "python"))
 
 import numpy as np  # noqa: E402
 from _common import emit, parser, row  # noqa: E402
