@@ -16,8 +16,11 @@
 //        activity_rms_mps^2: something over the ground moves in that cluster (the radial part of
 //        the motion, the spread of an extended mover, a pedestrian's limbs or a wheel's spokes);
 //        the plots of a static object show only noise (sigma_v ~ 0.06 m/s at the default radar;
-//        the default 0.1 m/s is ~1.7 sigma_v, measured on scenario C: static objects reach
-//        an RMS of 0.085 m/s at the 95th percentile, pedestrians 0.08-0.11 at the 5th-25th).
+//        the default 0.12 m/s is ~2 sigma_v, measured on scenario C: static objects reach
+//        an RMS of 0.085 m/s at the 95th percentile, pedestrians 0.08-0.11 at the 5th-25th;
+//        0.12 rather than 0.1 since the tuned clustering (eps 2 m) lets a passing pedestrian's
+//        plots briefly join a post's cluster, which at 0.1 flagged the post moving for a few
+//        frames on 2 of 5 seeds).
 // The per-track score s <- s + alpha (e - s) starts at 0 for a new track (a track is static
 // until shown otherwise); the flag turns on at s >= on_fraction and off at s <= off_fraction, and
 // a coasting track (no cluster) keeps s and its flag. With the defaults (alpha 0.3, on 0.6,
@@ -59,7 +62,7 @@ class MovingTrackFlags {
     float doppler_sigma_mps = 0.1f;  // sigma of the consistency statistic D
     float doppler_veto = 4.0f;       // D at or above: not consistent
     float activity_alpha = 0.1f;     // EMA gain of the Doppler activity
-    float activity_rms_mps = 0.1f;   // RMS compensated Doppler above: active
+    float activity_rms_mps = 0.12f;  // RMS compensated Doppler above: active
   };
 
   [[nodiscard]] Status configure(const Config& config, const Params& params);
