@@ -1,49 +1,183 @@
-"""fmcwtrack demo: the README's first command."""
+"""fmcwtrack demo: the README's first command. The whole chain on a built-in scenario.
+
+Simulates the ``default`` scenario (a static radar; a pedestrian, a bicycle and a sedan moving,
+a parked sedan and two posts) at the raw-ADC level into a DCA1000 capture, then runs
+detect -> cluster -> track -> evaluate -> plot on it, and writes everything to ``out/``.
+"""
 
 from __future__ import annotations
 
+import json
 import os
+import sys
+import time
 
 NAME = "demo"
-HELP = "run the built-in demonstration (no user data needed)"
+HELP = "run the whole chain on a built-in simulated scene (no user data needed)"
+DESCRIPTION = __doc__
 ORDER = 0
 
 
 def add_arguments(p):
     p.add_argument("-o", "--out", default="out", help="output folder (default: out)")
-    p.add_argument("--frames", type=int, default=4, help="frames to synthesize (default: 4)")
+    p.add_argument(
+        "--scenario", default="default", help="built-in scenario name (default: default)"
+    )
+    p.add_argument("--frames", type=int, default=None, help="simulate only the first N frames")
+    p.add_argument(
+        "--seed", type=int, default=None, help="simulation seed (default: the scenario's)"
+    )
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG/GIF figures")
+
+
+def _bar(total, desc):
+    from tqdm import tqdm
+
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit="frame",
+        file=sys.stderr,
+        leave=False,
+        disable=not sys.stderr.isatty(),
+    )
 
 
 def run(args) -> int:
     import numpy as np
 
-    from ..config import RadarConfig
-    from ..io import read_dca1000, write_dca1000
+    from .. import sim
+    from ..detect import Detector, to_detections_schema
+    from ..errors import FmcwtrackError
+    from ..io import csv as fcsv
+    from ..io import open_capture, write_dca1000
+    from ..io.atomic import atomic_write
+    from ..metrics.evaluate import evaluate_detailed, format_table
+    from ..track import Tracker
     from .info import describe
 
-    if args.frames < 1:
-        from ..errors import FmcwtrackError
-
-        raise FmcwtrackError("--frames must be at least 1")
-    cfg = RadarConfig.default()
-    print("Default radar (AWR1642-like):")
-    print(describe(cfg))
-    rng = np.random.default_rng(0)
-    shape = (cfg.chirps_per_frame, cfg.num_rx, cfg.samples_per_chirp)
-    cubes = [
-        (rng.integers(-2000, 2000, shape) + 1j * rng.integers(-2000, 2000, shape)).astype(
-            np.complex64
-        )
-        for _ in range(args.frames)
-    ]
-    os.makedirs(args.out, exist_ok=True)
-    path = os.path.join(args.out, "demo_capture.bin")
-    write_dca1000(path, cubes, cfg)
-    back = list(read_dca1000(path, cfg))
-    same = len(back) == len(cubes) and all(
-        np.array_equal(a, b) for a, b in zip(back, cubes, strict=True)
-    )
+    if args.frames is not None and not 1 <= args.frames <= 100_000:
+        raise FmcwtrackError(f"--frames must be in [1, 100000], got {args.frames}")
+    t_start = time.perf_counter()
+    scenario = sim.load_scenario(args.scenario)
+    if args.frames is not None:
+        scenario = scenario.with_(frames=args.frames)
+    result = sim.simulate_points(scenario, seed=args.seed)
+    config = scenario.radar
+    n = result.num_frames
+    out = args.out
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise FmcwtrackError(f"{out}: exists and is not a folder")
+    os.makedirs(out, exist_ok=True)
     print(
-        f"Wrote {path}: {len(cubes)} frames of {cfg.frame_bytes} bytes; read back identical: {same}"
+        f"fmcwtrack demo: scenario '{scenario.name}', {n} frames at "
+        f"{1 / config.frame_period_s:.0f} Hz, seed {result.seed}"
     )
-    return 0 if same else 1
+    print(describe(config))
+    timings = {}
+
+    # 1. Raw ADC: the reference signal model, written as a DCA1000 capture + TI .cfg.
+    t0 = time.perf_counter()
+    capture_path = os.path.join(out, "capture.bin")
+    with _bar(n, "simulate ADC") as bar:
+
+        def cubes():
+            for cube in sim.adc_cubes(result):
+                bar.update()
+                yield cube
+
+        write_dca1000(capture_path, cubes(), config)
+    with atomic_write(os.path.join(out, "radar.cfg")) as f:
+        f.write(sim.radar_to_ti_cfg(config))
+    fcsv.write_truth(os.path.join(out, "truth.csv"), result.truth)
+    fcsv.write_ego(os.path.join(out, "ego.csv"), result.ego)
+    timings["simulate"] = time.perf_counter() - t0
+
+    # 2. Detect, 3. cluster + track, frame by frame from the capture file.
+    det = Detector(config)
+    tracker = Tracker()
+    detections, tracks = [], []
+    rd_frame, rd_map, rd_dets = n // 2, None, None
+    t_detect = t_track = 0.0
+    with _bar(n, "detect + track") as bar:
+        for k, cube in enumerate(open_capture(capture_path, config)):
+            t = k * config.frame_period_s
+            a = time.perf_counter()
+            d = to_detections_schema(det.process(cube), k, t)
+            if k == rd_frame:
+                rd_map, rd_dets = np.array(det.range_doppler_map()), d.copy()
+            b = time.perf_counter()
+            tracks.append(tracker.step(d, t, frame=k))
+            t_track += time.perf_counter() - b
+            t_detect += b - a
+            detections.append(d)
+            bar.update()
+    detections = np.concatenate(detections)
+    tracks = np.concatenate(tracks)
+    timings["detect"], timings["track"] = t_detect, t_track
+    fcsv.write_detections(os.path.join(out, "detections.csv"), detections)
+    fcsv.write_tracks(os.path.join(out, "tracks.csv"), tracks)
+
+    # 4. Evaluate against the simulator's truth.
+    ev = evaluate_detailed(tracks, result.truth)
+    with atomic_write(os.path.join(out, "metrics.json")) as f:
+        json.dump(ev.metrics, f, indent=2)
+    print(
+        f"\n{len(detections)} detections, {len(np.unique(tracks['track_id']))} tracks "
+        f"(confirmed/coasting rows: {len(tracks)}); metrics against truth (gate 2 m):"
+    )
+    print(format_table(ev.metrics))
+
+    # 5. Plots.
+    written = [
+        "capture.bin",
+        "radar.cfg",
+        "truth.csv",
+        "ego.csv",
+        "detections.csv",
+        "tracks.csv",
+        "metrics.json",
+    ]
+    if not args.no_plots:
+        from .. import plot
+
+        t0 = time.perf_counter()
+        plot.bev_png(
+            os.path.join(out, "bev.png"),
+            detections,
+            tracks,
+            result.truth,
+            title=f"{scenario.name}: detections, tracks (colour) and truth (black)",
+        )
+        plot.range_doppler_png(
+            os.path.join(out, "range_doppler.png"),
+            rd_map,
+            config,
+            rd_dets,
+            title=f"frame {rd_frame}: range-Doppler map and detections",
+            max_range_m=40.0,
+        )
+        plot.animate_bev(
+            os.path.join(out, "demo.gif"),
+            detections,
+            tracks,
+            result.truth,
+            step=4,
+            title=scenario.name,
+        )
+        plot.metric_bars(
+            os.path.join(out, "metrics.png"),
+            {scenario.name: ev.metrics},
+            metrics=("mota", "idf1", "precision", "recall", "f1", "bbor"),
+        )
+        timings["plot"] = time.perf_counter() - t0
+        written += ["bev.png", "range_doppler.png", "demo.gif", "metrics.png"]
+    total = time.perf_counter() - t_start
+    stages = ", ".join(f"{k} {v:.1f} s" for k, v in timings.items())
+    print(
+        f"\nper frame: detect {1e3 * t_detect / n:.2f} ms, cluster+track {1e3 * t_track / n:.2f} ms"
+        f" (incl. Python calls)"
+    )
+    print(f"wrote {out}/: {', '.join(written)}")
+    print(f"fmcwtrack demo: done in {total:.1f} s ({stages})")
+    return 0
