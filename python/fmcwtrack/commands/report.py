@@ -1,0 +1,283 @@
+"""fmcwtrack report: the paper's three experiments and the harder scenes, at the raw-ADC level,
+as a Markdown report with figures.
+
+Every scene is simulated into raw ADC cubes, detected, clustered and tracked with the defaults
+(``fmcwtrack.experiments.run_adc_experiment``). The ablation re-tracks the same detections with
+the Mahalanobis GNN baseline and with the weighted similarity minus each term in turn (the other
+weights renormalised), so only the association differs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import sys
+import time
+
+NAME = "report"
+HELP = "run experiments A, B, C and the harder scenes (raw ADC) and write a Markdown report"
+DESCRIPTION = __doc__
+ORDER = 50
+
+ABLATION_SCENES = ("crossing", "default", "B-pedestrian-tangential", "dense")
+
+
+def add_arguments(p):
+    p.add_argument("-o", "--out", default="report", help="output folder (default: report)")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="one seed per scene and 40 frames (a smoke run, minutes -> seconds)",
+    )
+    p.add_argument(
+        "--seeds",
+        type=int,
+        default=None,
+        metavar="N",
+        help="seeds per scene of experiment B (default: the scenario's runs, 5)",
+    )
+
+
+def _variants():
+    """(name, TrackParams) of the ablation: the default, the GNN baseline, minus each term."""
+    from ..track import WEIGHTS, TrackParams
+
+    base = TrackParams()
+    out = [
+        ("weighted similarity (default)", base),
+        ("Mahalanobis GNN baseline", dataclasses.replace(base, associator="mahalanobis_gnn")),
+    ]
+    for w in WEIGHTS:
+        rest = sum(getattr(base, x) for x in WEIGHTS if x != w)
+        if getattr(base, w) == 0.0 or rest <= 0.0:
+            continue
+        kw = {x: (0.0 if x == w else getattr(base, x) / rest) for x in WEIGHTS}
+        # Renormalised weights must sum to 1 exactly enough for the validation.
+        kw[next(x for x in WEIGHTS if x != w)] += 1.0 - sum(kw.values())
+        out.append((f"without {w.removeprefix('w_')}", dataclasses.replace(base, **kw)))
+    return out
+
+
+def _retrack(run, params):
+    """Tracks a run's detections again with other tracking parameters; returns the metrics."""
+    import numpy as np
+
+    from ..io.csv import frames_of
+    from ..metrics import evaluate
+    from ..track import Tracker
+
+    tracker = Tracker(params)
+    ego = run["ego"]
+    moving = ego.size > 0 and bool(np.any(ego["vx"] != 0) or np.any(ego["vy"] != 0))
+    parts = [
+        tracker.step(d, t, ego=ego[k] if moving else None, frame=k)
+        for k, t, d in frames_of(run["detections"])
+    ]
+    tracks = np.concatenate(parts) if parts else run["tracks"][:0]
+    return evaluate(tracks, run["truth"])
+
+
+def _md_table(header, rows) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def run(args) -> int:
+    import numpy as np
+    from tqdm import tqdm
+
+    from .. import experiments, plot, sim
+    from ..errors import FmcwtrackError
+    from ..io.atomic import atomic_write
+
+    if args.seeds is not None and not 1 <= args.seeds <= 50:
+        raise FmcwtrackError(f"--seeds must be in [1, 50], got {args.seeds}")
+    out = args.out
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise FmcwtrackError(f"{out}: exists and is not a folder")
+    os.makedirs(out, exist_ok=True)
+    t_start = time.perf_counter()
+    frames = 40 if args.quick else None
+
+    jobs = []  # (scenario name, seed)
+    for name in ["A", *sim.expand("B"), "C", "crossing", "dense", "default"]:
+        scen = sim.load_scenario(name)
+        seeds = list(scen.runs) if getattr(scen, "runs", None) else [scen.seed]
+        if name.startswith("B-") and args.seeds is not None:
+            seeds = [seeds[i % len(seeds)] + 100 * (i // len(seeds)) for i in range(args.seeds)]
+        if args.quick:
+            seeds = seeds[:1]
+        jobs += [(name, s) for s in seeds]
+
+    runs = []
+    bar = tqdm(jobs, desc="report", unit="run", file=sys.stderr, disable=not sys.stderr.isatty())
+    for name, seed in bar:
+        bar.set_postfix_str(f"{name} seed {seed}")
+        runs.append(experiments.run_adc_experiment(name, seed=seed, frames=frames))
+    t_runs = time.perf_counter() - t_start
+
+    # The paper's table.
+    table = experiments.paper_table(runs)
+    paper_md = experiments.format_paper_table(table)
+
+    # Ablation on the same detections.
+    variants = _variants()
+    abl_runs = [r for r in runs if r["scenario"] in ABLATION_SCENES]
+    seen, abl_first = set(), []
+    for r in abl_runs:  # one run (the first seed) per scene keeps it quick
+        if r["scenario"] not in seen:
+            seen.add(r["scenario"])
+            abl_first.append(r)
+    ablation = {}
+    for vname, params in variants:
+        ablation[vname] = {r["scenario"]: _retrack(r, params) for r in abl_first}
+    abl_rows = []
+    for vname, per_scene in ablation.items():
+        cells = [vname]
+        for r in abl_first:
+            m = per_scene[r["scenario"]]
+            cells.append(f"{m['idf1']:.3f} / {m['mota']:.3f} / {m['id_switches']}")
+        abl_rows.append(cells)
+    abl_md = _md_table(
+        ["association", *[f"{r['scenario']} IDF1 / MOTA / IDSW" for r in abl_first]], abl_rows
+    )
+
+    # Figures.
+    figs = {}
+    show = next((r for r in runs if r["scenario"] == "crossing"), runs[0])
+    figs["bev"] = plot.bev_png(
+        os.path.join(out, "bev_crossing.png"),
+        show["detections"],
+        show["tracks"],
+        show["truth"],
+        title="crossing: detections, tracks and truth (raw-ADC chain)",
+    )
+    c_run = next((r for r in runs if r["scenario"] == "C"), None)
+    if c_run is not None:
+        figs["bev_c"] = plot.bev_png(
+            os.path.join(out, "bev_C_world.png"),
+            None,
+            c_run["tracks"],
+            c_run["truth"],
+            world=True,
+            title="C: tracks and truth in the world frame",
+        )
+    figs["gif"] = plot.animate_bev(
+        os.path.join(out, "crossing.gif"),
+        show["detections"],
+        show["tracks"],
+        show["truth"],
+        step=4,
+        title="crossing",
+    )
+    # A range-Doppler map of one frame of the default scene, with its CFAR detections.
+    from ..detect import Detector
+    from ..sim.adc import synthesize_cube
+
+    res = sim.simulate_points(sim.load_scenario("default"))
+    k = res.num_frames // 2
+    sc = res.frame_scatterers(k)
+    cube = synthesize_cube(
+        res.scenario.radar,
+        {f: sc[f] for f in ("range", "velocity", "azimuth", "amplitude")},
+        res.adc_noise_std,
+        np.random.default_rng(1),
+    )
+    det = Detector(res.scenario.radar)
+    d = det.process(cube)
+    figs["rd"] = plot.range_doppler_png(
+        os.path.join(out, "range_doppler.png"),
+        det.range_doppler_map(),
+        res.scenario.radar,
+        d,
+        title=f"default scene, frame {k}",
+        max_range_m=35.0,
+    )
+    bars = {
+        f"{t['class']} {t['direction']}".strip(): {
+            "f1": t["f1"] or 0.0,
+            "mota": t["mota"] or 0.0,
+            "idf1": t["idf1"] or 0.0,
+            "bbor": t["bbor"] or 0.0,
+        }
+        for t in table
+    }
+    figs["bars"] = plot.metric_bars(
+        os.path.join(out, "metrics.png"),
+        bars,
+        title="raw-ADC chain: metrics per scene (mean over seeds)",
+    )
+    abl_bars = {v: {f"{s} idf1": m["idf1"] for s, m in per.items()} for v, per in ablation.items()}
+    figs["ablation"] = plot.metric_bars(
+        os.path.join(out, "ablation.png"),
+        abl_bars,
+        metrics=tuple(f"{r['scenario']} idf1" for r in abl_first),
+        title="ablation: IDF1",
+    )
+
+    elapsed = time.perf_counter() - t_start
+    per_frame = np.mean([r["timings"]["per_frame_ms"] for r in runs])
+    md = [
+        "# fmcwtrack report",
+        "",
+        f"{len(runs)} runs ({'quick: 1 seed, 40 frames' if args.quick else 'all seeds'}), "
+        f"raw-ADC level, default parameters; {elapsed:.0f} s on this machine "
+        f"(chain: {per_frame:.1f} ms per frame, synthesis included).",
+        "",
+        "## The paper's table",
+        "",
+        "Experiment B rows score the moving target (moving tracks against moving truth); the other "
+        "rows score every object. Gate 2 m. The paper gives per-class figures only as a chart "
+        "(its Fig. 5).",
+        "",
+        paper_md,
+        "",
+        "![metrics](metrics.png)",
+        "",
+        "## Ablation: the association",
+        "",
+        "The same detections re-tracked; only the association changes.",
+        "",
+        abl_md,
+        "",
+        "![ablation](ablation.png)",
+        "",
+        "## Figures",
+        "",
+        "![bird's-eye view](bev_crossing.png)",
+        "",
+        "![range-Doppler](range_doppler.png)",
+        "",
+        *(["![C in the world frame](bev_C_world.png)", ""] if "bev_c" in figs else []),
+        "![animation](crossing.gif)",
+        "",
+    ]
+    with atomic_write(os.path.join(out, "report.md")) as f:
+        f.write("\n".join(md))
+    summary = {
+        "paper_table": table,
+        "ablation": ablation,
+        "runs": [
+            {
+                "scenario": r["scenario"],
+                "seed": r["seed"],
+                "metrics": r["metrics"],
+                "metrics_moving": r["metrics_moving"],
+                "timings": r["timings"],
+            }
+            for r in runs
+        ],
+        "elapsed_s": elapsed,
+    }
+    with atomic_write(os.path.join(out, "report.json")) as f:
+        json.dump(summary, f, indent=2, default=float)
+    print(paper_md)
+    print()
+    print(abl_md)
+    print(
+        f"\nfmcwtrack report: {len(runs)} runs in {t_runs:.0f} s, total {elapsed:.0f} s -> "
+        f"{out}/report.md"
+    )
+    return 0
