@@ -214,6 +214,7 @@ void register_detect(py::module_& m) {
   FT_FIELD(tdm_compensation, tdm_compensation);
   FT_FIELD(min_range_m, min_range_m);
   FT_FIELD(max_range_m, max_range_m);
+  FT_FIELD(min_snr_db, min_snr_db);
 #undef FT_FIELD
 
   py::class_<DetectorCapacity>(m, "DetectorCapacity", "Per-frame capacities of the detector.")

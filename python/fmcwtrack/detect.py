@@ -50,6 +50,7 @@ _PARAM_NAMES = (
     "tdm_compensation",
     "min_range_m",
     "max_range_m",
+    "min_snr_db",
 )
 _CAPACITY_NAMES = ("max_peaks", "max_detections")
 

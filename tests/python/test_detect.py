@@ -229,6 +229,7 @@ def test_cfar_is_scale_invariant(scale, seed, kind, mode):
 
 def test_cfar_doppler_wraps_and_range_does_not():
     kw = dict(
+        cfar_type="ca",  # the masking below is CA behaviour (SO, the default, keeps the weak cell)
         cfar_window_range=4,
         cfar_guard_range=1,
         cfar_window_doppler=4,
@@ -259,7 +260,7 @@ def test_cfar_doppler_wraps_and_range_does_not():
 
 
 def test_pooling_keeps_one_peak_per_neighbourhood(radar):
-    det = Detector(radar, dict(pool_range=1, pool_doppler=1))
+    det = Detector(radar, dict(pool_range=1, pool_doppler=1, min_snr_db=0.0))
     cube = cube_for(radar, FOUR, seed=8)
     unpooled = det.process(cube)
     pooled = Detector(radar).process(cube)

@@ -18,6 +18,8 @@ Status validate_detector_params(const DetectorParams& p, const RadarConfig& rada
     return Status::invalid("max_range_m", "must be >= 0 (0 = no limit)");
   if (p.angle.capon_doppler_span < 0 || 2 * p.angle.capon_doppler_span + 1 > radar.loops_per_frame)
     return Status::invalid("capon_doppler_span", "must be in [0, (loops_per_frame - 1) / 2]");
+  if (!(p.min_snr_db >= 0.0) || !(p.min_snr_db <= 100.0))
+    return Status::invalid("min_snr_db", "must be in [0, 100] dB");
   if (p.max_range_m > 0.0 && p.max_range_m <= p.min_range_m)
     return Status::invalid("max_range_m", "must be larger than min_range_m");
   return Status::ok();
@@ -53,6 +55,8 @@ Status Detector::configure(const RadarConfig& radar, const DetectorParams& param
       params.max_range_m > 0.0
           ? std::min(s.samples - 1, static_cast<int>(std::floor(params.max_range_m / range_res_)))
           : s.samples - 1;
+  min_snr_ratio_ =
+      params.min_snr_db > 0.0 ? static_cast<float>(std::pow(10.0, params.min_snr_db / 10.0)) : 0.0f;
   configured_ = true;
   return Status::ok();
 }
@@ -168,8 +172,9 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
     const std::uint8_t* hrow = hit_.data() + static_cast<std::size_t>(k) * L;
     for (int d = 0; d < L; ++d) {
       if (!hrow[d] || !is_pooled_peak(power, N, L, k, d, params_.pooling)) continue;
-      ++npeaks;
       const std::size_t idx = static_cast<std::size_t>(k) * L + static_cast<std::size_t>(d);
+      if (power[idx] < min_snr_ratio_ * noise_[idx]) continue;
+      ++npeaks;
       Peak p{power[idx], noise_[idx], k, d};
       if (peaks_.size() < cap) {
         peaks_.push_back(p);

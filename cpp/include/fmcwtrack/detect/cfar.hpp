@@ -39,7 +39,7 @@ const char* cfar_mode_name(CfarMode m);
 const char* cfar_threshold_name(CfarThreshold t);
 
 struct CfarParams {
-  CfarType cfar_type = CfarType::kCa;
+  CfarType cfar_type = CfarType::kSo;  // smallest-of: extended targets and neighbours (docs)
   CfarMode cfar_mode = CfarMode::kCross;
   int cfar_window_range = 10;   // half window along range, guard cells included [bins]
   int cfar_guard_range = 2;     // guard cells each side along range [bins]

@@ -29,6 +29,11 @@ struct DetectorParams {
   bool tdm_compensation = true;  // TDM-MIMO Doppler phase compensation (step 7)
   double min_range_m = 0.0;      // detections nearer than this are dropped [m]
   double max_range_m = 0.0;      // and farther than this (0 = no limit) [m]
+  // A pooled peak must also be this far above its CFAR noise estimate. It removes the weak
+  // range/Doppler sidelobe ridges of strong targets that smallest-of CFAR lets through (they sit
+  // 40+ dB below the target, a few dB above the noise) and matches the point simulator's
+  // detection knee (Pd 50 % at 12 dB). 0 = off [dB]
+  double min_snr_db = 9.0;
 };
 
 struct DetectorCapacity {
@@ -84,6 +89,7 @@ class Detector {
   std::vector<std::uint8_t> cov_ready_;  // per range bin, this frame
   double range_res_ = 0.0, vel_res_ = 0.0;
   int min_bin_ = 0, max_bin_ = 0;
+  float min_snr_ratio_ = 0.0f;  // 10^(min_snr_db / 10)
   bool configured_ = false;
 };
 

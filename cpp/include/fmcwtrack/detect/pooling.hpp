@@ -11,8 +11,8 @@
 namespace fmcwtrack {
 
 struct PoolingParams {
-  int pool_range = 5;    // neighbourhood size along range [bins, odd, >= 1]
-  int pool_doppler = 5;  // neighbourhood size along Doppler [bins, odd, >= 1]
+  int pool_range = 3;    // neighbourhood size along range [bins, odd, >= 1]
+  int pool_doppler = 3;  // neighbourhood size along Doppler [bins, odd, >= 1]
 };
 
 Status validate_pooling_params(const PoolingParams& p, int range_bins, int doppler_bins);
