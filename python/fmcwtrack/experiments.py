@@ -91,12 +91,17 @@ def _evaluate_all(tracks, truth) -> tuple[dict, dict]:
 
 
 def _track_frames(tracker, frames, result, timings):
-    """Steps the tracker over (frame, time, detections) and collects the tracks."""
+    """Steps the tracker over (frame, time, detections) and collects the tracks. The ego motion
+    is passed only when the radar moves (scenario C): a static radar stays on the plain tracker
+    path (with ego motion given, the tracker runs its ego-motion pipeline, docs/ego.md)."""
     ego = result.ego
+    moving = ego.size > 0 and bool(
+        np.any(ego["vx"] != 0.0) or np.any(ego["vy"] != 0.0) or np.any(ego["yaw_rate"] != 0.0)
+    )
     parts = []
     for k, t, dets in frames:
         t0 = _time.perf_counter()
-        tr = tracker.step(dets, t, ego=ego[k] if k < len(ego) else None, frame=k)
+        tr = tracker.step(dets, t, ego=ego[k] if moving and k < len(ego) else None, frame=k)
         timings["track_s"] += _time.perf_counter() - t0
         parts.append(tr)
     return parts

@@ -74,7 +74,7 @@ def test_points_run_tracks_the_simulated_detections():
     np.testing.assert_array_equal(r["detections"], res.detections)
     tr = fmcwtrack.Tracker()
     parts = [
-        tr.step(res.frame_detections(k), k * res.scenario.radar.frame_period_s, res.ego[k], k)
+        tr.step(res.frame_detections(k), k * res.scenario.radar.frame_period_s, None, k)
         for k in range(30)
     ]
     np.testing.assert_array_equal(np.concatenate(parts), r["tracks"])
