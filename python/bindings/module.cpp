@@ -26,6 +26,7 @@ void register_config(py::module_& m);
 void register_io(py::module_& m);
 void register_detect(py::module_& m);
 void register_cluster(py::module_& m);
+void register_ego(py::module_& m);
 void register_track(py::module_& m);
 
 }  // namespace fmcwtrack::bindings
@@ -46,5 +47,6 @@ PYBIND11_MODULE(_core, m) {
   fb::register_io(m);
   fb::register_detect(m);
   fb::register_cluster(m);
+  fb::register_ego(m);
   fb::register_track(m);
 }
