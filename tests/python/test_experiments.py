@@ -86,10 +86,10 @@ def test_parameters_and_associator_reach_the_stages():
     base = E.run_points_experiment("crossing", seed=1, frames=30)
     gnn = E.run_points_experiment("crossing", seed=1, frames=30, associator="mahalanobis_gnn")
     assert gnn["tracks"].size > 0 and base["tracks"].size > 0
-    loose = E.run_points_experiment(
-        "crossing", seed=1, frames=30, cluster_params={"min_strong_cluster_size": 1}
+    strict = E.run_points_experiment(
+        "crossing", seed=1, frames=30, cluster_params={"min_strong_cluster_size": 4}
     )
-    assert not np.array_equal(loose["tracks"], base["tracks"])
+    assert not np.array_equal(strict["tracks"], base["tracks"])
     one = E.run_adc_experiment(
         "default", seed=2, frames=2, detect_params={"pool_range": 1, "pool_doppler": 1}
     )
