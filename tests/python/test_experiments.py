@@ -155,10 +155,11 @@ def test_paper_table_groups_runs_and_shows_the_papers_figures():
 
 
 @pytest.mark.slow
-def test_bicycle_tangential_keeps_its_measured_f1_on_one_seed():
-    # The level reached with the library defaults (0.837 measured on seed 1, docs/experiments.md),
-    # not issue 7's goal of 0.90: a regression guard for the whole raw-ADC chain.
-    r = E.run_adc_experiment("B-bicycle-tangential", seed=1)
+def test_pedestrian_tangential_keeps_its_measured_f1_on_one_seed():
+    # The level reached with the library defaults (0.853 measured on seed 1 after the `tune`
+    # merge, docs/experiments.md; issue 7's goal of 0.85 is met on this seed, not on every seed):
+    # a regression guard for the whole raw-ADC chain.
+    r = E.run_adc_experiment("B-pedestrian-tangential", seed=1)
     m = r["metrics_moving"]
-    assert m["f1"] >= 0.75, m
+    assert m["f1"] >= 0.80, m
     assert m["cme"] is not None and m["cme"] < 1.0 and not math.isnan(m["cme"])
