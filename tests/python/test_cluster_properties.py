@@ -122,8 +122,11 @@ def test_permutation_changes_labels_not_partition(p, params, data):
     b, fb = fmcwtrack.cluster(p[perm], params)
     _same_partition(a[perm], b)
     # The same clusters, so the same multiset of features (up to float summation order).
-    order_a = np.lexsort((fa["py"], fa["px"], fa["count"]))
-    order_b = np.lexsort((fb["py"], fb["px"], fb["count"]))
+    # Sort by every compared field: clusters can tie on (count, px, py) (duplicate positions
+    # split by the velocity gate) and still differ in their boxes.
+    keys = ("by_max", "by_min", "bx_max", "bx_min", "py", "px", "count")
+    order_a = np.lexsort(tuple(fa[k] for k in keys))
+    order_b = np.lexsort(tuple(fb[k] for k in keys))
     for name in ("count", "bx_min", "bx_max", "by_min", "by_max"):
         np.testing.assert_array_equal(fa[name][order_a], fb[name][order_b])
 
