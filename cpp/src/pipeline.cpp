@@ -23,8 +23,12 @@ Status Pipeline::resize_clusterer(const ClusterCapacity& cluster_capacity) {
 Status Pipeline::step(const Plot* plots, std::size_t n, double time_s, const EgoMotion* ego,
                       TrackFrame* out) noexcept {
   if (!configured_) return Status(StatusCode::kNotConfigured, "pipeline", "configure() first");
-  FMCWTRACK_RETURN_IF_ERROR(clusterer_.process(plots, n, &cluster_frame_));
+  {
+    ScopedStageTimer t(clock_, timings_, StageId::kCluster);
+    FMCWTRACK_RETURN_IF_ERROR(clusterer_.process(plots, n, &cluster_frame_));
+  }
   const BoundedVector<ClusterFeatures>& f = cluster_frame_.features;
+  ScopedStageTimer t(clock_, timings_, StageId::kTracking);
   return tracker_.step(f.data(), f.size(), time_s, ego, out);
 }
 

@@ -7,6 +7,7 @@
 
 #include "fmcwtrack/cluster/dbscan.hpp"
 #include "fmcwtrack/cluster/plot.hpp"
+#include "fmcwtrack/core/stage_timing.hpp"
 #include "fmcwtrack/core/status.hpp"
 #include "fmcwtrack/track/tracker.hpp"
 
@@ -27,6 +28,14 @@ class Pipeline {
   Status step(const Plot* plots, std::size_t n, double time_s, const EgoMotion* ego,
               TrackFrame* out) noexcept;
 
+  // Optional timing (off by default): step() adds the ticks of Clusterer::process (kCluster)
+  // and Tracker::step (kTracking) to *timings. A null timings or a clock without a tick source
+  // switches it off.
+  void set_timing(const StageClock& clock, StageTimings* timings) noexcept {
+    clock_ = clock;
+    timings_ = timings;
+  }
+
   const ClusterFrame& clusters() const noexcept { return cluster_frame_; }
   Tracker& tracker() noexcept { return tracker_; }
   const Tracker& tracker() const noexcept { return tracker_; }
@@ -37,6 +46,8 @@ class Pipeline {
   ClusterFrame cluster_frame_;
   Tracker tracker_;
   bool configured_ = false;
+  StageClock clock_;
+  StageTimings* timings_ = nullptr;
 };
 
 }  // namespace fmcwtrack

@@ -120,10 +120,10 @@ bool GridIndex::build_dense(const Plot* points, std::size_t n, double inv) noexc
 }
 
 std::uint32_t GridIndex::find_or_insert(std::uint64_t key) noexcept {
-  std::uint64_t slot = mix(key) & table_mask_;
+  auto slot = static_cast<std::size_t>(mix(key) & table_mask_);  // < table size
   while (slot_stamp_[slot] == stamp_) {
     if (slot_key_[slot] == key) return slot_cell_[slot];
-    slot = (slot + 1) & table_mask_;
+    slot = static_cast<std::size_t>((slot + 1) & table_mask_);
   }
   const auto cell = static_cast<std::uint32_t>(num_hashed_cells_++);
   slot_stamp_[slot] = stamp_;
@@ -135,10 +135,10 @@ std::uint32_t GridIndex::find_or_insert(std::uint64_t key) noexcept {
 }
 
 std::int64_t GridIndex::find(std::uint64_t key) const noexcept {
-  std::uint64_t slot = mix(key) & table_mask_;
+  auto slot = static_cast<std::size_t>(mix(key) & table_mask_);  // < table size
   while (slot_stamp_[slot] == stamp_) {
     if (slot_key_[slot] == key) return slot_cell_[slot];
-    slot = (slot + 1) & table_mask_;
+    slot = static_cast<std::size_t>((slot + 1) & table_mask_);
   }
   return -1;
 }

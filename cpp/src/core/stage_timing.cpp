@@ -26,6 +26,10 @@ const char* stage_name(StageId id) noexcept {
       return "update";
     case StageId::kManage:
       return "manage";
+    case StageId::kDetection:
+      return "detection";
+    case StageId::kTracking:
+      return "tracking";
     case StageId::kCount:
       break;
   }
