@@ -51,3 +51,6 @@ endif()
 # Cross-architecture float comparison (tools/cross compares x86-64 with aarch64 under qemu).
 add_executable(fp_probe determinism/fp_probe.cpp)
 target_link_libraries(fp_probe PRIVATE fmcwtrack_core fmcwtrack_flags)
+
+# The C API test program (tests/c), registered with ctest.
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../c ${CMAKE_CURRENT_BINARY_DIR}/c)
