@@ -8,8 +8,9 @@
 //   frame: wait for the ADC frame (DMA into g_raw), decode, run the chain, publish; no allocation
 //          can happen here (runtime.cpp traps it).
 //
-// Adding a stage: include its header, add a `static Stage g_stage;`, configure it in init()
-// before seal_heap(), call its process()/step() in process_frame(), and publish its result.
+// The chain is fmcwtrack::RadarPipeline (detection -> clustering -> tracking): one static object,
+// configured in init() from the parsed radar and the firmware's capacities, then one process()
+// call per frame on the decoded cube. Its tracks are copied into a static report.
 #include <complex>
 #include <cstddef>
 #include <cstdint>
@@ -20,6 +21,7 @@
 #include "fmcwtrack/core/stage_timing.hpp"
 #include "fmcwtrack/core/status.hpp"
 #include "fmcwtrack/io/dca1000.hpp"
+#include "fmcwtrack/radar_pipeline.hpp"
 #include "runtime.hpp"
 
 namespace {
@@ -31,6 +33,11 @@ constexpr int kMaxChirps = 64;
 constexpr int kMaxRx = 4;
 constexpr std::size_t kCubeCount = std::size_t{kMaxSamples} * kMaxChirps * kMaxRx;
 constexpr std::size_t kRawCount = 2 * kCubeCount;  // int16 I and Q per complex sample
+// Capacities of the chain (working memory: docs/ecu.md, "firmware profile").
+constexpr std::size_t kMaxPeaks = 128;
+constexpr std::size_t kMaxDetections = 64;
+constexpr std::size_t kMaxClusters = 16;
+constexpr std::size_t kMaxTracks = 16;
 
 // The radar configuration as shipped in flash (TI mmWave CLI format).
 constexpr char kRadarCfg[] =
@@ -51,12 +58,18 @@ alignas(32) std::complex<float> g_cube[kCubeCount];
 
 fmcwtrack::RadarConfig g_radar;
 fmcwtrack::CubeShape g_shape;
+fmcwtrack::RadarPipeline g_chain;  // its buffers come from the init arena (runtime.cpp)
+fmcwtrack::TrackFrame g_tracks;
 
 // Per-frame results the rest of the ECU reads (a real firmware hands them to its bus stack).
 struct FrameReport {
   std::uint32_t frame = 0;
   std::uint32_t status = 0;  // fmcwtrack::StatusCode of the frame
   float first_sample_re = 0.0f;
+  std::uint32_t detections = 0;
+  std::uint32_t clusters = 0;
+  std::uint32_t num_tracks = 0;
+  fmcwtrack::TrackRecord tracks[kMaxTracks];
   fmcwtrack::StageTimings timings;
 };
 volatile std::uint32_t g_frames_done = 0;
@@ -94,8 +107,17 @@ fmcwtrack::Status init() {
     return fmcwtrack::Status(fmcwtrack::StatusCode::kCapacityExceeded, "radar_cfg",
                              "the radar configuration exceeds the firmware's buffers");
   g_shape = fmcwtrack::cube_shape(g_radar);
-  // Configure the chain here (integrator): detector, clusterer, tracker, each with kClock in its
-  // config so that their stats carry per-stage cycle counts.
+  fmcwtrack::RadarPipelineConfig chain;
+  chain.radar = g_radar;
+  chain.detect_capacity.max_peaks = kMaxPeaks;
+  chain.detect_capacity.max_detections = kMaxDetections;
+  chain.cluster_capacity.max_plots = kMaxDetections;
+  chain.cluster_capacity.max_clusters = kMaxClusters;
+  chain.track_capacity.max_clusters = kMaxClusters;
+  chain.track_capacity.max_tracks = kMaxTracks;
+  chain.clock = kClock;  // per-stage cycle counts in every report
+  FMCWTRACK_RETURN_IF_ERROR(g_chain.configure(chain));
+  g_chain.make_frame(&g_tracks);
   firmware::seal_heap();
   return fmcwtrack::Status::ok();
 }
@@ -108,8 +130,20 @@ void process_frame() noexcept {
     status = fmcwtrack::decode_dca1000_frame(g_raw, kRawCount, g_shape, g_radar.iq_swap, g_cube,
                                              kCubeCount);
   }
-  // The chain runs here on g_cube: detect -> cluster -> track (integrator).
+  const double time_s = g_frames_done * g_radar.frame_period_s;  // or the frame's hardware stamp
+  if (status.is_ok())
+    status = g_chain.process(g_cube, g_chain.cube_size(), time_s, nullptr, &g_tracks);
+  const fmcwtrack::StageTimings& chain = g_chain.timings();
+  for (std::size_t i = 0; i < fmcwtrack::kNumStages; ++i) {
+    timings.ticks[i] += chain.ticks[i];
+    timings.calls[i] += chain.calls[i];
+  }
   g_report.frame = g_frames_done;
+  g_report.detections = g_chain.stats().detection.detections;
+  g_report.clusters = static_cast<std::uint32_t>(g_chain.stats().cluster.clusters);
+  const std::size_t n = status.is_ok() ? g_tracks.tracks.size() : 0;
+  g_report.num_tracks = static_cast<std::uint32_t>(n);
+  for (std::size_t i = 0; i < n && i < kMaxTracks; ++i) g_report.tracks[i] = g_tracks.tracks[i];
   g_report.status = static_cast<std::uint32_t>(status.code());
   g_report.first_sample_re = g_cube[0].real();
   g_report.timings = timings;

@@ -6,7 +6,7 @@
 namespace firmware {
 
 // Storage for every configure() of the chain (the stages' sized-once buffers).
-inline constexpr std::size_t kArenaBytes = 64 * 1024;
+inline constexpr std::size_t kArenaBytes = 1024 * 1024;  // the ECU profile's chain: ~850 KiB
 // newlib's malloc heap (strtod bignums, stdio), used during init only.
 inline constexpr std::size_t kSbrkBytes = 4 * 1024;
 

@@ -173,69 +173,95 @@ TEST(Chain, SameInputGivesBitIdenticalOutput) {
   }
 }
 
-// Working memory of the default configuration (default radar and capacities), per stage, as
-// AllocationScope::bytes() over configure() (requested bytes, frees not subtracted). The numbers
-// go in docs/ecu.md; the test checks the accounting is consistent and repeatable.
-TEST(Chain, WorkingMemoryOfTheDefaultConfiguration) {
-  const RadarPipelineConfig cfg;  // defaults everywhere
-  std::size_t det_bytes = 0, frame_bytes = 0, clu_bytes = 0, trk_bytes = 0, out_bytes = 0;
+// Working memory per stage, as AllocationScope::bytes() over configure() (requested bytes, frees
+// not subtracted), for the default configuration (default radar and capacities) and for the
+// firmware example's ECU profile (examples/firmware: 128 samples, 2 TX x 32 loops, 4 RX, small
+// capacities). The numbers go in docs/ecu.md; the test checks the accounting is consistent.
+struct Memory {
+  std::size_t detector = 0, detection_frame = 0, plots = 0, clusterer = 0, tracker = 0, chain = 0,
+              track_frame = 0;
+};
+
+Memory measure(const RadarPipelineConfig& cfg) {
+  Memory m;
+  {  // FFTW's first plans in a process allocate its planner state: not counted per stage.
+    fmcwtrack::Detector warm;
+    EXPECT_TRUE(warm.configure(cfg.radar, cfg.detect, cfg.detect_capacity).is_ok());
+  }
   {
     fmcwtrack::Detector det;
     fmcwtrack::DetectionFrame frame;
     {
       fmcwtrack::test::AllocationScope s;
-      ASSERT_TRUE(det.configure(cfg.radar, cfg.detect, cfg.detect_capacity).is_ok());
-      det_bytes = s.bytes();
+      EXPECT_TRUE(det.configure(cfg.radar, cfg.detect, cfg.detect_capacity).is_ok());
+      m.detector = s.bytes();
     }
     fmcwtrack::test::AllocationScope s;
     det.make_frame(&frame);
-    frame_bytes = s.bytes();
+    m.detection_frame = s.bytes();
   }
   {
     fmcwtrack::Clusterer c;
     fmcwtrack::ClusterFrame frame;
     fmcwtrack::test::AllocationScope s;
-    ASSERT_TRUE(c.configure(cfg.cluster_capacity, cfg.cluster).is_ok());
+    EXPECT_TRUE(c.configure(cfg.cluster_capacity, cfg.cluster).is_ok());
     frame.reserve(cfg.cluster_capacity);
-    clu_bytes = s.bytes();
+    m.clusterer = s.bytes();
   }
   {
     fmcwtrack::Tracker t;
     fmcwtrack::test::AllocationScope s;
-    ASSERT_TRUE(t.configure(cfg.track_capacity, cfg.track).is_ok());
-    trk_bytes = s.bytes();
+    EXPECT_TRUE(t.configure(cfg.track_capacity, cfg.track).is_ok());
+    m.tracker = s.bytes();
   }
-  std::size_t chain_bytes = 0;
+  RadarPipeline chain;
+  TrackFrame out;
   {
-    RadarPipeline chain;
-    TrackFrame out;
-    {
-      fmcwtrack::test::AllocationScope s;
-      ASSERT_TRUE(chain.configure(cfg).is_ok());
-      chain_bytes = s.bytes();
-    }
     fmcwtrack::test::AllocationScope s;
-    chain.make_frame(&out);
-    out_bytes = s.bytes();
+    EXPECT_TRUE(chain.configure(cfg).is_ok());
+    m.chain = s.bytes();
   }
-  const std::size_t plots = cfg.detect_capacity.max_detections * sizeof(fmcwtrack::Plot);
-  EXPECT_GT(det_bytes, 0u);
-  EXPECT_GT(clu_bytes, 0u);
-  EXPECT_GT(trk_bytes, 0u);
+  fmcwtrack::test::AllocationScope s;
+  chain.make_frame(&out);
+  m.track_frame = s.bytes();
+  m.plots = cfg.detect_capacity.max_detections * sizeof(fmcwtrack::Plot);
+  return m;
+}
+
+void check_and_print(const char* name, const Memory& m) {
+  EXPECT_GT(m.detector, 0u);
+  EXPECT_GT(m.clusterer, 0u);
+  EXPECT_GT(m.tracker, 0u);
   // The chain is its stages plus the detection frame and the plot buffer. With the FFTW backend
   // the planner's own allocations vary between plans made in one process (FFTW keeps what it
-  // learnt), so the detector's share is compared within 1%; with kissfft it is exact.
-  const std::size_t parts = det_bytes + frame_bytes + plots + clu_bytes + trk_bytes;
+  // learnt), so the sum is compared within 1%; with kissfft it is exact.
+  const std::size_t parts = m.detector + m.detection_frame + m.plots + m.clusterer + m.tracker;
 #if defined(FMCWTRACK_FFT_EIGEN)
-  EXPECT_EQ(chain_bytes, parts);
+  EXPECT_EQ(m.chain, parts);
 #else
-  EXPECT_NEAR(static_cast<double>(chain_bytes), static_cast<double>(parts),
+  EXPECT_NEAR(static_cast<double>(m.chain), static_cast<double>(parts),
               0.01 * static_cast<double>(parts));
 #endif
   std::printf(
-      "[chain] working memory (bytes): detector %zu, detection frame %zu, plots %zu, "
+      "[chain] working memory, %s (bytes): detector %zu, detection frame %zu, plots %zu, "
       "clusterer+frame %zu, tracker %zu, chain total %zu; track output frame %zu\n",
-      det_bytes, frame_bytes, plots, clu_bytes, trk_bytes, chain_bytes, out_bytes);
+      name, m.detector, m.detection_frame, m.plots, m.clusterer, m.tracker, m.chain, m.track_frame);
+}
+
+TEST(Chain, WorkingMemoryOfTheDefaultConfiguration) {
+  check_and_print("default", measure(RadarPipelineConfig{}));
+}
+
+TEST(Chain, WorkingMemoryOfTheFirmwareProfile) {
+  // The same capacities as examples/firmware/main.cpp.
+  RadarPipelineConfig cfg = small_config();
+  cfg.detect_capacity.max_peaks = 128;
+  cfg.detect_capacity.max_detections = 64;
+  cfg.cluster_capacity.max_plots = 64;
+  cfg.cluster_capacity.max_clusters = 16;
+  cfg.track_capacity.max_clusters = 16;
+  cfg.track_capacity.max_tracks = 16;
+  check_and_print("firmware profile", measure(cfg));
 }
 
 std::uint64_t fake_now(void* context) noexcept {
