@@ -54,3 +54,7 @@ target_link_libraries(fp_probe PRIVATE fmcwtrack_core fmcwtrack_flags)
 
 # The C API test program (tests/c), registered with ctest.
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../c ${CMAKE_CURRENT_BINARY_DIR}/c)
+
+# The whole C++ chain over cubes from a file, for tests/python/test_determinism.py (C++ vs Python).
+add_executable(chain_dump determinism/chain_dump.cpp)
+target_link_libraries(chain_dump PRIVATE fmcwtrack_core fmcwtrack_flags)

@@ -111,12 +111,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
 
-  fmcwtrack::Clusterer c;
+  // One clusterer for the whole run (configure allocates); set_params per input.
+  static fmcwtrack::Clusterer c;
+  static fmcwtrack::ClusterFrame a, b;
   const fmcwtrack::ClusterCapacity cap{kMaxPlots, kMaxClusters};
-  if (!c.configure(cap, params).is_ok()) return 0;
-  fmcwtrack::ClusterFrame a, b;
-  a.reserve(cap);
-  b.reserve(cap);
+  if (!c.configured()) {
+    FUZZ_CHECK(c.configure(cap, fmcwtrack::ClusterParams{}).is_ok());
+    a.reserve(cap);
+    b.reserve(cap);
+  }
+  if (!c.set_params(params).is_ok()) return 0;
   const fmcwtrack::Plot* ptr = p.empty() ? nullptr : p.data();
   fmcwtrack::Plot dummy;
   if (ptr == nullptr) ptr = &dummy;  // n = 0: any valid pointer
