@@ -251,6 +251,12 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
       det.range_bin = k;
       det.doppler_bin = signed_doppler_bin(d, L);
       det.angle_bin = ap[a].bin;
+      if (!(std::isfinite(det.range_m) && std::isfinite(det.x_m) && std::isfinite(det.y_m) &&
+            std::isfinite(det.velocity_mps) && std::isfinite(det.amplitude_db) &&
+            std::isfinite(det.snr_db))) {  // huge finite samples: the power overflowed float
+        ++st.nonfinite_cells;
+        continue;
+      }
       if (!out->detections.push_back(det)) {
         full = true;
         break;

@@ -31,6 +31,7 @@ struct DetectionStats {
   std::uint32_t detections = 0;         // detections written (<= max_detections)
   std::uint32_t nonfinite_samples = 0;  // NaN/Inf input samples (replaced by 0)
   std::uint32_t capon_failures = 0;     // cells whose covariance was not positive definite
+  std::uint32_t nonfinite_cells = 0;    // detections dropped: their power overflowed float
   bool overflow = false;                // peaks or detections exceeded a capacity
 };
 
