@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import fmcwtrack
-from fmcwtrack.detect import Detector
+from fmcwtrack.cluster import ClusterParams
+from fmcwtrack.detect import Detector, DetectParams
 from fmcwtrack.sim.adc import synthesize_cube
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -44,8 +45,10 @@ def cubes(cfg) -> list[np.ndarray]:
 
 
 def python_chain(cfg, frames):
-    det = Detector(cfg)
-    tr = fmcwtrack.Tracker()
+    # The small radar's settings, as in chain_dump: pooling over 3 range bins, clusters of 1+
+    # plots within 1.5 m; everything else is the default.
+    det = Detector(cfg, DetectParams(pool_range=3))
+    tr = fmcwtrack.Tracker(cluster_params=ClusterParams(eps_m=1.5, min_pts=1))
     res = []
     for f, cube in enumerate(frames):
         d = det.process(cube)
@@ -94,12 +97,15 @@ def test_python_chain_twice_is_bit_identical():
     cfg = radar()
     frames = cubes(cfg)
     a, b = python_chain(cfg, frames), python_chain(cfg, frames)
-    n_tracks = 0
+    n_tracks = n_dets = 0
     for (da, ia, sa, ca), (db, ib, sb, cb) in zip(a, b, strict=True):
         assert same_bits(da, db) and same_bits(ia, ib)
         assert same_bits(sa, sb) and same_bits(ca.reshape(-1), cb.reshape(-1))
         n_tracks += len(ia)
-    assert n_tracks > 0  # the scenario produces tracks, so the comparison is not vacuous
+        n_dets += len(da)
+    assert (
+        n_dets > 0 and n_tracks > 0
+    )  # the scenario produces tracks, so the comparison is not vacuous
 
 
 def chain_dump() -> Path | None:
@@ -122,7 +128,7 @@ def test_cpp_and_python_chains_are_bit_identical(tmp_path):
     )
     cpp = read_dump(out)
     py = python_chain(cfg, frames)
-    confirmed = 0
+    confirmed = n_dets = 0
     for f, ((dc, ic, sc, cc), (dp, ip, sp, cp)) in enumerate(zip(cpp, py, strict=True)):
         assert len(dc) == len(dp), f"frame {f}: detections"
         for name in dp.dtype.names:
@@ -131,4 +137,5 @@ def test_cpp_and_python_chains_are_bit_identical(tmp_path):
         assert same_bits(sc, sp), f"frame {f}: track states"
         assert same_bits(cc, cp.reshape(len(ip), 64)), f"frame {f}: covariances"
         confirmed += len(ic)
-    assert confirmed > 0
+        n_dets += len(dc)
+    assert n_dets > 0 and confirmed > 0

@@ -1,4 +1,5 @@
-// chain_dump: the whole C++ chain (RadarPipeline, default parameters and capacities) over cubes
+// chain_dump: the whole C++ chain (RadarPipeline, default capacities and parameters except pooling
+// over 3 range bins and clusters of 1+ plots within 1.5 m) over cubes
 // read from a file, writing every frame's detections and tracks as raw little-endian binary, for
 // tests/python/test_determinism.py to compare bit for bit with the Python path
 // (fmcwtrack.Detector + fmcwtrack.Tracker.step).
@@ -35,6 +36,10 @@ int main(int argc, char** argv) {
   fmcwtrack::RadarPipelineConfig cfg;
   cfg.radar.samples_per_chirp = std::atoi(argv[1]);
   cfg.radar.loops_per_frame = std::atoi(argv[2]);
+  // Settings for a small radar's coarser plots (as tests/python/test_determinism.py uses them).
+  cfg.detect.pooling.pool_range = 3;
+  cfg.cluster.eps_m = 1.5f;
+  cfg.cluster.min_pts = 1;
   const int frames = std::atoi(argv[3]);
   const double period = std::atof(argv[4]);
   fmcwtrack::RadarPipeline chain;
