@@ -26,6 +26,8 @@ using fmcwtrack::StatusCode;
 
 static_assert(sizeof(fmcw_complex) == sizeof(fmcwtrack::cfloat), "fmcw_complex layout");
 static_assert(offsetof(fmcw_complex, im) == sizeof(float), "fmcw_complex layout");
+static_assert(sizeof(fmcw_track) == 336, "fmcw_track has no padding");
+static_assert(sizeof(fmcw_frame_stats) == 72, "fmcw_frame_stats has no padding");
 static_assert(sizeof(fmcw_track::state) == sizeof(fmcwtrack::TrackRecord::state), "state size");
 static_assert(sizeof(fmcw_track::covariance) == sizeof(fmcwtrack::TrackRecord::covariance),
               "covariance size");
@@ -274,6 +276,7 @@ fmcw_status fmcw_process(fmcw_pipeline* pipeline, const fmcw_complex* cube, size
     t.hits = r.hits;
     t.misses = r.misses;
     t.cluster = r.cluster;
+    t.reserved = 0;
   }
   *num_tracks = n;
   if (written < n)

@@ -133,6 +133,8 @@ typedef struct fmcw_track {
   int32_t hits;
   int32_t misses;
   int32_t cluster; /* cluster matched this frame, or -1 */
+  int32_t
+      reserved; /* 0; makes the size 336 bytes with no padding, so records compare with memcmp */
 } fmcw_track;
 
 /* One detection of the last frame (fmcw_get_detections). */
@@ -161,6 +163,7 @@ typedef struct fmcw_frame_stats {
   uint32_t tracks_born;
   uint32_t tracks_deleted;
   uint32_t births_dropped;  /* max_tracks reached */
+  uint32_t reserved;        /* 0; no padding before the 64-bit fields */
   uint64_t ticks_detection; /* only with a clock (fmcw_set_clock); else 0 */
   uint64_t ticks_cluster;
   uint64_t ticks_tracking;
