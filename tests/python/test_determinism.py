@@ -1,7 +1,8 @@
 """Determinism of the whole chain: the same cubes give bit-identical detections and tracks across
 two Python runs, and across the Python path (fmcwtrack.Detector + fmcwtrack.Tracker.step, with the
 detection SNR as plot amplitude, as the CLI does) and the C++ RadarPipeline (the chain_dump tool
-built with the C++ tests: build/dev/tests/cpp/chain_dump, or $FMCWTRACK_CHAIN_DUMP)."""
+built with the C++ tests: build/dev or build/test-host (tools/test) tests/cpp/chain_dump, or
+$FMCWTRACK_CHAIN_DUMP)."""
 
 from __future__ import annotations
 
@@ -109,12 +110,20 @@ def test_python_chain_twice_is_bit_identical():
 
 
 def chain_dump() -> Path | None:
+    """$FMCWTRACK_CHAIN_DUMP, else the tool of the dev build or of tools/test's build."""
     env = os.environ.get("FMCWTRACK_CHAIN_DUMP")
-    p = Path(env) if env else ROOT / "build" / "dev" / "tests" / "cpp" / "chain_dump"
-    return p if p.is_file() else None
+    if env:
+        return Path(env) if Path(env).is_file() else None
+    for build in ("dev", "test-host"):
+        p = ROOT / "build" / build / "tests" / "cpp" / "chain_dump"
+        if p.is_file():
+            return p
+    return None
 
 
-@pytest.mark.skipif(chain_dump() is None, reason="chain_dump not built (tools/dev-build)")
+@pytest.mark.skipif(
+    chain_dump() is None, reason="chain_dump not built (tools/dev-build or tools/test)"
+)
 def test_cpp_and_python_chains_are_bit_identical(tmp_path):
     cfg = radar()
     frames = cubes(cfg)
