@@ -65,9 +65,18 @@ RadarPipelineConfig small_config() {
   return cfg;
 }
 
+// The frame's cube: the scatterers without noise, plus a window of one precomputed noise frame
+// (std 0.05) at a frame-dependent offset, so that the 1,000 frames stay cheap under emulation
+// (qemu runs libm slowly) and still differ in their noise.
 void cube_at(const RadarPipelineConfig& cfg, int f, std::vector<std::complex<float>>* cube) {
-  fmcwtrack::test::synthesize_cube(cfg.radar, scene(f), 0.05, static_cast<std::uint64_t>(f) + 1,
-                                   cube);
+  static std::vector<std::complex<float>> noise;
+  fmcwtrack::test::synthesize_cube(cfg.radar, scene(f), 0.0, 0, cube);
+  if (noise.size() != cube->size()) {
+    std::vector<Scatterer> none;
+    fmcwtrack::test::synthesize_cube(cfg.radar, none, 0.05, 1, &noise);
+  }
+  const std::size_t n = cube->size(), offset = (static_cast<std::size_t>(f) * 7919u) % n;
+  for (std::size_t i = 0; i < n; ++i) (*cube)[i] += noise[(i + offset) % n];
 }
 
 bool same_bits(const TrackFrame& a, const TrackFrame& b) {
