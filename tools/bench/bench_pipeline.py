@@ -423,12 +423,24 @@ def pipeline_row(quick):
     det = fmcwtrack.Detector(cfg)
     tr = fmcwtrack.Tracker()
 
+    split = {"detect": [], "schema": [], "track": []}  # where the time goes, per frame
+
     def ours(k):
+        t0 = time.perf_counter()
         d = det.process(cubes[k])
-        tr.step(to_detections_schema(d, k, k * dt), k * dt)
+        t1 = time.perf_counter()
+        rows = to_detections_schema(d, k, k * dt)
+        t2 = time.perf_counter()
+        tr.step(rows, k * dt)
+        t3 = time.perf_counter()
+        for name, a, b in (("detect", t0, t1), ("schema", t1, t2), ("track", t2, t3)):
+            split[name].append((b - a) * 1e3)
 
     ours(0)
+    for v in split.values():
+        v.clear()
     t_ours = per_frame(lambda k: ours(k + 1), n_frames)
+    breakdown = ", ".join(f"{n} {statistics.median(v):.3f}" for n, v in split.items())
     notes = []
     try:
         chain, chain_name = openradar_chain()
@@ -462,7 +474,10 @@ def pipeline_row(quick):
         t_ref,
         goal="<= 2 ms and ratio >= 30",
         met=t_ours["median_ms"] <= 2.0 and ratio >= 30,
-        note="; ".join([f"{len(tr.last['id'])} live tracks (ours)"] + notes),
+        note="; ".join(
+            [f"{len(tr.last['id'])} live tracks (ours); ours split (median ms): {breakdown}"]
+            + notes
+        ),
     )
 
 
