@@ -63,7 +63,7 @@ def _read(path, columns, kind, dtype, skip_bad_rows=False):
         missing = [c for c in columns if c not in index and c not in optional]
         if missing:
             raise FmcwtrackError(
-                f"{path}: missing column '{missing[0]}' (header has: {', '.join(header) or 'nothing'})"
+                f"{path}: missing column '{missing[0]}' (header has: {_printable(header)})"
             )
         present = [c for c in columns if c in index]
         rows = []
@@ -99,6 +99,14 @@ def _parse_row(row, present, index, dtype, path, line):
             raise FmcwtrackError(f"{path}: line {line}: column '{c}' is missing (short row)")
         values.append(_parse(row[i].strip(), dtype[c], path, line, c))
     return tuple(values)
+
+
+def _printable(header) -> str:
+    """The header names for a one-line message (control characters escaped)."""
+    text = ", ".join(header)
+    if not text:
+        return "nothing"
+    return text if text.isprintable() else text.encode("unicode_escape").decode("ascii")
 
 
 def _parse(text, dt, path, line, column):
