@@ -11,6 +11,7 @@
 #include "fmcwtrack/ego/ego_motion.hpp"
 #include "fmcwtrack/ego/ego_params.hpp"
 #include "fmcwtrack/ego/ego_pipeline.hpp"
+#include "track_arrays.hpp"
 
 namespace fmcwtrack::bindings {
 
@@ -108,31 +109,6 @@ class PyEgoPipeline {
 
  private:
   py::dict result(std::size_t n) const {
-    const TrackFrame& tf = frame_.tracks;
-    const std::size_t m = tf.tracks.size();
-    py::array_t<std::uint64_t> id(m);
-    py::array_t<std::uint8_t> status(m);
-    py::array_t<bool> moving(m);
-    py::array_t<float> state({m, std::size_t{8}});
-    py::array_t<float> cov({m, std::size_t{8}, std::size_t{8}});
-    py::array_t<float> world({m, std::size_t{2}});
-    py::array_t<float> amp(m);
-    py::array_t<std::int32_t> age(m), hits(m), misses(m), cluster(m);
-    for (std::size_t i = 0; i < m; ++i) {
-      const TrackRecord& r = tf.tracks[i];
-      id.mutable_at(i) = r.id;
-      status.mutable_at(i) = static_cast<std::uint8_t>(r.status);
-      moving.mutable_at(i) = r.moving;
-      std::memcpy(state.mutable_data(i, 0), r.state, sizeof(r.state));
-      std::memcpy(cov.mutable_data(i, 0, 0), r.covariance, sizeof(r.covariance));
-      world.mutable_at(i, 0) = r.world_x_m;
-      world.mutable_at(i, 1) = r.world_y_m;
-      amp.mutable_at(i) = r.amplitude_db;
-      age.mutable_at(i) = r.age;
-      hits.mutable_at(i) = r.hits;
-      misses.mutable_at(i) = r.misses;
-      cluster.mutable_at(i) = r.cluster;
-    }
     py::array_t<bool> plot_moving(static_cast<py::ssize_t>(n));
     py::array_t<std::int32_t> labels(static_cast<py::ssize_t>(n));
     py::array_t<double> vc(static_cast<py::ssize_t>(n));
@@ -153,18 +129,7 @@ class PyEgoPipeline {
     ego["unreliable"] = ef.fit.unreliable();
     ego["pose"] = py::make_tuple(ef.pose.x_m, ef.pose.y_m, ef.pose.yaw_rad);
     ego["moving_plots"] = ef.separation.moving;
-    py::dict d;
-    d["id"] = id;
-    d["status"] = status;
-    d["moving"] = moving;
-    d["state"] = state;
-    d["covariance"] = cov;
-    d["world"] = world;
-    d["amplitude"] = amp;
-    d["age"] = age;
-    d["hits"] = hits;
-    d["misses"] = misses;
-    d["cluster"] = cluster;
+    py::dict d = track_arrays(frame_.tracks);
     d["plot_moving"] = plot_moving;
     d["labels"] = labels;
     d["compensated_velocity"] = vc;

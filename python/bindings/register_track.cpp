@@ -12,8 +12,49 @@
 #include "fmcwtrack/pipeline.hpp"
 #include "fmcwtrack/track/assignment.hpp"
 #include "fmcwtrack/track/tracker.hpp"
+#include "track_arrays.hpp"
 
 namespace fmcwtrack::bindings {
+
+py::dict track_arrays(const TrackFrame& frame) {
+  const std::size_t m = frame.tracks.size();
+  py::array_t<std::uint64_t> id(m);
+  py::array_t<std::uint8_t> status(m);
+  py::array_t<bool> moving(m);
+  py::array_t<float> state({m, std::size_t{8}});
+  py::array_t<float> cov({m, std::size_t{8}, std::size_t{8}});
+  py::array_t<float> world({m, std::size_t{2}});
+  py::array_t<float> amp(m);
+  py::array_t<std::int32_t> age(m), hits(m), misses(m), cluster(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    const TrackRecord& r = frame.tracks[i];
+    id.mutable_at(i) = r.id;
+    status.mutable_at(i) = static_cast<std::uint8_t>(r.status);
+    moving.mutable_at(i) = r.moving;
+    std::memcpy(state.mutable_data(i, 0), r.state, sizeof(r.state));
+    std::memcpy(cov.mutable_data(i, 0, 0), r.covariance, sizeof(r.covariance));
+    world.mutable_at(i, 0) = r.world_x_m;
+    world.mutable_at(i, 1) = r.world_y_m;
+    amp.mutable_at(i) = r.amplitude_db;
+    age.mutable_at(i) = r.age;
+    hits.mutable_at(i) = r.hits;
+    misses.mutable_at(i) = r.misses;
+    cluster.mutable_at(i) = r.cluster;
+  }
+  py::dict d;
+  d["id"] = id;
+  d["status"] = status;
+  d["moving"] = moving;
+  d["state"] = state;
+  d["covariance"] = cov;
+  d["world"] = world;
+  d["amplitude"] = amp;
+  d["age"] = age;
+  d["hits"] = hits;
+  d["misses"] = misses;
+  d["cluster"] = cluster;
+  return d;
+}
 
 namespace {
 
@@ -127,30 +168,6 @@ class PyTracker {
   }
 
   py::dict result() const {
-    const std::size_t m = frame_.tracks.size();
-    py::array_t<std::uint64_t> id(m);
-    py::array_t<std::uint8_t> status(m);
-    py::array_t<bool> moving(m);
-    py::array_t<float> state({m, std::size_t{8}});
-    py::array_t<float> cov({m, std::size_t{8}, std::size_t{8}});
-    py::array_t<float> world({m, std::size_t{2}});
-    py::array_t<float> amp(m);
-    py::array_t<std::int32_t> age(m), hits(m), misses(m), cluster(m);
-    for (std::size_t i = 0; i < m; ++i) {
-      const TrackRecord& r = frame_.tracks[i];
-      id.mutable_at(i) = r.id;
-      status.mutable_at(i) = static_cast<std::uint8_t>(r.status);
-      moving.mutable_at(i) = r.moving;
-      std::memcpy(state.mutable_data(i, 0), r.state, sizeof(r.state));
-      std::memcpy(cov.mutable_data(i, 0, 0), r.covariance, sizeof(r.covariance));
-      world.mutable_at(i, 0) = r.world_x_m;
-      world.mutable_at(i, 1) = r.world_y_m;
-      amp.mutable_at(i) = r.amplitude_db;
-      age.mutable_at(i) = r.age;
-      hits.mutable_at(i) = r.hits;
-      misses.mutable_at(i) = r.misses;
-      cluster.mutable_at(i) = r.cluster;
-    }
     const TrackerStats& st = frame_.stats;
     py::dict stats;
     stats["clusters_in"] = st.clusters_in;
@@ -165,18 +182,7 @@ class PyTracker {
     stats["filter_failures"] = st.filter_failures;
     stats["fragments_merged"] = st.fragments_merged;
     stats["duplicates_removed"] = st.duplicates_removed;
-    py::dict d;
-    d["id"] = id;
-    d["status"] = status;
-    d["moving"] = moving;
-    d["state"] = state;
-    d["covariance"] = cov;
-    d["world"] = world;
-    d["amplitude"] = amp;
-    d["age"] = age;
-    d["hits"] = hits;
-    d["misses"] = misses;
-    d["cluster"] = cluster;
+    py::dict d = track_arrays(frame_);
     d["stats"] = stats;
     return d;
   }
