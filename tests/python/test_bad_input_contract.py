@@ -187,6 +187,10 @@ CASES = [
          ("nan.csv", "line 4", "column 'y'", "non-finite")),
     Case("plot", "unwritable output", ("plot", "bev", "--detections", "{d}/det.csv", "-o",
          f"{UNWRITABLE_DIR}/bev.png"), ("/sys/bev.png",)),
+    # report --------------------------------------------------------------------------------
+    Case("report", "bad parameters", ("report", "--seeds", "0", "-o", OUT), ("--seeds",)),
+    Case("report", "unwritable output", ("report", "--quick", "-o", "{d}/det.csv"),
+         ("det.csv", "not a folder")),
     # demo ----------------------------------------------------------------------------------
     Case("demo", "bad parameters", ("demo", "--frames", "0", "-o", OUT), ("--frames",)),
     Case("demo", "unwritable output", ("demo", "--frames", "1", "-o", f"{UNWRITABLE_DIR}/demo"),
@@ -305,7 +309,7 @@ def test_every_command_and_class_is_covered():
     """Every CLI command has rows; every class of the issue is somewhere in the table."""
     from fmcwtrack.cli import _load_commands
 
-    commands = {m.NAME for m in _load_commands()} - {"report", "bench"}  # may land later
+    commands = {m.NAME for m in _load_commands()}
     assert commands <= {c.command for c in CASES}
     classes = " ".join(c.bad for c in CASES)
     for word in (
