@@ -19,8 +19,11 @@ import sys
 import numpy as np
 import pytest
 
+import fmcwtrack
+
 REPO = pathlib.Path(__file__).resolve().parents[2]
-ENV = {**os.environ, "PYTHONPATH": str(REPO / "python")}
+# Subprocesses import the same fmcwtrack as this test (a dev build in python/, or installed).
+ENV = {**os.environ, "PYTHONPATH": str(pathlib.Path(fmcwtrack.__file__).resolve().parents[1])}
 # Unwritable for everybody, root included (mkstemp there gives EACCES / ENOENT).
 UNWRITABLE_DIR = "/sys"
 

@@ -18,12 +18,14 @@ import time
 import numpy as np
 import pytest
 
+import fmcwtrack
 from fmcwtrack import RadarConfig, sim
 from fmcwtrack.io import csv as csvio
 from fmcwtrack.io import read_dca1000, write_dca1000
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
-ENV = {**os.environ, "PYTHONPATH": str(REPO / "python")}
+# Subprocesses import the same fmcwtrack as this test (a dev build in python/, or installed).
+ENV = {**os.environ, "PYTHONPATH": str(pathlib.Path(fmcwtrack.__file__).resolve().parents[1])}
 
 VALIDATE = {
     "detections.csv": csvio.read_detections,

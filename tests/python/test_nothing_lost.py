@@ -13,13 +13,15 @@ import sys
 import numpy as np
 import pytest
 
+import fmcwtrack
 from fmcwtrack import sim
 from fmcwtrack.errors import FmcwtrackError
 from fmcwtrack.io import csv as csvio
 from fmcwtrack.track import Tracker
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
-ENV = {**os.environ, "PYTHONPATH": str(REPO / "python")}
+# Subprocesses import the same fmcwtrack as this test (a dev build in python/, or installed).
+ENV = {**os.environ, "PYTHONPATH": str(pathlib.Path(fmcwtrack.__file__).resolve().parents[1])}
 
 
 def _cli(*argv):
