@@ -71,14 +71,22 @@ def _interrupt(argv, delay_s: float, cwd) -> tuple[subprocess.CompletedProcess, 
         env=ENV,
         cwd=cwd,
     )
-    t0 = time.monotonic()
-    assert proc.stderr.readline() == "ready\n"
-    time.sleep(delay_s + 0.1)
-    sent = time.monotonic()
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err), sent - t0
+    try:
+        t0 = time.monotonic()
+        ready = proc.stderr.readline()
+        if ready != "ready\n":  # the child failed to start: show why
+            out, err = proc.communicate(timeout=60)
+            raise AssertionError(f"child did not start: {ready}{err}")
+        time.sleep(delay_s + 0.1)
+        sent = time.monotonic()
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+        return subprocess.CompletedProcess(proc.args, proc.returncode, out, err), sent - t0
+    finally:  # never leave a child running (or its pipes open) when an assertion fails
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
 
 
 @pytest.fixture(scope="module")
