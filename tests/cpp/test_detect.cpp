@@ -18,7 +18,6 @@
 #include "fmcwtrack/detect/detector.hpp"
 #include "fmcwtrack/detect/fft.hpp"
 
-
 namespace fmcwtrack {
 namespace {
 
