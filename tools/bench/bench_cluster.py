@@ -71,7 +71,8 @@ def main() -> int:
     from fmcwtrack.cluster import Clusterer
 
     sizes = (1000, 10000, 100000)
-    standard = fmcwtrack.ClusterParams(mode="standard", eps_m=1.0, min_pts=3)
+    # Plain DBSCAN on (x, y), the same work as scikit-learn: no velocity-scaled distance.
+    standard = fmcwtrack.ClusterParams(mode="standard", eps_m=1.0, min_pts=3, velocity_scale_s=0.0)
     paper = fmcwtrack.ClusterParams()
     rows, times, cpu = [], {}, {}
     for n in sizes:
