@@ -130,8 +130,9 @@ def test_sigint_leaves_valid_files_or_nothing(tmp_path, inputs, command, delay):
     files = _validate_folder(out)
     if proc.returncode == 130:
         assert proc.stderr.strip().splitlines()[-1] == "fmcwtrack: interrupted"
-    else:  # it finished before the signal: then everything is there
-        assert proc.returncode == 0, (proc.returncode, proc.stderr, when)
+    else:  # it finished before the signal: then everything is there. A signal landing while
+        # the interpreter shuts down (after the command returned) ends it by SIGINT (-2).
+        assert proc.returncode in (0, -signal.SIGINT), (proc.returncode, proc.stderr, when)
         assert files
     assert list(tmp_path.rglob(".*.tmp")) == []
 
