@@ -38,6 +38,11 @@ def add_arguments(p):
         help="drop the points TI's tracker labelled outside its scene boundary (v8 code 254)",
     )
     pc3.add_argument(
+        "--drop-static",
+        action="store_true",
+        help="drop the zero-Doppler (static) points; gtrack tracks only the moving ones",
+    )
+    pc3.add_argument(
         "--moving-speed",
         type=float,
         default=0.5,
@@ -108,6 +113,7 @@ def run(args) -> int:
             moving_speed_m_per_s=args.moving_speed,
             default_box_m=args.box,
             drop_outside_boundary=args.inside_boundary,
+            drop_static=args.drop_static,
         )
         print(
             f"{args.input}: {s['frames']} frames ({s['duration_s']:.2f} s), {s['points']} points "

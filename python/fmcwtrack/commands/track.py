@@ -19,7 +19,8 @@ DESCRIPTION = (
     " tracks in the world frame; a detection frame without an ego row is an error naming it, or,"
     " with --interpolate-ego, is interpolated between its neighbours; --estimate-ego estimates the"
     " ego velocity from the detections when there is no ego.csv; --moving-only writes only"
-    " moving tracks."
+    " moving tracks. --preset NAME starts from a named parameter set shipped with fmcwtrack"
+    " (e.g. indoor-people, docs/real_data.md); --params overrides it key by key."
 )
 ORDER = 40
 
@@ -29,7 +30,13 @@ def add_arguments(p):
         "detections", metavar="detections.csv", help="detections (frame, time, x, y, ...)"
     )
     p.add_argument("--ego", metavar="ego.csv", help="radar ego motion per frame")
-    p.add_argument("--params", metavar="P.toml", help="parameter file ([cluster], [track] tables)")
+    p.add_argument(
+        "--params",
+        metavar="P.toml",
+        help="parameter file ([cluster], [track] tables); with --preset, its keys override the "
+        "preset's",
+    )
+    p.add_argument("--preset", metavar="NAME", help=_preset_help())
     p.add_argument("-o", "--output", metavar="tracks.csv", required=True, help="output tracks")
     p.add_argument(
         "--interpolate-ego",
@@ -50,6 +57,15 @@ def add_arguments(p):
     add_skip_option(p)
 
 
+def _preset_help() -> str:
+    from ..presets import describe
+
+    return (
+        "start from a named parameter set shipped with fmcwtrack (the defaults are unchanged "
+        f"without it); known: {describe()}"
+    )
+
+
 def _ego_by_frame(ego, det_frames, path):
     """ego rows keyed by frame; every detection frame needs one, at the same time."""
     from ..errors import FmcwtrackError
@@ -66,11 +82,12 @@ def run(args) -> int:
     from ..errors import FmcwtrackError
     from ..io import csv as fcsv
     from ..io import schema
-    from ..params import load_params_file
+    from ..presets import load_params
+    from ..presets import where as params_where
     from ..track import Tracker, TrackParams
 
-    table = load_params_file(args.params)
-    where = args.params or "parameters"
+    table = load_params(args.params, args.preset)
+    where = params_where(args.params, args.preset)
     track_params = TrackParams.from_mapping(table.get("track"), f"{where}: [track]")
     cluster_params = None
     if "cluster" in table:

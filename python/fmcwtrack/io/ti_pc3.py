@@ -286,17 +286,25 @@ def snr_to_db(snr: np.ndarray, scale: str = "linear") -> np.ndarray:
 
 
 def pc3_detections(
-    rec: Pc3Recording, snr_scale: str = "linear", drop_outside_boundary: bool = False
+    rec: Pc3Recording,
+    snr_scale: str = "linear",
+    drop_outside_boundary: bool = False,
+    drop_static: bool = False,
 ) -> np.ndarray:
     """The points as ``detections.csv`` rows: x, y as stored (the 3-D point projected on the
     ground plane; elevation dropped), range and azimuth of that 2-D point (so that
     x = range sin(azimuth), y = range cos(azimuth) hold), velocity = TI's radial (doppler)
     velocity, amplitude = SNR in dB (``snr_to_db``). ``drop_outside_boundary`` leaves out the
     points that TI's tracker labelled 254 (outside its scene boundary box): a region-of-interest
-    filter taken from the vendor's scene configuration (points without a label are kept)."""
+    filter taken from the vendor's scene configuration (points without a label are kept).
+    ``drop_static`` leaves out the points with a Doppler of exactly 0 (the zero-Doppler bin:
+    static reflectors, which some firmware versions stream with the moving points; gtrack never
+    assigns one to a track in these recordings, see docs/real_data.md)."""
     p = rec.points
     if drop_outside_boundary:
         p = p[p["track_id"] != 254]
+    if drop_static:
+        p = p[p["doppler"] != 0]
     out = np.zeros(p.size, dtype=schema.DETECTIONS_DTYPE)
     out["frame"], out["time"] = p["frame"], p["time"]
     out["x"], out["y"] = p["x"], p["y"]
@@ -390,13 +398,14 @@ def import_pc3(
     moving_speed_m_per_s: float = 0.5,
     default_box_m: float = 0.5,
     drop_outside_boundary: bool = False,
+    drop_static: bool = False,
 ) -> dict:
     """Writes ``detections.csv`` and ``ti_tracks.csv`` into ``out_dir``; returns ``summarize``
     plus ``detections_written``."""
     from .csv import write_detections, write_tracks
 
     rec = load_pc3(path, column_order)
-    det = pc3_detections(rec, snr_scale, drop_outside_boundary)
+    det = pc3_detections(rec, snr_scale, drop_outside_boundary, drop_static)
     os.makedirs(out_dir, exist_ok=True)
     write_detections(os.path.join(out_dir, "detections.csv"), det)
     write_tracks(
