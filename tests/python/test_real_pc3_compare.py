@@ -270,3 +270,25 @@ def test_cli_chain_on_single_person_recording(real_data, tmp_path):
     direct = compare_tracks(ours, ti, frames=np.unique(dets["frame"]), reference_lag=1).summary
     assert s["matches"] == direct["matches"] and s["track_ids"] == direct["track_ids"]
     assert s["mean_distance_m"] == pytest.approx(direct["mean_distance_m"], abs=1e-6)
+
+
+def test_drop_static_removes_only_points_gtrack_never_tracks(real_data):
+    """--drop-static: PC3_v2 streams 13,329 zero-Doppler points, none of which gtrack assigns to
+    a track; the other two files have none (docs/real_data.md)."""
+    from fmcwtrack.io.ti_pc3 import load_pc3, pc3_detections
+
+    counts = {}
+    for name in sorted(p.name for p in (real_data / FOLDER).glob("*.csv")):
+        rec = load_pc3(real_data / FOLDER / name)
+        static = rec.points["doppler"] == 0
+        tracked = (rec.points["track_id"] >= 0) & (rec.points["track_id"] < 253)
+        assert not (static & tracked).any()
+        kept = pc3_detections(rec, drop_static=True)
+        assert len(kept) == len(rec.points) - int(static.sum())
+        assert (kept["velocity"] != 0).all()
+        counts[name] = int(static.sum())
+    assert counts == {
+        SINGLE_PERSON: 13329,
+        "pc3_v3_2025-02-13-13-40-12.csv": 0,
+        "pos_pc3Aop2021-04-07-23-52-34.csv": 0,
+    }
