@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import pathlib
 import subprocess
@@ -34,8 +35,11 @@ def test_indoor_people_is_listed_and_valid():
     assert tp != TrackParams() and cp != ClusterParams()
     for key, value in tables["track"].items():
         assert getattr(tp, key) == pytest.approx(value)
-    defaults = TrackParams()
-    assert defaults.d_thres_m == TrackParams.from_mapping({}).d_thres_m
+    # Every parameter is pinned (not only the tuned ones), so a change of the defaults does not
+    # change the preset; only the capacities are left to the defaults.
+    for cls, table in ((TrackParams, "track"), (ClusterParams, "cluster")):
+        fields = {f.name for f in dataclasses.fields(cls)} - {"max_tracks", "max_clusters"}
+        assert set(tables[table]) == fields, table
 
 
 def test_every_shipped_preset_loads():
