@@ -37,6 +37,13 @@ def add_arguments(p):
         metavar="N",
         help="seeds per scene of experiment B (default: the scenario's runs, 5)",
     )
+    p.add_argument(
+        "--frames",
+        type=int,
+        default=None,
+        metavar="N",
+        help="only the first N frames of every scene (default: all; 40 with --quick)",
+    )
 
 
 def _variants():
@@ -99,7 +106,9 @@ def run(args) -> int:
         raise FmcwtrackError(f"{out}: exists and is not a folder")
     os.makedirs(out, exist_ok=True)
     t_start = time.perf_counter()
-    frames = 40 if args.quick else None
+    if args.frames is not None and not 1 <= args.frames <= 100_000:
+        raise FmcwtrackError(f"--frames must be in [1, 100000], got {args.frames}")
+    frames = args.frames if args.frames is not None else (40 if args.quick else None)
 
     jobs = []  # (scenario name, seed)
     for name in ["A", *sim.expand("B"), "C", "crossing", "dense", "default"]:
@@ -222,7 +231,8 @@ def run(args) -> int:
     md = [
         "# fmcwtrack report",
         "",
-        f"{len(runs)} runs ({'quick: 1 seed, 40 frames' if args.quick else 'all seeds'}), "
+        f"{len(runs)} runs ({'1 seed per scene' if args.quick else 'all seeds'}, "
+        f"{f'first {frames} frames' if frames else 'all frames'}), "
         f"raw-ADC level, default parameters; {elapsed:.0f} s on this machine "
         f"(chain: {per_frame:.1f} ms per frame, synthesis included).",
         "",
