@@ -17,29 +17,13 @@ from fmcwtrack import sim
 from fmcwtrack.cli import main
 from fmcwtrack.errors import FmcwtrackError
 from fmcwtrack.io import csv as csvio
-from fmcwtrack.io.schema import TRACKS_DTYPE, TRUTH_DTYPE
+from fmcwtrack.io.schema import TRACKS_DTYPE, TRUTH_DTYPE, TRUTH_TRACK_COLUMNS
 from fmcwtrack.metrics import METRIC_KEYS, box_iou, evaluate, evaluate_detailed, gospa_frame
-
-SHARED = (
-    "frame",
-    "time",
-    "x",
-    "y",
-    "vx",
-    "vy",
-    "xmin",
-    "xmax",
-    "ymin",
-    "ymax",
-    "world_x",
-    "world_y",
-    "moving",
-)
 
 
 def tracks_from_truth(truth, id_offset=100, status="confirmed"):
     tr = np.zeros(len(truth), TRACKS_DTYPE)
-    for k in SHARED:
+    for k in TRUTH_TRACK_COLUMNS:
         tr[k] = truth[k]
     tr["track_id"] = truth["id"] + id_offset
     tr["status"] = status

@@ -19,24 +19,10 @@ from _common import emit, measure, parser, row  # noqa: E402
 def noisy_tracks(truth, rng):
     import numpy as np
 
-    from fmcwtrack.io.schema import TRACKS_DTYPE
+    from fmcwtrack.io.schema import TRACKS_DTYPE, TRUTH_TRACK_COLUMNS
 
     tr = np.zeros(len(truth), TRACKS_DTYPE)
-    for k in (
-        "frame",
-        "time",
-        "x",
-        "y",
-        "vx",
-        "vy",
-        "xmin",
-        "xmax",
-        "ymin",
-        "ymax",
-        "world_x",
-        "world_y",
-        "moving",
-    ):
+    for k in TRUTH_TRACK_COLUMNS:
         tr[k] = truth[k]
     tr["x"] += rng.normal(0, 0.3, len(tr))
     tr["y"] += rng.normal(0, 0.3, len(tr))

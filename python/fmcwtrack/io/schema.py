@@ -45,6 +45,8 @@ TRACKS_COLUMNS = (
     "world_y",
 )
 TRACK_STATUSES = ("tentative", "confirmed", "coasting")
+# The columns truth and tracks share (same names, same meaning): a truth row read as a track.
+TRUTH_TRACK_COLUMNS = tuple(c for c in TRUTH_COLUMNS if c in TRACKS_COLUMNS)
 
 _INT = {"frame", "id", "track_id", "moving"}
 _STR = {"class": "U16", "status": "U10"}

@@ -23,6 +23,12 @@ def _color(track_id: int):
     return plt.get_cmap("tab20")(int(track_id) % 20)
 
 
+def _box(ax, x0, x1, y0, y1, **style):
+    from matplotlib.patches import Rectangle
+
+    ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, **style))
+
+
 def draw_bev(
     ax,
     detections=None,
@@ -36,8 +42,6 @@ def draw_bev(
     adjustable="datalim",
 ):
     """Draws onto ``ax``. ``frame`` restricts points/boxes to one frame (trails stay up to it)."""
-    from matplotlib.patches import Rectangle
-
     if detections is not None and len(detections):
         d = detections if frame is None else detections[detections["frame"] == frame]
         ax.scatter(
@@ -53,16 +57,15 @@ def draw_bev(
     if clusters is not None and len(clusters):
         c = clusters if frame is None else clusters[clusters["frame"] == frame]
         for row in c:
-            ax.add_patch(
-                Rectangle(
-                    (row["bx_min"], row["by_min"]),
-                    row["bx_max"] - row["bx_min"],
-                    row["by_max"] - row["by_min"],
-                    fill=False,
-                    ec="0.4",
-                    lw=0.8,
-                    ls=":",
-                )
+            _box(
+                ax,
+                row["bx_min"],
+                row["bx_max"],
+                row["by_min"],
+                row["by_max"],
+                ec="0.4",
+                lw=0.8,
+                ls=":",
             )
     if truth is not None and len(truth):
         t = truth if frame is None else truth[truth["frame"] <= frame]
@@ -72,16 +75,7 @@ def draw_bev(
             ax.plot(tx[m], ty[m], color="k", lw=1.0, ls="--", alpha=0.6)
         now = truth[truth["frame"] == frame] if frame is not None else truth[:0]
         for row in now:
-            ax.add_patch(
-                Rectangle(
-                    (row["xmin"], row["ymin"]),
-                    row["xmax"] - row["xmin"],
-                    row["ymax"] - row["ymin"],
-                    fill=False,
-                    ec="k",
-                    lw=1.0,
-                )
-            )
+            _box(ax, row["xmin"], row["xmax"], row["ymin"], row["ymax"], ec="k", lw=1.0)
         ax.plot([], [], color="k", ls="--", label="truth")
     if tracks is not None and len(tracks):
         tr = tracks[np.isin(tracks["status"], _COUNTED)]
@@ -96,16 +90,7 @@ def draw_bev(
             last = np.flatnonzero(m)[-1]
             if frame is None or tr["frame"][last] == frame:
                 r = tr[last]
-                ax.add_patch(
-                    Rectangle(
-                        (r["xmin"], r["ymin"]),
-                        r["xmax"] - r["xmin"],
-                        r["ymax"] - r["ymin"],
-                        fill=False,
-                        ec=col,
-                        lw=1.4,
-                    )
-                )
+                _box(ax, r["xmin"], r["xmax"], r["ymin"], r["ymax"], ec=col, lw=1.4)
                 ax.annotate(
                     str(int(tid)),
                     (x[last], y[last]),
