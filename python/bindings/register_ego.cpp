@@ -110,11 +110,14 @@ class PyEgoPipeline {
  private:
   py::dict result(std::size_t n) const {
     py::array_t<bool> plot_moving(static_cast<py::ssize_t>(n));
+    py::array_t<bool> plot_moving_doppler(static_cast<py::ssize_t>(n));
     py::array_t<std::int32_t> labels(static_cast<py::ssize_t>(n));
     py::array_t<double> vc(static_cast<py::ssize_t>(n));
     for (std::size_t i = 0; i < n; ++i) {
       const bool in = i < frame_.moving.size();
       plot_moving.mutable_at(i) = in && frame_.moving[i] != 0;
+      plot_moving_doppler.mutable_at(i) =
+          i < frame_.moving_doppler.size() && frame_.moving_doppler[i] != 0;
       labels.mutable_at(i) = i < frame_.clusters.labels.size() ? frame_.clusters.labels[i] : -1;
       vc.mutable_at(i) = plots_[i].velocity_mps;
     }
@@ -131,6 +134,7 @@ class PyEgoPipeline {
     ego["moving_plots"] = ef.separation.moving;
     py::dict d = track_arrays(frame_.tracks);
     d["plot_moving"] = plot_moving;
+    d["plot_moving_doppler"] = plot_moving_doppler;
     d["labels"] = labels;
     d["compensated_velocity"] = vc;
     d["ego"] = ego;
@@ -160,6 +164,9 @@ flags and the filter frame for a moving radar), as one flat struct. Defaults are
                       "Growth of delta_v with |ego speed| (m/s per m/s).");
   FMCWTRACK_EGO_FIELD("delta_v_per_tangential", motion.separation.delta_v_per_tangential,
                       "Growth of delta_v with the ego speed across the line of sight.");
+  FMCWTRACK_EGO_FIELD("delta_v_per_sigma", motion.separation.delta_v_per_sigma,
+                      "Growth of delta_v with the estimated ego velocity's standard deviation "
+                      "along the line of sight (sigmas).");
   FMCWTRACK_EGO_FIELD("ransac_iterations", motion.estimation.ransac_iterations,
                       "Number of RANSAC minimal samples (fixed).");
   FMCWTRACK_EGO_FIELD("ransac_inlier_threshold_mps", motion.estimation.ransac_inlier_threshold_mps,
@@ -190,6 +197,9 @@ flags and the filter frame for a moving radar), as one flat struct. Defaults are
   FMCWTRACK_EGO_FIELD("smooth", motion.smooth, "Filter the estimated ego velocity over frames.");
   FMCWTRACK_EGO_FIELD("moving_min_ego_speed_mps", tracking.moving_min_ego_speed_mps,
                       "Slower radar: tracks keep the tracker's own moving flag (m/s).");
+  FMCWTRACK_EGO_FIELD("claim_margin_m", tracking.claim_margin_m,
+                      "Unclaimed plots within this distance of a confirmed moving track's box "
+                      "count as moving (m; < 0: off).");
   FMCWTRACK_EGO_FIELD("moving_alpha", tracking.moving.alpha,
                       "EMA gain of a track's moving evidence.");
   FMCWTRACK_EGO_FIELD("moving_on_fraction", tracking.moving.on_fraction,
@@ -206,6 +216,10 @@ flags and the filter frame for a moving radar), as one flat struct. Defaults are
                       "D at or above: the track's speed is not moving evidence.");
   FMCWTRACK_EGO_FIELD("activity_alpha", tracking.moving.activity_alpha,
                       "EMA gain of a track's Doppler activity (mean compensated vr^2).");
+  FMCWTRACK_EGO_FIELD("activity_min_plots", tracking.moving.activity_min_plots,
+                      "Plots a track must have shown before its Doppler activity counts.");
+  FMCWTRACK_EGO_FIELD("activity_latch", tracking.moving.activity_latch,
+                      "A track already moving stays moving on speed and consistency alone.");
   FMCWTRACK_EGO_FIELD("activity_rms_mps", tracking.moving.activity_rms_mps,
                       "RMS compensated Doppler above which a track is Doppler-active (m/s).");
   p.def_property(

@@ -392,9 +392,19 @@ TEST(EgoVelocityFilter, SmoothsGatesAndRecovers) {
   ASSERT_TRUE(filt.update(t += 0.05, bad, &est).is_ok());
   EXPECT_FALSE(est.gated);
   EXPECT_FALSE(est.updated);
-  // ... and a persistent change re-initialises after max_rejects gated fits.
-  for (int i = 0; i < 4; ++i) ASSERT_TRUE(filt.update(t += 0.05, wrong, &est).is_ok());
+  // ... and breaks the run of gated fits: 4 more do not re-initialise (with the one before the
+  // unreliable fit they would be 5 = max_rejects, but not in consecutive frames) ...
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(filt.update(t += 0.05, wrong, &est).is_ok());
+    EXPECT_TRUE(est.gated);
+    EXPECT_FALSE(est.updated);
+    EXPECT_NEAR(est.vy_mps, 5.0f, 0.1f);
+  }
+  // ... and a persistent change re-initialises after max_rejects consecutive gated fits.
+  ASSERT_TRUE(filt.update(t += 0.05, wrong, &est).is_ok());
   EXPECT_TRUE(est.updated);
+  EXPECT_EQ(est.cov_xx, 0.001f);
+  EXPECT_EQ(est.cov_xy, 0.0f);
   EXPECT_EQ(est.vx_mps, 3.0f);
   EXPECT_EQ(est.vy_mps, 1.0f);
   EXPECT_EQ(filt.update(t - 1.0, wrong, &est).code(), StatusCode::kInvalidArgument);

@@ -4,12 +4,10 @@ pedestrian crosses ahead and a bicycle rides ahead), and the static-radar identi
 
 from __future__ import annotations
 
-from collections import Counter, defaultdict
-
 import numpy as np
 import pytest
 
-from fmcwtrack.ego import EgoParams, align_ego
+from fmcwtrack.ego import EgoParams, moving_radar_scores, track_simulated_run
 from fmcwtrack.errors import FmcwtrackError
 from fmcwtrack.io.csv import frames_of
 from fmcwtrack.track import Tracker
@@ -25,68 +23,12 @@ needs_sim = pytest.mark.skipif(
 
 
 def run_stream(r, ego_params=None, use_ego=True):
-    """Tracks a simulated run frame by frame; returns per-frame (tracks, last) and plot masks."""
-    tr = Tracker(ego_params=ego_params) if ego_params is not None else Tracker()
-    ego = align_ego(r.ego, r.detections) if use_ego else None
-    rows, lasts = [], []
-    plot_moving = np.zeros(r.detections.size, bool)
-    start = 0
-    for k, (frame, time, det) in enumerate(frames_of(r.detections)):
-        e = None if ego is None else (ego["vx"][k], ego["vy"][k], ego["yaw_rate"][k])
-        out = tr.step(det, time, ego=e, frame=frame)
-        rows.append(out)
-        last = dict(tr.last)
-        lasts.append(last)
-        if "plot_moving" in last:
-            plot_moving[start : start + det.size] = last["plot_moving"]
-        start += det.size
-    return rows, lasts, plot_moving
+    """Tracks a simulated run frame by frame (fmcwtrack.ego.track_simulated_run)."""
+    return track_simulated_run(r, ego_params, use_ego=use_ego)
 
 
-def scene_metrics(r, rows, lasts, plot_moving):
-    truth, src = r.truth, r.detection_source
-    cls = dict(zip(truth["id"].tolist(), truth["class"].tolist(), strict=False))
-    moving_ids = set(truth["id"][truth["moving"] == 1].tolist())
-    static_ids = set(cls) - moving_ids
-    is_static = np.isin(src, list(static_ids))
-    is_moving = np.isin(src, list(moving_ids))
-    # Each track's object: the majority source of its clusters' plots over its life.
-    owner = defaultdict(Counter)
-    start = 0
-    for (_, _, det), last in zip(frames_of(r.detections), lasts, strict=True):
-        s = src[start : start + det.size]
-        for tid, c in zip(last["id"].tolist(), last["cluster"].tolist(), strict=True):
-            if c >= 0:
-                owner[tid][int(np.bincount(s[last["labels"] == c]).argmax())] += 1
-        start += det.size
-    obj = {t: c.most_common(1)[0][0] for t, c in owner.items()}
-    tracks = np.concatenate(rows)
-    static_moving = {
-        int(t)
-        for t, m in zip(tracks["track_id"], tracks["moving"], strict=True)
-        if m and obj.get(int(t)) in static_ids
-    }
-    ped = next(i for i in moving_ids if cls[i] == "pedestrian")
-    bike = next(i for i in moving_ids if cls[i] == "bicycle")
-    pt = truth[truth["id"] == ped]
-    errs = []
-    for row in tracks:
-        if obj.get(int(row["track_id"])) != ped:
-            continue
-        t = pt[pt["frame"] == row["frame"]]
-        if t.size:
-            errs.append(
-                np.hypot(t["world_x"][0] - row["world_x"], t["world_y"][0] - row["world_y"])
-            )
-    return {
-        "static_plots_static": float((~plot_moving[is_static]).mean()),
-        "moving_plots_moving": float(plot_moving[is_moving].mean()),
-        "bicycle_plots_moving": float(plot_moving[src == bike].mean()),
-        "pedestrian_plots_moving": float(plot_moving[src == ped].mean()),
-        "static_objects_as_moving_tracks": len(static_moving),
-        "pedestrian_world_error_m": float(np.mean(errs)),
-        "pedestrian_rows": len(errs),
-    }
+# Static objects reported as moving tracks with the ego velocity from the radar alone, per seed.
+STATIC_MOVING_TRACKS_FROM_RADAR = 1
 
 
 @pytest.fixture(scope="module")
@@ -97,42 +39,42 @@ def scenario_c():
     return [sim.simulate_points(sc, seed) for seed in sc.runs]
 
 
+def check_scene(m):
+    """The issue's numbers (issue 6) on one seed of scenario C, as far as they are reached."""
+    assert m["static_plots_static"] >= 0.98, m
+    assert m["pedestrian_world_error_m"] <= 0.5, m
+    assert m["pedestrian_track_rows"] >= 25, m  # it is tracked at all (the tracker fragments it)
+    assert m["bicycle_plots_moving"] >= 0.95, m
+    # Two-stage classification: the feedback from the tracks adds the pedestrian crossing ahead
+    # (Doppler ~0) without costing the static plots much.
+    assert m["pedestrian_plots_moving_doppler"] < 0.2, m
+    assert m["moving_plots_moving"] >= m["moving_plots_moving_doppler"] + 0.1, m
+    assert m["static_plots_static"] >= m["static_plots_static_doppler"] - 0.01, m
+    # The issue asks >= 95 % of the moving plots moving: reached on 2-3 of 5 seeds (0.91-0.96,
+    # docs/ego.md); the pedestrian's first ~1.5 s far ahead (tentative fragments at the edge of
+    # the range) and the onset of its track's flag are what is missing. What is reached is
+    # asserted per seed so that a regression shows.
+    assert m["moving_plots_moving"] >= 0.90, m
+
+
 @pytest.mark.parametrize("filter_frame", ["world", "radar"])
 def test_scenario_c_with_ego_csv(scenario_c, filter_frame):
-    results = []
     for r in scenario_c:
-        m = scene_metrics(r, *run_stream(r, EgoParams(filter_frame=filter_frame)))
-        results.append(m)
-        assert m["static_plots_static"] >= 0.98, m
-        assert m["pedestrian_world_error_m"] <= 0.5, m
-        assert m["pedestrian_rows"] >= 25, m  # it is tracked at all (the tracker fragments it)
-        assert m["bicycle_plots_moving"] >= 0.95, m
-    if filter_frame == "world":
-        assert all(m["static_objects_as_moving_tracks"] == 0 for m in results), results
-    # The issue's goal of 95 % for moving plots is not reached (docs/ego.md): the pedestrian
-    # crosses ahead, where the Doppler sees no motion, and a quarter of its plots are not even
-    # clustered. What is reached is asserted so that a regression shows.
-    assert np.mean([m["moving_plots_moving"] for m in results]) >= 0.75
+        m = moving_radar_scores(r, *run_stream(r, EgoParams(filter_frame=filter_frame)))
+        check_scene(m)
+        assert m["static_plots_static"] >= 0.995, m
+        # The world-frame filter (the default) reports no static object as a moving track; the
+        # radar-frame filter one, on some seeds (docs/ego.md, "Which filter frame").
+        assert m["static_objects_as_moving_tracks"] <= (0 if filter_frame == "world" else 1), m
 
 
 def test_scenario_c_ego_from_the_radar_alone(scenario_c):
     for r in scenario_c:
-        rows, lasts, plot_moving = run_stream(r, EgoParams(estimate_from_radar=True), use_ego=False)
-        est = np.array([(s["ego"]["vx"], s["ego"]["vy"]) for s in lasts])
-        ego = align_ego(r.ego, r.detections)
-        err = np.hypot(est[:, 0] - ego["vx"], est[:, 1] - ego["vy"])
-        assert np.median(err) <= 0.1
-        m = scene_metrics(r, rows, lasts, plot_moving)
-        # Issue 6 asks >= 98 % of static plots classified static: met with ego.csv (above); from
-        # the radar alone, with the tuned clustering, one seed reaches 97.5 %.
-        assert m["static_plots_static"] >= 0.97, m
-        # Issue 6 asks for no static object as a moving track. With ego.csv that holds (above);
-        # from the radar alone it held with the pre-tuning cluster defaults, but with eps 2 m and
-        # the velocity-scaled distance (docs/tuning.md) 1-2 posts per seed get a moving track
-        # for a few frames on 4 of 5 seeds (docs/ego.md, "Known gaps"). What is reached is
-        # asserted so that a further regression shows.
-        assert m["static_objects_as_moving_tracks"] <= 2, m
-        assert m["pedestrian_world_error_m"] <= 0.5, m
+        rows, lasts = run_stream(r, EgoParams(estimate_from_radar=True), use_ego=False)
+        m = moving_radar_scores(r, rows, lasts)
+        assert m["ego_error_median_mps"] <= 0.1, m
+        check_scene(m)
+        assert m["static_objects_as_moving_tracks"] <= STATIC_MOVING_TRACKS_FROM_RADAR, m
 
 
 @needs_sim

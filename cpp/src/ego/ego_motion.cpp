@@ -47,11 +47,13 @@ Status EgoMotionStage::process(double time_s, const EgoMotion* given, Plot* plot
       if (f.filtered.valid) {
         f.ego.vx_mps = f.filtered.vx_mps;
         f.ego.vy_mps = f.filtered.vy_mps;
+        f.ego_covariance = EgoCovariance{f.filtered.cov_xx, f.filtered.cov_xy, f.filtered.cov_yy};
         f.ego_valid = true;
       }
     } else if (!f.fit.unreliable()) {
       f.ego.vx_mps = f.fit.vx_mps;
       f.ego.vy_mps = f.fit.vy_mps;
+      f.ego_covariance = EgoCovariance{f.fit.cov_xx, f.fit.cov_xy, f.fit.cov_yy};
       f.ego_valid = true;
     }
     if (f.ego_valid) {
@@ -60,7 +62,8 @@ Status EgoMotionStage::process(double time_s, const EgoMotion* given, Plot* plot
     }
   }
   FMCWTRACK_RETURN_IF_ERROR(poses_.step(time_s, f.ego, &f.pose));
-  FMCWTRACK_RETURN_IF_ERROR(separator_.process(f.ego, plots, n, moving_mask, &f.separation));
+  FMCWTRACK_RETURN_IF_ERROR(separator_.process(f.ego, f.ego_estimated ? &f.ego_covariance : nullptr,
+                                               plots, n, moving_mask, &f.separation));
   has_last_time_ = true;
   last_time_s_ = time_s;
   if (out != nullptr) *out = f;

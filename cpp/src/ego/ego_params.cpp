@@ -1,5 +1,7 @@
 #include "fmcwtrack/ego/ego_params.hpp"
 
+#include <cmath>
+
 namespace fmcwtrack {
 
 Status EgoTrackingParams::validate() const {
@@ -7,6 +9,8 @@ Status EgoTrackingParams::validate() const {
     return Status::invalid("filter_frame", "must be world or radar");
   if (!(moving_min_ego_speed_mps >= 0.0f))
     return Status::invalid("moving_min_ego_speed_mps", "must be >= 0");
+  if (!std::isfinite(claim_margin_m))
+    return Status::invalid("claim_margin_m", "must be finite (< 0: off)");
   MovingTrackFlags flags;
   MovingTrackFlags::Config c;
   c.max_tracks = 1;

@@ -6,6 +6,7 @@ void EgoPipelineFrame::configure(const EgoPipelineConfig& config) {
   clusters.reserve(config.cluster);
   tracks.configure(config.track);
   moving.reset_capacity(config.cluster.max_plots);
+  moving_doppler.reset_capacity(config.cluster.max_plots);
 }
 
 Status EgoPipeline::configure(const EgoPipelineConfig& config, const EgoParams& ego,
@@ -33,11 +34,15 @@ void EgoPipeline::reset() noexcept {
 Status EgoPipeline::step(Plot* plots, std::size_t n, double time_s, const EgoMotion* ego,
                          EgoPipelineFrame* out) noexcept {
   if (!configured_) return Status(StatusCode::kNotConfigured, "EgoPipeline", "not configured");
-  if (out == nullptr || out->moving.capacity() < config_.cluster.max_plots)
+  if (out == nullptr || out->moving.capacity() < config_.cluster.max_plots ||
+      out->moving_doppler.capacity() < config_.cluster.max_plots)
     return Status(StatusCode::kIoError, "out", "EgoPipelineFrame not configured");
   const std::size_t m = n < config_.cluster.max_plots ? n : config_.cluster.max_plots;
   out->moving.resize_within_capacity(m);
-  FMCWTRACK_RETURN_IF_ERROR(stage_.process(time_s, ego, plots, m, out->moving.data(), &out->ego));
+  out->moving_doppler.resize_within_capacity(m);
+  FMCWTRACK_RETURN_IF_ERROR(
+      stage_.process(time_s, ego, plots, m, out->moving_doppler.data(), &out->ego));
+  for (std::size_t i = 0; i < m; ++i) out->moving[i] = out->moving_doppler[i];
   FMCWTRACK_RETURN_IF_ERROR(clusterer_.process(plots, m, &out->clusters));
   const std::size_t nc = out->clusters.features.size();
   const ClusterFeatures* in = nullptr;

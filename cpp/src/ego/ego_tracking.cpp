@@ -183,19 +183,45 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
   FMCWTRACK_RETURN_IF_ERROR(doppler_.update(ids_.data(), evidence_.data(), nt, flags_.data()));
   const bool moving_radar =
       !still && std::hypot(ego.vx_mps, ego.vy_mps) >= params_.moving_min_ego_speed_mps;
+  // Stage 2 of the plot classification (docs/ego.md): per cluster 0 = claimed by no track,
+  // 1 = matched to a track, 2 = matched to a confirmed moving track.
   for (std::size_t i = 0; i < n_clusters; ++i) cluster_moving_[i] = 0;
+  bool any_moving = false;
   for (std::size_t k = 0; k < nt; ++k) {
     TrackRecord& rec = tracks->tracks[k];
     if (moving_radar) rec.moving = flags_[k] != 0;
-    if (rec.moving && rec.status != TrackStatus::kTentative && rec.cluster >= 0 &&
-        static_cast<std::size_t>(rec.cluster) < n_clusters)
-      cluster_moving_[static_cast<std::size_t>(rec.cluster)] = 1;
+    const bool confirmed_moving = rec.moving && rec.status != TrackStatus::kTentative;
+    any_moving = any_moving || confirmed_moving;
+    if (rec.cluster >= 0 && static_cast<std::size_t>(rec.cluster) < n_clusters) {
+      std::uint8_t& cm = cluster_moving_[static_cast<std::size_t>(rec.cluster)];
+      cm = std::max<std::uint8_t>(cm, confirmed_moving ? 2 : 1);
+    }
   }
+  const float margin = params_.claim_margin_m;
   for (std::size_t i = 0; i < n_plots; ++i) {
     const std::int32_t l = labels[i];
-    if (l >= 0 && static_cast<std::size_t>(l) < n_clusters &&
-        cluster_moving_[static_cast<std::size_t>(l)])
+    const bool in_cluster = l >= 0 && static_cast<std::size_t>(l) < n_clusters;
+    const std::uint8_t cm = in_cluster ? cluster_moving_[static_cast<std::size_t>(l)] : 0;
+    if (cm == 2) {
       plot_moving[i] = 1;
+    } else if (cm == 0 && margin >= 0.0f && any_moving && !plot_moving[i]) {
+      // A plot no track claims, near a confirmed moving track's box: a part of that mover the
+      // clustering left out (a limb, a single weak plot) or a fragment the tracker merged.
+      const float px = plots[i].x_m;
+      const float py = plots[i].y_m;
+      if (!(std::isfinite(px) && std::isfinite(py))) continue;
+      for (std::size_t k = 0; k < nt; ++k) {
+        const TrackRecord& rec = tracks->tracks[k];
+        if (!rec.moving || rec.status == TrackStatus::kTentative) continue;
+        const float* x = rec.state;
+        const float dx = std::max(std::max(x[kBxMin] - px, px - x[kBxMax]), 0.0f);
+        const float dy = std::max(std::max(x[kByMin] - py, py - x[kByMax]), 0.0f);
+        if (dx * dx + dy * dy <= margin * margin) {
+          plot_moving[i] = 1;
+          break;
+        }
+      }
+    }
   }
   return Status::ok();
 }

@@ -43,6 +43,11 @@ Status EgoVelocityFilter::update(double time_s, const EgoVelocityFit& fit,
     const float q = params_.accel_sigma_mps2 * dt;
     p_ += Eigen::Matrix2f::Identity() * (q * q);
     last_time_s_ = time_s;
+    // Re-initialisation needs max_rejects gated fits in consecutive frames: a frame without a
+    // reliable fit breaks the run (a genuine change of the ego motion gives reliable fits every
+    // frame; sparse scenery gives wrong but "reliable" fits now and then, e.g. at the end of a
+    // drive past the scenery, which must not re-initialise the filter).
+    if (!usable) rejects_ = 0;
     if (usable) {
       const Eigen::Matrix2f s = p_ + r;
       const Eigen::Vector2f y = z - x_;
@@ -91,6 +96,9 @@ Status EgoVelocityFilter::update(double time_s, const EgoVelocityFit& fit,
   est.vy_mps = x_(1);
   est.std_vx_mps = std::sqrt(std::fmax(p_(0, 0), 0.0f));
   est.std_vy_mps = std::sqrt(std::fmax(p_(1, 1), 0.0f));
+  est.cov_xx = p_(0, 0);
+  est.cov_xy = p_(0, 1);
+  est.cov_yy = p_(1, 1);
   *out = est;
   return Status::ok();
 }

@@ -27,6 +27,7 @@ Status MovingTrackFlags::configure(const Config& config, const Params& params) {
   if (!(params.doppler_veto >= 0.0f)) return Status::invalid("doppler_veto", "must be >= 0");
   if (!in_unit(params.activity_alpha))
     return Status::invalid("activity_alpha", "must be in (0, 1]");
+  if (params.activity_min_plots < 0) return Status::invalid("activity_min_plots", "must be >= 0");
   if (!(std::isfinite(params.activity_rms_mps) && params.activity_rms_mps >= 0.0f))
     return Status::invalid("activity_rms_mps", "must be finite and >= 0");
   params_ = params;
@@ -98,7 +99,13 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
                        inv_s2;
       const bool fast = std::hypot(e.vx, e.vy) > p.moving_speed_mps;
       const bool consistent = d < static_cast<double>(p.doppler_veto);
-      const bool active = e.activity > p.activity_rms_mps * p.activity_rms_mps;
+      if (e.plots < (1 << 30)) e.plots += std::max(ev.count, 0);
+      // An RMS over fewer than activity_min_plots plots is too noisy to count (a new post
+      // track's single first plot at 2.7 sigma_v would make it "active" for ten frames while
+      // its velocity still converges).
+      const bool active = (e.plots >= p.activity_min_plots &&
+                           e.activity > p.activity_rms_mps * p.activity_rms_mps) ||
+                          (p.activity_latch && e.flag != 0);
       const float g = (fast && consistent && active) ? 1.0f : 0.0f;
       const float f = std::min(std::max(ev.fraction, 0.0f), 1.0f);
       e.score += p.alpha * (std::max(f, g) - e.score);

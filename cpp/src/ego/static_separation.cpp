@@ -16,6 +16,8 @@ Status StaticSeparator::configure(const Params& params) {
     return Status::invalid("delta_v_per_speed", "must be finite and >= 0");
   if (!(std::isfinite(params.delta_v_per_tangential) && params.delta_v_per_tangential >= 0.0f))
     return Status::invalid("delta_v_per_tangential", "must be finite and >= 0");
+  if (!(std::isfinite(params.delta_v_per_sigma) && params.delta_v_per_sigma >= 0.0f))
+    return Status::invalid("delta_v_per_sigma", "must be finite and >= 0");
   params_ = params;
   configured_ = true;
   return Status::ok();
@@ -51,6 +53,15 @@ float StaticSeparator::threshold_mps(const EgoMotion& ego, float x_m, float y_m)
 
 Status StaticSeparator::process(const EgoMotion& ego, Plot* plots, std::size_t n,
                                 std::uint8_t* moving_mask, SeparationStats* stats) const noexcept {
+  return process(ego, nullptr, plots, n, moving_mask, stats);
+}
+
+Status StaticSeparator::process(const EgoMotion& ego, const EgoCovariance* covariance, Plot* plots,
+                                std::size_t n, std::uint8_t* moving_mask,
+                                SeparationStats* stats) const noexcept {
+  if (covariance != nullptr && !(std::isfinite(covariance->xx) && std::isfinite(covariance->xy) &&
+                                 std::isfinite(covariance->yy)))
+    return Status::invalid("ego", "non-finite ego covariance");
   if (!configured_) return Status(StatusCode::kNotConfigured, "StaticSeparator", "not configured");
   if (!is_finite(ego)) return Status::invalid("ego", "non-finite ego velocity");
   if (n > 0 && plots == nullptr) return Status::invalid("plots", "null buffer");
@@ -65,7 +76,13 @@ Status StaticSeparator::process(const EgoMotion& ego, Plot* plots, std::size_t n
       // eq. (11) in our signs: V_static = -(vx sin az + vy cos az).
       const float v_static = -(ego.vx_mps * s + ego.vy_mps * c);
       p.velocity_mps = p.velocity_mps - v_static;
-      moving = std::fabs(p.velocity_mps) > threshold(params_, ego, s, c) ? 1 : 0;  // eq. (12)
+      float dv = threshold(params_, ego, s, c);
+      if (covariance != nullptr) {
+        const float var =
+            s * s * covariance->xx + 2.0f * s * c * covariance->xy + c * c * covariance->yy;
+        dv += params_.delta_v_per_sigma * std::sqrt(std::fmax(var, 0.0f));
+      }
+      moving = std::fabs(p.velocity_mps) > dv ? 1 : 0;  // eq. (12)
       st.moving += moving;
     } else {
       ++st.skipped;

@@ -33,6 +33,7 @@ struct EgoFrame {
   bool ego_estimated = false;  // ego comes from the radar (fit + filter), not the caller
   EgoVelocityFit fit{};        // this frame's fit (when estimated)
   EgoVelocityEstimate filtered{};  // the filter's output (when estimated and smooth)
+  EgoCovariance ego_covariance{};  // of ego (vx, vy) when estimated (filter or fit), else 0
   Pose2 pose{};                    // radar pose in the world frame at this frame
   SeparationStats separation{};
 };

@@ -18,6 +18,10 @@ struct EgoTrackingParams {
   FilterFrame filter_frame = FilterFrame::kWorld;
   MovingTrackFlags::Params moving{};
   float moving_min_ego_speed_mps = 0.5f;  // slower radar: the tracker's own moving flag
+  // Stage 2 of the plot classification: a plot that no track claims (DBSCAN noise, or a cluster
+  // matched to no track) counts as moving when it lies within this distance of the box of a
+  // confirmed moving track (radar frame, after the update); < 0 turns the rule off.
+  float claim_margin_m = 0.5f;
 
   [[nodiscard]] Status validate() const;
 };

@@ -24,10 +24,12 @@ struct EgoPipelineConfig {
 };
 
 struct EgoPipelineFrame {
-  EgoFrame ego{};                      // ego motion used, fit, pose, separation stats
-  ClusterFrame clusters{};             // labels per plot, features (radar frame, compensated)
-  TrackFrame tracks{};                 // tracks (radar frame + world_x/y; ego_tracking.hpp)
-  BoundedVector<std::uint8_t> moving;  // per plot: eq. (12) OR in a confirmed moving track
+  EgoFrame ego{};           // ego motion used, fit, pose, separation stats
+  ClusterFrame clusters{};  // labels per plot, features (radar frame, compensated)
+  TrackFrame tracks{};      // tracks (radar frame + world_x/y; ego_tracking.hpp)
+  // Per plot, two classifications (docs/ego.md, "Two-stage plot classification"):
+  BoundedVector<std::uint8_t> moving_doppler;  // stage 1: eq. (12) alone (the plot's Doppler)
+  BoundedVector<std::uint8_t> moving;          // stage 2: eq. (12) OR fed back from the tracks
 
   void configure(const EgoPipelineConfig& config);  // allocates
 };

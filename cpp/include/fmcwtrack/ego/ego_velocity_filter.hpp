@@ -6,7 +6,9 @@
 // covariance (R). A fit that is `unreliable`, or whose innovation fails the chi-square gate
 // y^T S^-1 y > gate (2 degrees of freedom), is not used: the filter only predicts. After
 // `max_rejects` consecutive gated-out reliable fits the filter re-initialises on the next
-// reliable fit, so a wrong lock cannot last. The update uses the Joseph form and re-symmetrises P.
+// reliable fit, so a wrong lock cannot last; the gated fits must come in consecutive frames (a
+// frame without a reliable fit resets the count). The update uses the Joseph form and
+// re-symmetrises P.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,6 +24,9 @@ struct EgoVelocityEstimate {
   float vy_mps = 0.0f;
   float std_vx_mps = 0.0f;  // sqrt of the filter's variances
   float std_vy_mps = 0.0f;
+  float cov_xx = 0.0f;  // the filter's covariance of (vx, vy), (m/s)^2
+  float cov_xy = 0.0f;
+  float cov_yy = 0.0f;
   bool valid = false;    // false until the first reliable fit
   bool updated = false;  // this frame's fit was used
   bool gated = false;    // this frame's reliable fit was rejected by the gate

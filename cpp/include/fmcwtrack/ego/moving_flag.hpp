@@ -54,15 +54,17 @@ class MovingTrackFlags {
     std::size_t max_tracks = 256;
   };
   struct Params {
-    float alpha = 0.3f;              // EMA gain of the evidence e, (0, 1]
-    float on_fraction = 0.6f;        // score to turn the flag on
-    float off_fraction = 0.3f;       // score to turn it off (< on_fraction)
-    float velocity_alpha = 0.2f;     // EMA gain of the track's ground velocity
-    float moving_speed_mps = 0.5f;   // speed for g
-    float doppler_sigma_mps = 0.1f;  // sigma of the consistency statistic D
-    float doppler_veto = 4.0f;       // D at or above: not consistent
-    float activity_alpha = 0.1f;     // EMA gain of the Doppler activity
-    float activity_rms_mps = 0.12f;  // RMS compensated Doppler above: active
+    float alpha = 0.3f;                   // EMA gain of the evidence e, (0, 1]
+    float on_fraction = 0.6f;             // score to turn the flag on
+    float off_fraction = 0.3f;            // score to turn it off (< on_fraction)
+    float velocity_alpha = 0.2f;          // EMA gain of the track's ground velocity
+    float moving_speed_mps = 0.5f;        // speed for g
+    float doppler_sigma_mps = 0.1f;       // sigma of the consistency statistic D
+    float doppler_veto = 4.0f;            // D at or above: not consistent
+    float activity_alpha = 0.1f;          // EMA gain of the Doppler activity
+    float activity_rms_mps = 0.12f;       // RMS compensated Doppler above: active
+    std::int32_t activity_min_plots = 8;  // plots seen before the activity counts
+    bool activity_latch = true;           // a moving track needs no activity to stay moving
   };
 
   [[nodiscard]] Status configure(const Config& config, const Params& params);
@@ -82,7 +84,8 @@ class MovingTrackFlags {
     float score = 0.0f;
     float vx = 0.0f;  // smoothed ground velocity
     float vy = 0.0f;
-    float activity = 0.0f;  // smoothed mean vr^2
+    float activity = 0.0f;   // smoothed mean vr^2
+    std::int32_t plots = 0;  // plots seen (saturating at a large value)
     std::uint8_t flag = 0;
   };
   Params params_{};

@@ -14,6 +14,12 @@
 // velocity itself, which grows with speed. For a static radar delta_v = delta_v0_mps and the
 // compensated velocity equals the measured one bit for bit.
 //
+// When the ego velocity is an estimate with covariance P (EgoCovariance, e.g. the ego filter's),
+// the error of V_static along the line of sight u = (sin az, cos az) has the standard deviation
+// sigma_s = sqrt(u^T P u), and the threshold grows by delta_v_per_sigma * sigma_s: a plot is
+// moving only when its compensated velocity is beyond what the uncertainty of the ego motion
+// explains (an ego velocity given without covariance, e.g. from ego.csv, adds nothing).
+//
 // Non-finite plots (x, y or velocity NaN/Inf) are skipped and counted: their velocity is left as it
 // is and they are marked static (mask 0). A plot at the origin (azimuth undefined) is handled the
 // same way. A non-finite ego motion is rejected with a Status and nothing is written.
@@ -28,6 +34,13 @@
 
 namespace fmcwtrack {
 
+// Covariance of an estimated ego velocity (vx, vy), (m/s)^2.
+struct EgoCovariance {
+  float xx = 0.0f;
+  float xy = 0.0f;
+  float yy = 0.0f;
+};
+
 struct SeparationStats {
   std::size_t plots = 0;    // plots given
   std::size_t moving = 0;   // plots classified moving
@@ -40,6 +53,7 @@ class StaticSeparator {
     float delta_v0_mps = 0.25f;            // threshold for a static radar (noise of V_r)
     float delta_v_per_speed = 0.02f;       // growth with |ego speed| (m/s per m/s)
     float delta_v_per_tangential = 0.05f;  // growth with the ego speed across the line of sight
+    float delta_v_per_sigma = 3.0f;        // growth with the ego estimate's std along the LOS
   };
 
   [[nodiscard]] Status configure(const Params& params);
@@ -53,6 +67,10 @@ class StaticSeparator {
   // Returns invalid("ego", ...) for a non-finite ego (nothing written).
   [[nodiscard]] Status process(const EgoMotion& ego, Plot* plots, std::size_t n,
                                std::uint8_t* moving_mask, SeparationStats* stats) const noexcept;
+  // The same with the ego velocity's covariance (may be nullptr: none).
+  [[nodiscard]] Status process(const EgoMotion& ego, const EgoCovariance* covariance, Plot* plots,
+                               std::size_t n, std::uint8_t* moving_mask,
+                               SeparationStats* stats) const noexcept;
 
  private:
   Params params_{};
