@@ -52,6 +52,7 @@ def main() -> int:
         table[name]["static_objects_as_moving_tracks_max"] = max(
             m["static_objects_as_moving_tracks"] for m in per_seed
         )
+        table[name]["per_seed"] = per_seed
     keys = [k for k in next(iter(table.values())) if k != "per_seed"]
     width = max(len(k) for k in keys)
     print(f"scenario C, seeds {seeds} (means over seeds)")
@@ -71,7 +72,6 @@ def main() -> int:
                 f", {m['static_objects_as_moving_tracks']}, ped {m['pedestrian_world_error_m']:.2f} m"
                 f", ego {m['ego_error_median_mps']:.3f} m/s"
             )
-        table[name]["per_seed"] = per_seed
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"seeds": seeds, "results": table}, f, indent=2)

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -164,6 +165,33 @@ TEST(StaticSeparation, NonFiniteIsSkippedAndCountedEgoRejected) {
   EXPECT_FALSE(bad.is_ok());
   EXPECT_STREQ(bad.field(), "ego");
   EXPECT_EQ(plots[3].velocity_mps, before.velocity_mps);
+}
+
+TEST(StaticSeparation, ThresholdGrowsWithTheEgoEstimatesSigmaAlongTheLineOfSight) {
+  StaticSeparator sep;
+  ASSERT_TRUE(sep.configure({}).is_ok());
+  const EgoMotion ego{0.0f, 5.0f, 0.0f};
+  // Boresight: delta_v = 0.25 + 0.02 * 5 = 0.35; a compensated 0.4 m/s is moving ...
+  auto run = [&](const EgoCovariance* cov) {
+    Plot p[2];
+    p[0].x_m = 0.0f;
+    p[0].y_m = 10.0f;
+    p[0].velocity_mps = -5.0f + 0.4f;
+    p[1].x_m = 10.0f;  // to the side: sigma of vy does not project on its line of sight
+    p[1].y_m = 0.0f;
+    p[1].velocity_mps = 0.0f + 0.7f;  // delta_v = 0.35 + 0.05 * 5 = 0.6
+    std::uint8_t m[2] = {9, 9};
+    EXPECT_TRUE(sep.process(ego, cov, p, 2, m, nullptr).is_ok());
+    EXPECT_NEAR(p[0].velocity_mps, 0.4f, 1e-5f);
+    return std::make_pair(m[0], m[1]);
+  };
+  EXPECT_EQ(run(nullptr), std::make_pair(std::uint8_t{1}, std::uint8_t{1}));
+  // ... but not when vy has a standard deviation of 0.1 m/s (3 sigma = 0.3 m/s more).
+  const EgoCovariance cov{0.0f, 0.0f, 0.01f};
+  EXPECT_EQ(run(&cov), std::make_pair(std::uint8_t{0}, std::uint8_t{1}));
+  const EgoCovariance bad{std::nanf(""), 0.0f, 0.0f};
+  Plot q;
+  EXPECT_EQ(sep.process(ego, &bad, &q, 1, nullptr, nullptr).code(), StatusCode::kInvalidArgument);
 }
 
 TEST(StaticSeparation, ConfigureRejectsBadThresholds) {
@@ -892,7 +920,21 @@ TEST(EgoPipeline, MovingRadarTracksInTheWorldFrame) {
           EXPECT_EQ(f.moving[i], 0);
         }
       }
+      // Stage 2 only adds to eq. (12): every plot moving by its Doppler stays moving.
+      ASSERT_EQ(f.moving_doppler.size(), a.size());
+      for (std::size_t i = 0; i < a.size(); ++i)
+        if (f.moving_doppler[i]) {
+          EXPECT_EQ(f.moving[i], 1);
+        }
     }
+    // The pedestrian crossing ahead: stage 2 classifies its plots moving (its track is).
+    int ped_moving = 0, ped_doppler = 0;
+    for (std::size_t i = 4; i < f.moving.size(); ++i) {
+      ped_moving += f.moving[i];
+      ped_doppler += f.moving_doppler[i];
+    }
+    EXPECT_GE(ped_moving, 3);
+    EXPECT_GE(ped_moving, ped_doppler);
     EXPECT_NEAR(f.ego.pose.y_m, 5.0 * 0.05 * 39, 1e-3);
     int seen = 0;
     for (const TrackRecord& r : f.tracks.tracks) {

@@ -75,6 +75,24 @@ Status EgoVelocityFilter::update(double time_s, const EgoVelocityFit& fit,
       }
       if (!done) {
         est.gated = true;
+        // The run of gated fits must also agree with itself (each within the gate of the one
+        // before, with both covariances): a genuine change of motion gives consistent fits,
+        // sparse scenery (a few static plots and movers) wrong fits that jump around.
+        bool agrees = rejects_ == 0;
+        if (!agrees) {
+          const Eigen::Matrix2f sr = r + last_reject_r_;
+          const Eigen::Vector2f dz = z - last_reject_z_;
+          const float dr = sr(0, 0) * sr(1, 1) - sr(0, 1) * sr(1, 0);
+          if (dr > 0.0f && std::isfinite(dr)) {
+            Eigen::Matrix2f sr_inv;
+            sr_inv << sr(1, 1), -sr(0, 1), -sr(1, 0), sr(0, 0);
+            sr_inv /= dr;
+            agrees = dz.dot(sr_inv * dz) <= params_.gate;
+          }
+        }
+        if (!agrees) rejects_ = 0;
+        last_reject_z_ = z;
+        last_reject_r_ = r;
         if (++rejects_ >= params_.max_rejects) {
           // Re-initialise on this fit: the lock was wrong or the motion changed abruptly.
           x_ = z;

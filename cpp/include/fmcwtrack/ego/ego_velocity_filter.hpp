@@ -7,8 +7,9 @@
 // y^T S^-1 y > gate (2 degrees of freedom), is not used: the filter only predicts. After
 // `max_rejects` consecutive gated-out reliable fits the filter re-initialises on the next
 // reliable fit, so a wrong lock cannot last; the gated fits must come in consecutive frames (a
-// frame without a reliable fit resets the count). The update uses the Joseph form and
-// re-symmetrises P.
+// frame without a reliable fit resets the count) and agree with each other (each within the gate
+// of the previous one, covariances summed), since sparse scenery gives wrong fits that jump. The
+// update uses the Joseph form and re-symmetrises P.
 #pragma once
 
 #include <Eigen/Core>
@@ -53,6 +54,8 @@ class EgoVelocityFilter {
   bool initialised_ = false;
   double last_time_s_ = 0.0;
   std::int32_t rejects_ = 0;
+  Eigen::Vector2f last_reject_z_ = Eigen::Vector2f::Zero();  // the last gated fit
+  Eigen::Matrix2f last_reject_r_ = Eigen::Matrix2f::Zero();
   Eigen::Vector2f x_ = Eigen::Vector2f::Zero();
   Eigen::Matrix2f p_ = Eigen::Matrix2f::Zero();
 };
