@@ -218,6 +218,9 @@ flags and the filter frame for a moving radar), as one flat struct. Defaults are
                       "EMA gain of a track's Doppler activity (mean compensated vr^2).");
   FMCWTRACK_EGO_FIELD("activity_min_plots", tracking.moving.activity_min_plots,
                       "Plots a track must have shown before its Doppler activity counts.");
+  FMCWTRACK_EGO_FIELD("moving_velocity_significance", tracking.moving.velocity_significance,
+                      "v^T P_v^-1 v a track's smoothed ground velocity needs to count as fast, "
+                      "P_v the tracker's velocity covariance (0: off).");
   FMCWTRACK_EGO_FIELD("activity_latch", tracking.moving.activity_latch,
                       "A track already moving stays moving on speed and consistency alone.");
   FMCWTRACK_EGO_FIELD("activity_rms_mps", tracking.moving.activity_rms_mps,

@@ -72,6 +72,7 @@ class EgoParams:
     activity_rms_mps: float = _D["activity_rms_mps"]
     activity_min_plots: int = _D["activity_min_plots"]
     activity_latch: bool = _D["activity_latch"]
+    moving_velocity_significance: float = _D["moving_velocity_significance"]
 
     @classmethod
     def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "[ego]") -> EgoParams:

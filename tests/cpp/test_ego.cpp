@@ -763,6 +763,60 @@ TEST(MovingTrackFlags, GroundSpeedCountsOnlyWithDopplerSupport) {
   EXPECT_EQ(out[2], 0);  // its smoothed velocity averages out
 }
 
+TEST(MovingTrackFlags, ActivityLatchKeepsAQuietMoverMoving) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> limb(0.0f, 0.4f), quiet(0.0f, 0.02f);
+  for (bool latch : {true, false}) {
+    MovingTrackFlags::Params p;
+    p.activity_latch = latch;
+    MovingTrackFlags flags;
+    ASSERT_TRUE(flags.configure({}, p).is_ok());
+    const std::uint64_t id = 4;
+    std::uint8_t out = 0;
+    const std::vector<float> az{0.0f, 0.01f, -0.01f};
+    for (int f = 0; f < 80; ++f) {
+      // A pedestrian crossing at boresight at 1.2 m/s: micro-Doppler for 20 frames, then its
+      // compensated Doppler is noise only (the limbs' returns fade) while it keeps walking.
+      std::vector<float> vr;
+      for (float a : az) vr.push_back(1.2f * std::sin(a) + (f < 20 ? limb(rng) : quiet(rng)));
+      const MovingEvidence ev = cluster_evidence(az, vr, 1.2f, 0.0f);
+      ASSERT_TRUE(flags.update(&id, &ev, 1, &out).is_ok());
+      if (f == 19) {
+        EXPECT_EQ(out, 1);
+      }
+    }
+    EXPECT_EQ(out, latch ? 1 : 0) << latch;
+  }
+}
+
+TEST(MovingTrackFlags, ActivityNeedsMinPlotsAndSpeedNeedsSignificance) {
+  // A track of single-plot clusters, Doppler 0.2 m/s (active), ground speed 1 m/s.
+  auto frames_to_flip = [](MovingTrackFlags::Params p, float cov_v) {
+    MovingTrackFlags flags;
+    EXPECT_TRUE(flags.configure({}, p).is_ok());
+    const std::uint64_t id = 1;
+    for (int f = 0; f < 40; ++f) {
+      MovingEvidence ev = cluster_evidence({0.3f}, {0.2f}, 1.0f, 0.0f);
+      ev.cov_vxx = ev.cov_vyy = cov_v;
+      std::uint8_t out = 0;
+      EXPECT_TRUE(flags.update(&id, &ev, 1, &out).is_ok());
+      if (out) return f;
+    }
+    return -1;
+  };
+  MovingTrackFlags::Params p;
+  p.activity_min_plots = 0;
+  EXPECT_EQ(frames_to_flip(p, 0.0f), 2);  // three frames of evidence
+  p.activity_min_plots = 8;
+  EXPECT_EQ(frames_to_flip(p, 0.0f), 9);  // the 8th plot, then three frames
+  p.velocity_significance = 6.0f;
+  EXPECT_EQ(frames_to_flip(p, 0.1f), 9);    // 1 / 0.1 = 10 >= 6: significant
+  EXPECT_EQ(frames_to_flip(p, 0.25f), -1);  // 1 / 0.25 = 4 < 6: a guess, not evidence
+  p.velocity_significance = -1.0f;
+  MovingTrackFlags flags;
+  EXPECT_STREQ(flags.configure({}, p).field(), "moving_velocity_significance");
+}
+
 TEST(MovingTrackFlags, UpdateDoesNotAllocate) {
   MovingTrackFlags flags;
   MovingTrackFlags::Config c;

@@ -146,6 +146,7 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
     moving_fraction_per_cluster(labels, plot_moving, n_plots, n_clusters, fraction_.data(),
                                 counts_.data());
   for (std::size_t i = 0; i < n_clusters; ++i) moments_[i] = MovingEvidence{};
+  const EgoCovariance cov = ef.ego_estimated ? ef.ego_covariance : EgoCovariance{};
   for (std::size_t i = 0; i < n_plots; ++i) {
     const std::int32_t l = labels[i];
     if (l < 0 || static_cast<std::size_t>(l) >= n_clusters) continue;
@@ -160,7 +161,10 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
     m.sum_uxuy += ux * uy;
     m.sum_vr_ux += vr * ux;
     m.sum_vr_uy += vr * uy;
-    m.sum_vr2 += vr * vr;
+    // The Doppler power in excess of what the ego estimate's uncertainty explains: an ego
+    // velocity error e shifts every compensated velocity by e.u, variance u^T P u (0 for an ego
+    // motion given by the caller).
+    m.sum_vr2 += vr * vr - (ux * ux * cov.xx + 2.0 * ux * uy * cov.xy + uy * uy * cov.yy);
     m.count += 1;
   }
   ids_.resize_within_capacity(nt);
@@ -177,6 +181,11 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
       ev.fraction = fraction_[ci];
       ev.vx_mps = rec.state[kVx];
       ev.vy_mps = rec.state[kVy];
+      // The tracker's velocity covariance plus the ego estimate's (an ego velocity error is a
+      // ground-velocity error of every track; 0 for an ego motion given by the caller).
+      ev.cov_vxx = rec.covariance[kVx * kSize + kVx] + cov.xx;
+      ev.cov_vxy = rec.covariance[kVx * kSize + kVy] + cov.xy;
+      ev.cov_vyy = rec.covariance[kVy * kSize + kVy] + cov.yy;
     }
     evidence_[k] = ev;
   }
@@ -184,7 +193,8 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
   const bool moving_radar =
       !still && std::hypot(ego.vx_mps, ego.vy_mps) >= params_.moving_min_ego_speed_mps;
   // Stage 2 of the plot classification (docs/ego.md): per cluster 0 = claimed by no track,
-  // 1 = matched to a track, 2 = matched to a confirmed moving track.
+  // 1 = matched to a tentative track only, 2 = to a confirmed track, 3 = to a confirmed moving
+  // track. Plots of 0 and 1 (no confirmed track vouches for them) may be claimed by proximity.
   for (std::size_t i = 0; i < n_clusters; ++i) cluster_moving_[i] = 0;
   bool any_moving = false;
   for (std::size_t k = 0; k < nt; ++k) {
@@ -194,7 +204,10 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
     any_moving = any_moving || confirmed_moving;
     if (rec.cluster >= 0 && static_cast<std::size_t>(rec.cluster) < n_clusters) {
       std::uint8_t& cm = cluster_moving_[static_cast<std::size_t>(rec.cluster)];
-      cm = std::max<std::uint8_t>(cm, confirmed_moving ? 2 : 1);
+      const std::uint8_t here = confirmed_moving                        ? 3
+                                : rec.status != TrackStatus::kTentative ? 2
+                                                                        : 1;
+      cm = std::max(cm, here);
     }
   }
   const float margin = params_.claim_margin_m;
@@ -202,9 +215,9 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
     const std::int32_t l = labels[i];
     const bool in_cluster = l >= 0 && static_cast<std::size_t>(l) < n_clusters;
     const std::uint8_t cm = in_cluster ? cluster_moving_[static_cast<std::size_t>(l)] : 0;
-    if (cm == 2) {
+    if (cm == 3) {
       plot_moving[i] = 1;
-    } else if (cm == 0 && margin >= 0.0f && any_moving && !plot_moving[i]) {
+    } else if (cm <= 1 && margin >= 0.0f && any_moving && !plot_moving[i]) {
       // A plot no track claims, near a confirmed moving track's box: a part of that mover the
       // clustering left out (a limb, a single weak plot) or a fragment the tracker merged.
       const float px = plots[i].x_m;

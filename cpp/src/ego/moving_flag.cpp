@@ -27,6 +27,8 @@ Status MovingTrackFlags::configure(const Config& config, const Params& params) {
   if (!(params.doppler_veto >= 0.0f)) return Status::invalid("doppler_veto", "must be >= 0");
   if (!in_unit(params.activity_alpha))
     return Status::invalid("activity_alpha", "must be in (0, 1]");
+  if (!(std::isfinite(params.velocity_significance) && params.velocity_significance >= 0.0f))
+    return Status::invalid("moving_velocity_significance", "must be finite and >= 0");
   if (params.activity_min_plots < 0) return Status::invalid("activity_min_plots", "must be >= 0");
   if (!(std::isfinite(params.activity_rms_mps) && params.activity_rms_mps >= 0.0f))
     return Status::invalid("activity_rms_mps", "must be finite and >= 0");
@@ -62,7 +64,8 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
     const MovingEvidence& ev = evidence[i];
     if (ev.has_cluster &&
         !(std::isfinite(ev.fraction) && std::isfinite(ev.vx_mps) && std::isfinite(ev.vy_mps) &&
-          std::isfinite(ev.sum_vr2) && std::isfinite(ev.sum_vr_ux) && std::isfinite(ev.sum_vr_uy)))
+          std::isfinite(ev.sum_vr2) && std::isfinite(ev.sum_vr_ux) && std::isfinite(ev.sum_vr_uy) &&
+          std::isfinite(ev.cov_vxx) && std::isfinite(ev.cov_vxy) && std::isfinite(ev.cov_vyy)))
       return Status::invalid("evidence", "non-finite");
     if (i > 0 && !(ids[i] > ids[i - 1])) return Status::invalid("ids", "not strictly increasing");
   }
@@ -82,7 +85,9 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
     e.id = ids[i];
     if (ev.has_cluster) {
       const float mean_vr2 =
-          ev.count > 0 ? static_cast<float>(ev.sum_vr2 / static_cast<double>(ev.count)) : 0.0f;
+          ev.count > 0
+              ? static_cast<float>(std::max(ev.sum_vr2, 0.0) / static_cast<double>(ev.count))
+              : 0.0f;
       if (known) {
         e.vx += p.velocity_alpha * (ev.vx_mps - e.vx);
         e.vy += p.velocity_alpha * (ev.vy_mps - e.vy);
@@ -97,7 +102,17 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
       const double d = (vx * vx * ev.sum_ux2 + 2.0 * vx * vy * ev.sum_uxuy + vy * vy * ev.sum_uy2 -
                         2.0 * (vx * ev.sum_vr_ux + vy * ev.sum_vr_uy)) *
                        inv_s2;
-      const bool fast = std::hypot(e.vx, e.vy) > p.moving_speed_mps;
+      bool fast = std::hypot(e.vx, e.vy) > p.moving_speed_mps;
+      if (fast && p.velocity_significance > 0.0f) {
+        // The smoothed velocity must be significant under the tracker's own velocity
+        // covariance: a new track's velocity is still the filter's guess.
+        const double a = ev.cov_vxx, b = ev.cov_vxy, c = ev.cov_vyy;
+        const double det = a * c - b * b;
+        if (det > 0.0) {
+          const double m2 = (c * vx * vx - 2.0 * b * vx * vy + a * vy * vy) / det;
+          fast = m2 >= static_cast<double>(p.velocity_significance);
+        }
+      }
       const bool consistent = d < static_cast<double>(p.doppler_veto);
       if (e.plots < (1 << 30)) e.plots += std::max(ev.count, 0);
       // An RMS over fewer than activity_min_plots plots is too noisy to count (a new post

@@ -42,6 +42,8 @@ struct MovingEvidence {
   float fraction = 0.0f;     // f, in [0, 1]
   float vx_mps = 0.0f;       // the track's velocity over the ground (radar axes)
   float vy_mps = 0.0f;
+  // The tracker's covariance of that velocity, (m/s)^2 (0: not known, the test is skipped).
+  float cov_vxx = 0.0f, cov_vxy = 0.0f, cov_vyy = 0.0f;
   // Moments of the cluster's plots (u = line of sight, vr = compensated radial velocity):
   double sum_ux2 = 0.0, sum_uy2 = 0.0, sum_uxuy = 0.0, sum_vr_ux = 0.0, sum_vr_uy = 0.0;
   double sum_vr2 = 0.0;
@@ -57,13 +59,14 @@ class MovingTrackFlags {
     float alpha = 0.3f;                   // EMA gain of the evidence e, (0, 1]
     float on_fraction = 0.6f;             // score to turn the flag on
     float off_fraction = 0.3f;            // score to turn it off (< on_fraction)
-    float velocity_alpha = 0.2f;          // EMA gain of the track's ground velocity
+    float velocity_alpha = 0.3f;          // EMA gain of the track's ground velocity
     float moving_speed_mps = 0.5f;        // speed for g
     float doppler_sigma_mps = 0.1f;       // sigma of the consistency statistic D
     float doppler_veto = 4.0f;            // D at or above: not consistent
     float activity_alpha = 0.1f;          // EMA gain of the Doppler activity
     float activity_rms_mps = 0.12f;       // RMS compensated Doppler above: active
     std::int32_t activity_min_plots = 8;  // plots seen before the activity counts
+    float velocity_significance = 6.0f;   // v^T P_v^-1 v needed for "fast" (0: off)
     bool activity_latch = true;           // a moving track needs no activity to stay moving
   };
 
