@@ -33,7 +33,9 @@
 // MovingTrackFlags (moving_flag.hpp): evidence from the track's plots (eq. 12 and their
 // compensated Doppler) and its velocity over the ground, smoothed with hysteresis. A static or
 // slow radar keeps the tracker's own flag (the ground-speed rule of the tracking issue).
-// Per-plot output mask: eq. (12), OR the plot's cluster feeds a confirmed moving track.
+// Per-plot output mask (stage 2 of the plot classification; eq. (12) alone is stage 1): eq. (12),
+// OR the plot's cluster feeds a confirmed moving track, OR no confirmed track claims the plot and
+// it lies within claim_margin_m of a confirmed moving track's box (radar frame).
 //
 // Static radar (ego all zeros): prepare() copies the clusters unchanged, the tracker sees
 // ego = null and finish() changes nothing: the tracks are bit-identical to the tracker's

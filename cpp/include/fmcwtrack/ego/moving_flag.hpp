@@ -21,6 +21,10 @@
 //        0.12 rather than 0.1 since the tuned clustering (eps 2 m) lets a passing pedestrian's
 //        plots briefly join a post's cluster, which at 0.1 flagged the post moving for a few
 //        frames on 2 of 5 seeds).
+// Refinements (docs/ego.md): the activity counts only after activity_min_plots plots, and, with
+// activity_latch, a track already moving needs none (speed and consistency keep it moving);
+// "speed" also needs significance, v^T P^-1 v >= velocity_significance with P the covariance
+// given in the evidence (the tracker's velocity covariance plus the ego estimate's).
 // The per-track score s <- s + alpha (e - s) starts at 0 for a new track (a track is static
 // until shown otherwise); the flag turns on at s >= on_fraction and off at s <= off_fraction, and
 // a coasting track (no cluster) keeps s and its flag. With the defaults (alpha 0.3, on 0.6,
