@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -164,6 +165,33 @@ TEST(StaticSeparation, NonFiniteIsSkippedAndCountedEgoRejected) {
   EXPECT_FALSE(bad.is_ok());
   EXPECT_STREQ(bad.field(), "ego");
   EXPECT_EQ(plots[3].velocity_mps, before.velocity_mps);
+}
+
+TEST(StaticSeparation, ThresholdGrowsWithTheEgoEstimatesSigmaAlongTheLineOfSight) {
+  StaticSeparator sep;
+  ASSERT_TRUE(sep.configure({}).is_ok());
+  const EgoMotion ego{0.0f, 5.0f, 0.0f};
+  // Boresight: delta_v = 0.25 + 0.02 * 5 = 0.35; a compensated 0.4 m/s is moving ...
+  auto run = [&](const EgoCovariance* cov) {
+    Plot p[2];
+    p[0].x_m = 0.0f;
+    p[0].y_m = 10.0f;
+    p[0].velocity_mps = -5.0f + 0.4f;
+    p[1].x_m = 10.0f;  // to the side: sigma of vy does not project on its line of sight
+    p[1].y_m = 0.0f;
+    p[1].velocity_mps = 0.0f + 0.7f;  // delta_v = 0.35 + 0.05 * 5 = 0.6
+    std::uint8_t m[2] = {9, 9};
+    EXPECT_TRUE(sep.process(ego, cov, p, 2, m, nullptr).is_ok());
+    EXPECT_NEAR(p[0].velocity_mps, 0.4f, 1e-5f);
+    return std::make_pair(m[0], m[1]);
+  };
+  EXPECT_EQ(run(nullptr), std::make_pair(std::uint8_t{1}, std::uint8_t{1}));
+  // ... but not when vy has a standard deviation of 0.1 m/s (3 sigma = 0.3 m/s more).
+  const EgoCovariance cov{0.0f, 0.0f, 0.01f};
+  EXPECT_EQ(run(&cov), std::make_pair(std::uint8_t{0}, std::uint8_t{1}));
+  const EgoCovariance bad{std::nanf(""), 0.0f, 0.0f};
+  Plot q;
+  EXPECT_EQ(sep.process(ego, &bad, &q, 1, nullptr, nullptr).code(), StatusCode::kInvalidArgument);
 }
 
 TEST(StaticSeparation, ConfigureRejectsBadThresholds) {
@@ -392,9 +420,19 @@ TEST(EgoVelocityFilter, SmoothsGatesAndRecovers) {
   ASSERT_TRUE(filt.update(t += 0.05, bad, &est).is_ok());
   EXPECT_FALSE(est.gated);
   EXPECT_FALSE(est.updated);
-  // ... and a persistent change re-initialises after max_rejects gated fits.
-  for (int i = 0; i < 4; ++i) ASSERT_TRUE(filt.update(t += 0.05, wrong, &est).is_ok());
+  // ... and breaks the run of gated fits: 4 more do not re-initialise (with the one before the
+  // unreliable fit they would be 5 = max_rejects, but not in consecutive frames) ...
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(filt.update(t += 0.05, wrong, &est).is_ok());
+    EXPECT_TRUE(est.gated);
+    EXPECT_FALSE(est.updated);
+    EXPECT_NEAR(est.vy_mps, 5.0f, 0.1f);
+  }
+  // ... and a persistent change re-initialises after max_rejects consecutive gated fits.
+  ASSERT_TRUE(filt.update(t += 0.05, wrong, &est).is_ok());
   EXPECT_TRUE(est.updated);
+  EXPECT_EQ(est.cov_xx, 0.001f);
+  EXPECT_EQ(est.cov_xy, 0.0f);
   EXPECT_EQ(est.vx_mps, 3.0f);
   EXPECT_EQ(est.vy_mps, 1.0f);
   EXPECT_EQ(filt.update(t - 1.0, wrong, &est).code(), StatusCode::kInvalidArgument);
@@ -725,6 +763,60 @@ TEST(MovingTrackFlags, GroundSpeedCountsOnlyWithDopplerSupport) {
   EXPECT_EQ(out[2], 0);  // its smoothed velocity averages out
 }
 
+TEST(MovingTrackFlags, ActivityLatchKeepsAQuietMoverMoving) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> limb(0.0f, 0.4f), quiet(0.0f, 0.02f);
+  for (bool latch : {true, false}) {
+    MovingTrackFlags::Params p;
+    p.activity_latch = latch;
+    MovingTrackFlags flags;
+    ASSERT_TRUE(flags.configure({}, p).is_ok());
+    const std::uint64_t id = 4;
+    std::uint8_t out = 0;
+    const std::vector<float> az{0.0f, 0.01f, -0.01f};
+    for (int f = 0; f < 80; ++f) {
+      // A pedestrian crossing at boresight at 1.2 m/s: micro-Doppler for 20 frames, then its
+      // compensated Doppler is noise only (the limbs' returns fade) while it keeps walking.
+      std::vector<float> vr;
+      for (float a : az) vr.push_back(1.2f * std::sin(a) + (f < 20 ? limb(rng) : quiet(rng)));
+      const MovingEvidence ev = cluster_evidence(az, vr, 1.2f, 0.0f);
+      ASSERT_TRUE(flags.update(&id, &ev, 1, &out).is_ok());
+      if (f == 19) {
+        EXPECT_EQ(out, 1);
+      }
+    }
+    EXPECT_EQ(out, latch ? 1 : 0) << latch;
+  }
+}
+
+TEST(MovingTrackFlags, ActivityNeedsMinPlotsAndSpeedNeedsSignificance) {
+  // A track of single-plot clusters, Doppler 0.2 m/s (active), ground speed 1 m/s.
+  auto frames_to_flip = [](MovingTrackFlags::Params p, float cov_v) {
+    MovingTrackFlags flags;
+    EXPECT_TRUE(flags.configure({}, p).is_ok());
+    const std::uint64_t id = 1;
+    for (int f = 0; f < 40; ++f) {
+      MovingEvidence ev = cluster_evidence({0.3f}, {0.2f}, 1.0f, 0.0f);
+      ev.cov_vxx = ev.cov_vyy = cov_v;
+      std::uint8_t out = 0;
+      EXPECT_TRUE(flags.update(&id, &ev, 1, &out).is_ok());
+      if (out) return f;
+    }
+    return -1;
+  };
+  MovingTrackFlags::Params p;
+  p.activity_min_plots = 0;
+  EXPECT_EQ(frames_to_flip(p, 0.0f), 2);  // three frames of evidence
+  p.activity_min_plots = 8;
+  EXPECT_EQ(frames_to_flip(p, 0.0f), 9);  // the 8th plot, then three frames
+  p.velocity_significance = 6.0f;
+  EXPECT_EQ(frames_to_flip(p, 0.1f), 9);    // 1 / 0.1 = 10 >= 6: significant
+  EXPECT_EQ(frames_to_flip(p, 0.25f), -1);  // 1 / 0.25 = 4 < 6: a guess, not evidence
+  p.velocity_significance = -1.0f;
+  MovingTrackFlags flags;
+  EXPECT_STREQ(flags.configure({}, p).field(), "moving_velocity_significance");
+}
+
 TEST(MovingTrackFlags, UpdateDoesNotAllocate) {
   MovingTrackFlags flags;
   MovingTrackFlags::Config c;
@@ -882,7 +974,21 @@ TEST(EgoPipeline, MovingRadarTracksInTheWorldFrame) {
           EXPECT_EQ(f.moving[i], 0);
         }
       }
+      // Stage 2 only adds to eq. (12): every plot moving by its Doppler stays moving.
+      ASSERT_EQ(f.moving_doppler.size(), a.size());
+      for (std::size_t i = 0; i < a.size(); ++i)
+        if (f.moving_doppler[i]) {
+          EXPECT_EQ(f.moving[i], 1);
+        }
     }
+    // The pedestrian crossing ahead: stage 2 classifies its plots moving (its track is).
+    int ped_moving = 0, ped_doppler = 0;
+    for (std::size_t i = 4; i < f.moving.size(); ++i) {
+      ped_moving += f.moving[i];
+      ped_doppler += f.moving_doppler[i];
+    }
+    EXPECT_GE(ped_moving, 3);
+    EXPECT_GE(ped_moving, ped_doppler);
     EXPECT_NEAR(f.ego.pose.y_m, 5.0 * 0.05 * 39, 1e-3);
     int seen = 0;
     for (const TrackRecord& r : f.tracks.tracks) {

@@ -43,6 +43,11 @@ Status EgoVelocityFilter::update(double time_s, const EgoVelocityFit& fit,
     const float q = params_.accel_sigma_mps2 * dt;
     p_ += Eigen::Matrix2f::Identity() * (q * q);
     last_time_s_ = time_s;
+    // Re-initialisation needs max_rejects gated fits in consecutive frames: a frame without a
+    // reliable fit breaks the run (a genuine change of the ego motion gives reliable fits every
+    // frame; sparse scenery gives wrong but "reliable" fits now and then, e.g. at the end of a
+    // drive past the scenery, which must not re-initialise the filter).
+    if (!usable) rejects_ = 0;
     if (usable) {
       const Eigen::Matrix2f s = p_ + r;
       const Eigen::Vector2f y = z - x_;
@@ -70,6 +75,24 @@ Status EgoVelocityFilter::update(double time_s, const EgoVelocityFit& fit,
       }
       if (!done) {
         est.gated = true;
+        // The run of gated fits must also agree with itself (each within the gate of the one
+        // before, with both covariances): a genuine change of motion gives consistent fits,
+        // sparse scenery (a few static plots and movers) wrong fits that jump around.
+        bool agrees = rejects_ == 0;
+        if (!agrees) {
+          const Eigen::Matrix2f sr = r + last_reject_r_;
+          const Eigen::Vector2f dz = z - last_reject_z_;
+          const float dr = sr(0, 0) * sr(1, 1) - sr(0, 1) * sr(1, 0);
+          if (dr > 0.0f && std::isfinite(dr)) {
+            Eigen::Matrix2f sr_inv;
+            sr_inv << sr(1, 1), -sr(0, 1), -sr(1, 0), sr(0, 0);
+            sr_inv /= dr;
+            agrees = dz.dot(sr_inv * dz) <= params_.gate;
+          }
+        }
+        if (!agrees) rejects_ = 0;
+        last_reject_z_ = z;
+        last_reject_r_ = r;
         if (++rejects_ >= params_.max_rejects) {
           // Re-initialise on this fit: the lock was wrong or the motion changed abruptly.
           x_ = z;
@@ -91,6 +114,9 @@ Status EgoVelocityFilter::update(double time_s, const EgoVelocityFit& fit,
   est.vy_mps = x_(1);
   est.std_vx_mps = std::sqrt(std::fmax(p_(0, 0), 0.0f));
   est.std_vy_mps = std::sqrt(std::fmax(p_(1, 1), 0.0f));
+  est.cov_xx = p_(0, 0);
+  est.cov_xy = p_(0, 1);
+  est.cov_yy = p_(1, 1);
   *out = est;
   return Status::ok();
 }

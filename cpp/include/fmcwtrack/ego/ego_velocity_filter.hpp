@@ -6,7 +6,10 @@
 // covariance (R). A fit that is `unreliable`, or whose innovation fails the chi-square gate
 // y^T S^-1 y > gate (2 degrees of freedom), is not used: the filter only predicts. After
 // `max_rejects` consecutive gated-out reliable fits the filter re-initialises on the next
-// reliable fit, so a wrong lock cannot last. The update uses the Joseph form and re-symmetrises P.
+// reliable fit, so a wrong lock cannot last; the gated fits must come in consecutive frames (a
+// frame without a reliable fit resets the count) and agree with each other (each within the gate
+// of the previous one, covariances summed), since sparse scenery gives wrong fits that jump. The
+// update uses the Joseph form and re-symmetrises P.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,6 +25,9 @@ struct EgoVelocityEstimate {
   float vy_mps = 0.0f;
   float std_vx_mps = 0.0f;  // sqrt of the filter's variances
   float std_vy_mps = 0.0f;
+  float cov_xx = 0.0f;  // the filter's covariance of (vx, vy), (m/s)^2
+  float cov_xy = 0.0f;
+  float cov_yy = 0.0f;
   bool valid = false;    // false until the first reliable fit
   bool updated = false;  // this frame's fit was used
   bool gated = false;    // this frame's reliable fit was rejected by the gate
@@ -48,6 +54,8 @@ class EgoVelocityFilter {
   bool initialised_ = false;
   double last_time_s_ = 0.0;
   std::int32_t rejects_ = 0;
+  Eigen::Vector2f last_reject_z_ = Eigen::Vector2f::Zero();  // the last gated fit
+  Eigen::Matrix2f last_reject_r_ = Eigen::Matrix2f::Zero();
   Eigen::Vector2f x_ = Eigen::Vector2f::Zero();
   Eigen::Matrix2f p_ = Eigen::Matrix2f::Zero();
 };

@@ -21,6 +21,10 @@
 //        0.12 rather than 0.1 since the tuned clustering (eps 2 m) lets a passing pedestrian's
 //        plots briefly join a post's cluster, which at 0.1 flagged the post moving for a few
 //        frames on 2 of 5 seeds).
+// Refinements (docs/ego.md): the activity counts only after activity_min_plots plots, and, with
+// activity_latch, a track already moving needs none (speed and consistency keep it moving);
+// "speed" also needs significance, v^T P^-1 v >= velocity_significance with P the covariance
+// given in the evidence (the tracker's velocity covariance plus the ego estimate's).
 // The per-track score s <- s + alpha (e - s) starts at 0 for a new track (a track is static
 // until shown otherwise); the flag turns on at s >= on_fraction and off at s <= off_fraction, and
 // a coasting track (no cluster) keeps s and its flag. With the defaults (alpha 0.3, on 0.6,
@@ -42,6 +46,8 @@ struct MovingEvidence {
   float fraction = 0.0f;     // f, in [0, 1]
   float vx_mps = 0.0f;       // the track's velocity over the ground (radar axes)
   float vy_mps = 0.0f;
+  // The tracker's covariance of that velocity, (m/s)^2 (0: not known, the test is skipped).
+  float cov_vxx = 0.0f, cov_vxy = 0.0f, cov_vyy = 0.0f;
   // Moments of the cluster's plots (u = line of sight, vr = compensated radial velocity):
   double sum_ux2 = 0.0, sum_uy2 = 0.0, sum_uxuy = 0.0, sum_vr_ux = 0.0, sum_vr_uy = 0.0;
   double sum_vr2 = 0.0;
@@ -54,15 +60,18 @@ class MovingTrackFlags {
     std::size_t max_tracks = 256;
   };
   struct Params {
-    float alpha = 0.3f;              // EMA gain of the evidence e, (0, 1]
-    float on_fraction = 0.6f;        // score to turn the flag on
-    float off_fraction = 0.3f;       // score to turn it off (< on_fraction)
-    float velocity_alpha = 0.2f;     // EMA gain of the track's ground velocity
-    float moving_speed_mps = 0.5f;   // speed for g
-    float doppler_sigma_mps = 0.1f;  // sigma of the consistency statistic D
-    float doppler_veto = 4.0f;       // D at or above: not consistent
-    float activity_alpha = 0.1f;     // EMA gain of the Doppler activity
-    float activity_rms_mps = 0.12f;  // RMS compensated Doppler above: active
+    float alpha = 0.3f;                   // EMA gain of the evidence e, (0, 1]
+    float on_fraction = 0.6f;             // score to turn the flag on
+    float off_fraction = 0.3f;            // score to turn it off (< on_fraction)
+    float velocity_alpha = 0.3f;          // EMA gain of the track's ground velocity
+    float moving_speed_mps = 0.5f;        // speed for g
+    float doppler_sigma_mps = 0.1f;       // sigma of the consistency statistic D
+    float doppler_veto = 4.0f;            // D at or above: not consistent
+    float activity_alpha = 0.1f;          // EMA gain of the Doppler activity
+    float activity_rms_mps = 0.12f;       // RMS compensated Doppler above: active
+    std::int32_t activity_min_plots = 8;  // plots seen before the activity counts
+    float velocity_significance = 6.0f;   // v^T P_v^-1 v needed for "fast" (0: off)
+    bool activity_latch = true;           // a moving track needs no activity to stay moving
   };
 
   [[nodiscard]] Status configure(const Config& config, const Params& params);
@@ -82,7 +91,8 @@ class MovingTrackFlags {
     float score = 0.0f;
     float vx = 0.0f;  // smoothed ground velocity
     float vy = 0.0f;
-    float activity = 0.0f;  // smoothed mean vr^2
+    float activity = 0.0f;   // smoothed mean vr^2
+    std::int32_t plots = 0;  // plots seen (saturating at a large value)
     std::uint8_t flag = 0;
   };
   Params params_{};
