@@ -84,11 +84,19 @@ void expect_four(const RadarConfig& cfg, const DetectionFrame& f, double az_tol_
   }
 }
 
+// One detection per point target (the issue-3 contract) holds with 3 x 3 pooling; the default
+// pool_range = 1 (for extended targets, docs/detect.md) also reports the main-lobe range cells.
+DetectorParams point_params() {
+  DetectorParams p;
+  p.pooling.pool_range = 3;
+  return p;
+}
+
 TEST(Detector, FourTargetsFftAndCapon) {
   const RadarConfig cfg;
   const auto cube = synthesize(cfg, kFour, 1.0, 1);
   for (AngleMethod m : {AngleMethod::kFft, AngleMethod::kCapon}) {
-    DetectorParams p;
+    DetectorParams p = point_params();
     p.angle.angle_method = m;
     Detector det;
     ASSERT_TRUE(det.configure(cfg, p, DetectorCapacity{}).is_ok());
@@ -141,7 +149,7 @@ TEST(Detector, BackendComparisonDump) {
   const char* path = std::getenv("FMCWTRACK_DETECT_DUMP");
   std::FILE* f = path != nullptr ? std::fopen(path, "w") : nullptr;
   for (AngleMethod m : {AngleMethod::kFft, AngleMethod::kCapon}) {
-    DetectorParams p;
+    DetectorParams p = point_params();
     p.angle.angle_method = m;
     Detector det;
     ASSERT_TRUE(det.configure(cfg, p, DetectorCapacity{}).is_ok());
@@ -165,7 +173,7 @@ TEST(Detector, NoAllocationInProcessOver100Frames) {
   for (unsigned s = 0; s < 4; ++s) cubes.push_back(synthesize(cfg, kFour, 1.0, 20 + s));
   for (AngleMethod m : {AngleMethod::kFft, AngleMethod::kCapon}) {
     for (bool clutter : {false, true}) {
-      DetectorParams p;
+      DetectorParams p = point_params();
       p.angle.angle_method = m;
       p.range_doppler.static_clutter_removal = clutter;
       Detector det;
@@ -201,7 +209,7 @@ TEST(Detector, OverflowKeepsStrongestAndFlags) {
   DetectorCapacity cap;
   cap.max_detections = 2;
   Detector det;
-  ASSERT_TRUE(det.configure(cfg, DetectorParams{}, cap).is_ok());
+  ASSERT_TRUE(det.configure(cfg, point_params(), cap).is_ok());
   DetectionFrame frame;
   det.make_frame(&frame);
   ASSERT_TRUE(det.process(cube.data(), cube.size(), &frame).is_ok());
@@ -217,7 +225,7 @@ TEST(Detector, NonFiniteSamplesAreZeroedAndCounted) {
   cube[5] = cfloat(std::nanf(""), 0.0f);
   cube[999] = cfloat(0.0f, INFINITY);
   Detector det;
-  ASSERT_TRUE(det.configure(cfg, DetectorParams{}, DetectorCapacity{}).is_ok());
+  ASSERT_TRUE(det.configure(cfg, point_params(), DetectorCapacity{}).is_ok());
   DetectionFrame frame;
   det.make_frame(&frame);
   ASSERT_TRUE(det.process(cube.data(), cube.size(), &frame).is_ok());

@@ -12,6 +12,10 @@ from fmcwtrack import _core
 from fmcwtrack.detect import Detector, DetectParams, angle_grid, cfar, doppler_bins
 from fmcwtrack.sim.adc import scatterers, synthesize_cube
 
+# One detection per point target: these tests check the issue-3 point-target contract, which
+# holds with 3 x 3 pooling. The default pool_range = 1 (for extended targets, docs/detect.md)
+# also reports a point target's main-lobe range cells.
+POINT = dict(pool_range=3)
 FOUR = [(6.0, 0.0, 0.0), (12.3, 1.5, 20.0), (18.7, -2.2, -30.0), (25.1, 0.6, 10.0)]
 WINDOWS = {
     "hann": np.hanning,
@@ -72,7 +76,7 @@ def test_spectrum_matches_numpy_fft(radar, window, clutter):
 
 
 def test_range_doppler_map_is_a_zero_copy_view_until_next_process(radar):
-    det = Detector(radar)
+    det = Detector(radar, POINT)
     det.process(cube_for(radar, FOUR[:1], seed=2))
     a = det.range_doppler_map()
     b = det.range_doppler_map()
@@ -88,7 +92,7 @@ def test_range_doppler_map_is_a_zero_copy_view_until_next_process(radar):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_four_targets_detected_once_with_accuracy(radar, method, az_tol, seed):
     cube = cube_for(radar, FOUR, snr_db=20.0, seed=seed)
-    det = Detector(radar, dict(angle_method=method))
+    det = Detector(radar, dict(POINT, angle_method=method))
     dets = det.process(cube)
     assert dets.size == 4, dets
     for (r, v, az), m in zip(FOUR, match(dets, radar, FOUR), strict=True):
@@ -105,7 +109,7 @@ def test_four_targets_detected_once_with_accuracy(radar, method, az_tol, seed):
 
 @pytest.mark.parametrize("method,az_tol", [("fft", 1.5), ("capon", 1.0)])
 def test_azimuth_accuracy_across_the_field_of_view(radar, method, az_tol):
-    det = Detector(radar, dict(angle_method=method))
+    det = Detector(radar, dict(POINT, angle_method=method))
     for i, az in enumerate(np.linspace(-45, 45, 19)):
         target = [(9.0 + 0.37 * i, -3.0 + 0.31 * i, az)]
         dets = det.process(cube_for(radar, target, seed=10 + i))
@@ -131,20 +135,22 @@ def test_single_target_property(r, v, az, seed):
     assert abs(np.rad2deg(m["azimuth"][0]) - az) <= 1.5
 
 
-_DET_FFT = Detector(fmcwtrack.RadarConfig.default())
+_DET_FFT = Detector(fmcwtrack.RadarConfig.default(), POINT)
 
 
 @pytest.mark.parametrize("method", ["fft", "capon"])
 def test_tdm_compensation_on_both_sides_of_the_doppler_wrap(radar, method):
     vres, vmax = radar.velocity_resolution_m_per_s, radar.max_velocity_m_per_s
     targets = [(10.0, vmax - 0.3 * vres, 25.0), (20.0, -vmax + 0.3 * vres, -35.0)]
-    dets = Detector(radar, dict(angle_method=method)).process(cube_for(radar, targets, seed=4))
+    dets = Detector(radar, dict(POINT, angle_method=method)).process(
+        cube_for(radar, targets, seed=4)
+    )
     for (_, v, az), m in zip(targets, match(dets, radar, targets), strict=True):
         assert m.size == 1
         assert abs(m["velocity"][0] - v) <= 0.5 * vres
         assert abs(np.rad2deg(m["azimuth"][0]) - az) <= 1.5
     # Without the compensation the slot-1 elements carry ~pi/2 of Doppler phase: far off.
-    raw = Detector(radar, dict(angle_method=method, tdm_compensation=False))
+    raw = Detector(radar, dict(POINT, angle_method=method, tdm_compensation=False))
     dets = raw.process(cube_for(radar, targets, seed=4))
     errs = [
         abs(np.rad2deg(m["azimuth"]).min() - az) if m.size else 90.0
@@ -156,7 +162,7 @@ def test_tdm_compensation_on_both_sides_of_the_doppler_wrap(radar, method):
 def test_capon_resolves_two_equal_targets_15_degrees_apart(radar):
     targets = [(14.0, 1.0, -5.0), (14.0, 1.0, 10.0)]
     cube = cube_for(radar, targets, seed=5)
-    dets = Detector(radar, dict(angle_method="capon")).process(cube)
+    dets = Detector(radar, dict(POINT, angle_method="capon")).process(cube)
     cell = match(dets, radar, targets[:1])[0]
     assert cell.size == 2, cell
     found = np.sort(np.rad2deg(cell["azimuth"]))
@@ -168,8 +174,8 @@ def test_azimuth_sign_flips_reported_azimuth(radar):
     mirrored.azimuth_sign = -1
     target = [(12.0, 2.0, 20.0)]
     cube = cube_for(mirrored, target, seed=6)  # the synthesizer mirrors the array phase
-    d_mirrored = Detector(mirrored).process(cube)
-    d_plain = Detector(radar).process(cube)
+    d_mirrored = Detector(mirrored, POINT).process(cube)
+    d_plain = Detector(radar, POINT).process(cube)
     assert np.rad2deg(d_mirrored["azimuth"][0]) == pytest.approx(20.0, abs=1.5)
     assert np.rad2deg(d_plain["azimuth"][0]) == pytest.approx(-20.0, abs=1.5)
 
@@ -177,7 +183,7 @@ def test_azimuth_sign_flips_reported_azimuth(radar):
 @pytest.mark.parametrize("pfa,frames", [(1e-3, 4), (1e-4, 10)])
 def test_ca_cfar_false_alarm_rate_on_noise(radar, pfa, frames):
     rng = np.random.default_rng(7)
-    det = Detector(radar, dict(cfar_mode="2d", cfar_type="ca", cfar_pfa=pfa))
+    det = Detector(radar, dict(POINT, cfar_mode="2d", cfar_type="ca", cfar_pfa=pfa))
     hits = cells = 0
     shape = (radar.chirps_per_frame, radar.num_rx, radar.samples_per_chirp)
     for _ in range(frames):
@@ -260,10 +266,10 @@ def test_cfar_doppler_wraps_and_range_does_not():
 
 
 def test_pooling_keeps_one_peak_per_neighbourhood(radar):
-    det = Detector(radar, dict(pool_range=1, pool_doppler=1, min_snr_db=0.0))
+    det = Detector(radar, dict(POINT, pool_range=1, pool_doppler=1, min_snr_db=0.0))
     cube = cube_for(radar, FOUR, seed=8)
     unpooled = det.process(cube)
-    pooled = Detector(radar).process(cube)
+    pooled = Detector(radar, POINT).process(cube)
     assert det.stats["peaks"] == det.stats["cfar_hits"] > 4
     assert unpooled.size >= det.stats["peaks"] and pooled.size == 4
 
@@ -271,13 +277,13 @@ def test_pooling_keeps_one_peak_per_neighbourhood(radar):
 def test_deterministic_bit_identical(radar):
     cube = cube_for(radar, FOUR, seed=9)
     for method in ("fft", "capon"):
-        a = Detector(radar, dict(angle_method=method)).process(cube)
-        b = Detector(radar, dict(angle_method=method)).process(cube)
+        a = Detector(radar, dict(POINT, angle_method=method)).process(cube)
+        b = Detector(radar, dict(POINT, angle_method=method)).process(cube)
         assert a.tobytes() == b.tobytes()
 
 
 def test_detection_fields_and_helpers(radar):
-    dets = Detector(radar).process(cube_for(radar, FOUR, seed=11))
+    dets = Detector(radar, POINT).process(cube_for(radar, FOUR, seed=11))
     for name in ("range", "azimuth", "x", "y", "velocity", "amplitude", "snr"):
         assert dets.dtype[name] == np.float32
     for name in ("range_bin", "doppler_bin", "angle_bin"):
@@ -295,7 +301,7 @@ def test_detection_fields_and_helpers(radar):
 
 
 def test_amplitude_is_db_of_integrated_cell_power(radar):
-    det = Detector(radar)
+    det = Detector(radar, POINT)
     dets = det.process(cube_for(radar, FOUR, seed=12))
     power = det.power_map()
     cells = {}
@@ -310,7 +316,7 @@ def test_stage_range_doppler_matches_detector(radar):
     from fmcwtrack.detect import range_doppler
 
     cube = cube_for(radar, FOUR, seed=13)
-    det = Detector(radar)
+    det = Detector(radar, POINT)
     det.process(cube)
     spec, db = range_doppler(radar, cube)
     assert np.array_equal(spec, det.spectrum())

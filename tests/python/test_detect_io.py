@@ -18,6 +18,11 @@ from fmcwtrack.sim.adc import SCATTERER_DTYPE, scatterers, synthesize_cube
 
 FOUR = [(6.0, 0.0, 0.0), (12.3, 1.5, 20.0), (18.7, -2.2, -30.0), (25.1, 0.6, 10.0)]
 
+# One detection per point target: these tests check the issue-3 point-target contract, which
+# holds with 3 x 3 pooling. The default pool_range = 1 (for extended targets, docs/detect.md)
+# also reports a point target's main-lobe range cells.
+POINT = dict(pool_range=3)
+
 
 def four_cube(cfg, seed=0):
     rng = np.random.default_rng(seed)
@@ -29,7 +34,7 @@ def four_cube(cfg, seed=0):
 
 
 def test_wrong_shape_dtype_layout_are_clear_errors(radar):
-    det = Detector(radar)
+    det = Detector(radar, POINT)
     good = four_cube(radar)
     with pytest.raises(_core.StatusError, match=r"cube: shape \(256, 4, 128\) does not match"):
         det.process(good[:, :, :128].copy())
@@ -45,7 +50,7 @@ def test_wrong_shape_dtype_layout_are_clear_errors(radar):
 
 
 def test_nan_and_inf_samples_never_crash_and_are_counted(radar):
-    det = Detector(radar)
+    det = Detector(radar, POINT)
     cube = four_cube(radar)
     ref = det.process(cube)
     bad = cube.copy()
@@ -64,18 +69,18 @@ def test_nan_and_inf_samples_never_crash_and_are_counted(radar):
 @pytest.mark.parametrize("method", ["fft", "capon"])
 def test_capacity_overflow_keeps_the_strongest_and_flags(radar, method):
     cube = four_cube(radar)
-    full = Detector(radar, dict(angle_method=method)).process(cube)
+    full = Detector(radar, dict(POINT, angle_method=method)).process(cube)
     assert full.size == 4
     strongest = np.sort(full["amplitude"])[::-1]
-    det = Detector(radar, dict(angle_method=method, max_detections=2))
+    det = Detector(radar, dict(POINT, angle_method=method, max_detections=2))
     dets = det.process(cube)
     assert dets.size == 2 and det.stats["overflow"]
     np.testing.assert_allclose(np.sort(dets["amplitude"])[::-1], strongest[:2])
-    det = Detector(radar, dict(angle_method=method, max_peaks=3))
+    det = Detector(radar, dict(POINT, angle_method=method, max_peaks=3))
     dets = det.process(cube)
     assert det.stats["overflow"] and det.stats["peaks"] == 4 and det.stats["peaks_kept"] == 3
     np.testing.assert_allclose(np.sort(dets["amplitude"])[::-1], strongest[:3])
-    det = Detector(radar, dict(angle_method=method))
+    det = Detector(radar, dict(POINT, angle_method=method))
     det.process(cube)
     assert not det.stats["overflow"]
 
@@ -120,7 +125,7 @@ def test_invalid_names_are_rejected_naming_the_field(radar, field, value):
 
 def test_capacity_must_be_positive(radar):
     with pytest.raises(FmcwtrackError, match="max_detections"):
-        Detector(radar, dict(max_detections=0))
+        Detector(radar, dict(POINT, max_detections=0))
 
 
 def test_params_defaults_come_from_the_core_and_load_from_toml(tmp_path, radar):
@@ -193,13 +198,13 @@ def test_cli_detect_writes_the_detections_schema(tmp_path, radar, capsys):
     cap = tmp_path / "cap.bin"
     write_dca1000(cap, cubes, radar)
     params = tmp_path / "p.toml"
-    params.write_text('[detect]\nangle_method = "fft"\n')
+    params.write_text('[detect]\nangle_method = "fft"\npool_range = 3\n')
     out = tmp_path / "det.csv"
     assert main(["detect", str(cap), "--params", str(params), "-o", str(out)]) == 0
     got = read_detections(out)
     assert sorted(set(got["frame"])) == [0, 1, 2]
     np.testing.assert_allclose(got["time"], got["frame"] * radar.frame_period_s)
-    det = Detector(radar)
+    det = Detector(radar, POINT)
     # int16 quantisation of the capture changes the cube slightly: compare loosely.
     for f in range(3):
         mine = det.process(cubes[f])
@@ -219,12 +224,14 @@ def test_cli_iq_swap_flag_reads_swapped_captures(tmp_path, radar):
     cap = tmp_path / "swapped.bin"
     write_dca1000(cap, [cube], radar, iq_swap=True)
     good, bad = tmp_path / "good.csv", tmp_path / "bad.csv"
-    assert main(["detect", str(cap), "--iq-swap", "-o", str(good)]) == 0
-    assert main(["detect", str(cap), "--no-iq-swap", "-o", str(bad)]) == 0
+    params = tmp_path / "p.toml"
+    params.write_text("[detect]\npool_range = 3\n")
+    assert main(["detect", str(cap), "--iq-swap", "--params", str(params), "-o", str(good)]) == 0
+    assert main(["detect", str(cap), "--no-iq-swap", "--params", str(params), "-o", str(bad)]) == 0
     got = read_detections(good)
     assert got.size == 4
     np.testing.assert_allclose(
-        np.sort(got["range"]), np.sort(Detector(radar).process(cube)["range"]), atol=0.02
+        np.sort(got["range"]), np.sort(Detector(radar, POINT).process(cube)["range"]), atol=0.02
     )
     swapped = read_detections(bad)  # unswapped reading sees j*conj(cube): another scene
     assert not np.allclose(np.sort(swapped["velocity"]), np.sort(got["velocity"]), atol=0.05)

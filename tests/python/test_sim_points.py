@@ -92,9 +92,18 @@ def test_radar_equation_and_adc_amplitude():
         res = sim.simulate_points(one(post, frames=20, detection=det), seed=1)
         sc = res.scatterers
         np.testing.assert_allclose(sc["range"], r_m, atol=1e-9)
-        np.testing.assert_allclose(sc["snr_db"], 80.0 + 10 * math.log10(1.0) - 40 * math.log10(r_m))
-        gain = sim.processing_gain_db(res.scenario.radar)
-        assert gain == pytest.approx(10 * math.log10(256 * 128 * 8))
+        np.testing.assert_allclose(
+            sc["snr_db"], det.radar_constant_db + 10 * math.log10(1.0) - 40 * math.log10(r_m)
+        )
+        assert sim.processing_gain_db(res.scenario.radar) == pytest.approx(
+            10 * math.log10(256 * 128 * 8)
+        )
+        # The ADC amplitude: SNR on the detector's map = per-sample SNR + range and Doppler FFT
+        # gains less the Hann windows' SNR losses (2/3 each for large N: -1.76 dB).
+        gain = sim.map_gain_db(res.scenario.radar)
+        w_s, w_l = np.hanning(256), np.hanning(128)
+        ref = 10 * math.log10((w_s.sum() ** 2 / (w_s**2).sum()) * (w_l.sum() ** 2 / (w_l**2).sum()))
+        assert gain == pytest.approx(ref) and gain == pytest.approx(45.15 - 3.52, abs=0.05)
         np.testing.assert_allclose(sc["amplitude"], 32.0 * 10 ** ((sc["snr_db"] - gain) / 20))
 
 

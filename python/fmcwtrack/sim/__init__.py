@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .library import GROUPS, expand, load_scenario, names
 from .output import adc_cubes, write_run
-from .points import SCATTERER_DTYPE, SimResult, processing_gain_db, simulate_points
+from .points import SCATTERER_DTYPE, SimResult, map_gain_db, processing_gain_db, simulate_points
 from .scenario import (
     CLASSES,
     DetectionSpec,
@@ -32,6 +32,7 @@ __all__ = [
     "load_scenario",
     "load_scenario_file",
     "names",
+    "map_gain_db",
     "processing_gain_db",
     "radar_to_ti_cfg",
     "scenario_from_mapping",

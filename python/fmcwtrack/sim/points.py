@@ -31,9 +31,10 @@ from .scenario import Scenario, ego_poses, object_states, scene_to_body
 from .targets import object_scatterers
 from .truth import ego_rows, frame_times, truth_rows
 
-#: Per-frame scatterers (true values) for the raw-ADC level. ``amplitude`` is the linear complex
+#: Per-frame scatterers (true values) for the raw-ADC level. ``amplitude`` is the linear
 #: amplitude per ADC sample for complex noise of std ``SimResult.adc_noise_std`` per sample, so
-#: that after the range-Doppler-angle FFT gain the scatterer's SNR is ``snr_db``.
+#: that on the detector's range-Doppler map (per virtual element, Hann windows) the scatterer's
+#: SNR is ``snr_db`` (``map_gain_db``).
 SCATTERER_DTYPE = np.dtype(
     [
         ("frame", np.int64),
@@ -45,6 +46,22 @@ SCATTERER_DTYPE = np.dtype(
         ("snr_db", np.float64),
     ]
 )
+
+
+def _window_snr_loss_db(n: int) -> float:
+    """SNR loss of the symmetric Hann window (the detector's default) over n samples, dB."""
+    w = np.hanning(n)
+    return float(-10.0 * math.log10(w.sum() ** 2 / (n * (w**2).sum())))
+
+
+def map_gain_db(radar) -> float:
+    """SNR gain from one ADC sample to one cell of the detector's range-Doppler map:
+    10 log10(N_samples N_loops) less the Hann windows' SNR losses (1.76 dB each). The map sums
+    the virtual elements' powers non-coherently, which adds no SNR; the angle FFT's coherent
+    gain (``processing_gain_db`` - this) comes after the detection decision. The point level's
+    SNR (and its ``snr50_db``) is this map SNR, where the CFAR decides (docs/sim.md)."""
+    n_s, n_l = int(radar.samples_per_chirp), int(radar.loops_per_frame)
+    return 10.0 * math.log10(n_s * n_l) - _window_snr_loss_db(n_s) - _window_snr_loss_db(n_l)
 
 
 def processing_gain_db(radar) -> float:
@@ -158,7 +175,7 @@ def simulate_points(scenario: Scenario, seed: int | None = None) -> SimResult:
         az,
         snr_db,
     )
-    gain = processing_gain_db(radar)
+    gain = map_gain_db(radar)
     scat["amplitude"] = det.adc_noise_std * 10 ** ((snr_db - gain) / 20)
 
     vmax = float(radar.max_velocity_m_per_s)

@@ -40,7 +40,9 @@ const char* cfar_threshold_name(CfarThreshold t);
 
 struct CfarParams {
   CfarType cfar_type = CfarType::kSo;  // smallest-of: extended targets and neighbours (docs)
-  CfarMode cfar_mode = CfarMode::kCross;
+  // 2D annulus: the Doppler half of the annulus is noise for a rigid or static extended target
+  // (one Doppler), so a car's own contour along range masks far less than in kCross (docs).
+  CfarMode cfar_mode = CfarMode::kTwoD;
   int cfar_window_range = 10;   // half window along range, guard cells included [bins]
   int cfar_guard_range = 2;     // guard cells each side along range [bins]
   int cfar_window_doppler = 8;  // half window along Doppler, guard cells included [bins]

@@ -11,7 +11,10 @@
 namespace fmcwtrack {
 
 struct PoolingParams {
-  int pool_range = 3;    // neighbourhood size along range [bins, odd, >= 1]
+  // 1: local maximum along Doppler only. An extended target's range profile is continuous
+  // (contour scatterers 2-3 bins apart under a +-2-bin Hann main lobe); a 3-bin test along
+  // range kept ~1 plot per metre of contour (docs/detect.md).
+  int pool_range = 1;    // neighbourhood size along range [bins, odd, >= 1]
   int pool_doppler = 3;  // neighbourhood size along Doppler [bins, odd, >= 1]
 };
 
