@@ -60,12 +60,16 @@ struct TrackerParams {
   float max_coast_s = 0.5f;  // also deleted when unmatched for this long (dropped frames)
   float fov_min_range_m = 0.0f;
   float fov_max_range_m = 100.0f;
-  float fov_max_azimuth_rad = 1.40f;   // |azimuth| limit of the field of view (80 deg)
-  float moving_speed_mps = 0.5f;       // moving when ground speed exceeds this ...
-  float moving_hysteresis_mps = 0.2f;  // ... and static again below speed - hysteresis
-  float amplitude_alpha = 0.3f;        // smoothing weight of a new amplitude, in (0, 1]
-  float birth_exclusion_m = 2.0f;      // unassigned clusters this close to an unmatched
-                                       // track's prediction seed no new track (0 = off)
+  float fov_max_azimuth_rad = 1.40f;  // |azimuth| limit of the field of view (80 deg)
+  // Moving when the ground speed exceeds moving_speed_mps, static again below moving_speed_mps
+  // - moving_hysteresis_mps. A young track of a static extended object (a post, a rail) has a
+  // speed estimate of up to ~0.7 m/s from centroid jitter; walkers move at >= 1 m/s and a
+  // crossing mover's estimate may dip while its radial velocity is ~0 (docs/experiments.md).
+  float moving_speed_mps = 0.8f;
+  float moving_hysteresis_mps = 0.5f;
+  float amplitude_alpha = 0.3f;    // smoothing weight of a new amplitude, in (0, 1]
+  float birth_exclusion_m = 2.0f;  // unassigned clusters this close to an unmatched
+                                   // track's prediction seed no new track (0 = off)
 
   float fragment_margin_m = 0.75f;  // fragments: inside a matched track's box + this margin
                                     // join its measurement (0 = off, also no duplicate removal)
