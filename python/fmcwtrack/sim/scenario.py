@@ -113,8 +113,10 @@ class DetectionSpec:
     """The sensor model: field of view, radar equation constant and detection probability.
 
     SNR_dB = radar_constant_db + 10 log10(RCS) - 40 log10(R): ``radar_constant_db`` is the SNR
-    (after range-Doppler-angle processing) of a 1 m^2 reflector at 1 m. The detection probability
-    is ``pd_max / (1 + exp(-(SNR_dB - snr50_db) / slope_db))``.
+    on the detector's range-Doppler map (per virtual element, after the windows, see
+    ``points.map_gain_db``) of a 1 m^2 reflector at 1 m: the radar equation of the default
+    AWR1642 chirp less ~2 dB losses (docs/sim.md, "Sensitivity"). The detection probability is
+    ``pd_max / (1 + exp(-(SNR_dB - snr50_db) / slope_db))``.
     """
 
     radar_constant_db: float = 80.0
