@@ -103,7 +103,8 @@ def test_parameters_and_associator_reach_the_stages():
 
 def test_default_detection_gives_several_plots_per_extended_target_and_few_false_alarms():
     # A sedan seen at an angle at 12 m (both visible faces spread in range) and noise-only
-    # cubes, through the detection defaults (the old 5 x 5 CA defaults gave 1-2 plots here).
+    # cubes, through the detection defaults: the old 5 x 5 CA defaults gave 1-2 plots here,
+    # cross-mode SO with 3 x 3 pooling 3-5, the 2d / 1 x 3 defaults 23-29 (docs/experiments.md).
     s = sim.Scenario(
         name="sedan",
         frames=6,
@@ -112,7 +113,7 @@ def test_default_detection_gives_several_plots_per_extended_target_and_few_false
     res = sim.simulate_points(s, seed=4)
     det = Detector(s.radar)
     counts = [det.process(c).size for c in sim.adc_cubes(res)]
-    assert np.mean(counts) >= 3.0, counts
+    assert np.mean(counts) >= 15.0, counts
     rng = np.random.default_rng(5)
     empty = {f: np.zeros(0) for f in ("range", "velocity", "azimuth", "amplitude")}
     from fmcwtrack.sim.adc import synthesize_cube
@@ -163,3 +164,14 @@ def test_pedestrian_tangential_keeps_its_measured_f1_on_one_seed():
     m = r["metrics_moving"]
     assert m["f1"] >= 0.80, m
     assert m["cme"] is not None and m["cme"] < 1.0 and not math.isnan(m["cme"])
+
+
+@pytest.mark.slow
+def test_static_scene_a_meets_the_centroid_goal_at_the_raw_adc_level():
+    # Issue 7's CME goal (<= 0.15 m) on experiment A, seed 1, the whole run (measured 0.125 m,
+    # F1 0.979, recall 0.965; before the adcqual changes 0.19 m with recall 0.2).
+    r = E.run_adc_experiment("A", seed=1)
+    m = r["metrics"]
+    assert m["cme"] <= 0.15, m
+    assert m["f1"] >= 0.95 and m["recall"] >= 0.9, m
+    assert r["detect_stats"]["detections_per_frame"] >= 30.0
