@@ -4,7 +4,9 @@
 
 Scene: T targets on straight lines spread over a 80 m x 60 m area, each giving one cluster per
 frame, plus C - T clutter clusters uniform over the area. The tracker first runs 30 frames so that
-the T tracks exist and are confirmed; then every frame is timed: "ours" is the C++
+the T tracks exist and are confirmed; then every frame is timed, and the run is repeated
+(``--repeats``, default 3, fresh tracker each time: the median pools every timed frame of every
+repeat, so one burst of load on a shared machine moves it little): "ours" is the C++
 ``Tracker::step`` alone (timed inside the binding: predict, similarity, gating, components,
 Jonker-Volgenant, update, management), "ours+py" the whole Python call. The reference does the
 same work with common Python tools, in the same run: the similarity matrix of eqs. (2)-(7)
@@ -145,14 +147,20 @@ def stats(ms):
 
 
 def main() -> int:
-    args = parser(__doc__.splitlines()[0]).parse_args()
+    ap = parser(__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3, help="runs of our tracker per size")
+    args = ap.parse_args()
+    repeats = 1 if args.quick else max(1, args.repeats)
     sizes = [(50, 100), (100, 200), (200, 400), (500, 1000)]
     n_frames = 60 if args.quick else 130
     warm = 30
     rows, scaling = [], []
     for n_tracks, n_clusters in sizes:
         frames = scene(n_tracks, n_clusters, n_frames)
-        core_ms, py_ms, live = run_ours(frames, warm, n_tracks, n_clusters)
+        runs = [run_ours(frames, warm, n_tracks, n_clusters) for _ in range(repeats)]
+        core_ms = np.concatenate([r[0] for r in runs])
+        py_ms = np.concatenate([r[1] for r in runs])
+        live = runs[0][2]
         ref_frames = frames if not args.quick or n_tracks <= 100 else frames[: warm + 10]
         ref_ms = run_reference(ref_frames, warm, n_tracks)
         goal = "<= 0.1 ms" if n_tracks == 50 else ""

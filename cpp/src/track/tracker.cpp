@@ -59,6 +59,29 @@ void apply_box_centre(float w, ClusterFeatures* c) noexcept {
   c->py_m += w * (by - c->py_m);
 }
 
+// Consecutive laps of one step: mark(id) adds the ticks since the previous mark (or the start)
+// to timings->ticks[id]. Off (no clock read) when the clock has no tick source or no table.
+class StageLaps {
+ public:
+  StageLaps(const StageClock& clock, StageTimings* timings) noexcept
+      : clock_(clock.enabled() && timings != nullptr ? &clock : nullptr),
+        timings_(timings),
+        last_(clock_ != nullptr ? clock_->now(clock_->context) : 0) {}
+  void mark(StageId id) noexcept {
+    if (clock_ == nullptr) return;
+    const std::uint64_t now = clock_->now(clock_->context);
+    const std::size_t i = static_cast<std::size_t>(id);
+    timings_->ticks[i] += now - last_;
+    timings_->calls[i] += 1;
+    last_ = now;
+  }
+
+ private:
+  const StageClock* clock_;
+  StageTimings* timings_;
+  std::uint64_t last_;
+};
+
 }  // namespace
 
 // Extent memory (extent_memory_s): a measured box smaller along an axis than `keep` times the
@@ -155,9 +178,11 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   track_static_.assign(nt, 0);
   has_fragment_.assign(nt, 0);
   track_order_.assign(nt, 0);
-  track_px_.assign(nt, 0.0f);
+  track_keys_.assign(nt, KeyIndex{0.0f, 0});
   sorted_track_px_.assign(nt, 0.0f);
   sorted_px_.assign(nc, 0.0f);
+  sort_keys_.assign(nc, KeyIndex{0.0f, 0});
+  bucket_start_.assign(nc + 1, 0);
   track_gated_.assign(nt, 0);
   births_.assign(nc, 0);
   configured_ = true;
@@ -209,22 +234,51 @@ float Tracker::pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) 
   return score;
 }
 
+std::size_t Tracker::bucket_of(float x) const noexcept {
+  // Monotone non-decreasing in x (float subtraction and multiplication round monotonically), so
+  // every cluster before bucket_start_[bucket_of(x)] has px < x.
+  if (!(x > bucket_x0_)) return 0;
+  const float f = (x - bucket_x0_) * bucket_inv_cell_;
+  if (!(f < static_cast<float>(n_buckets_))) return n_buckets_;
+  return static_cast<std::size_t>(f);
+}
+
 std::ptrdiff_t Tracker::first_cluster_at(float x, std::size_t nc) const noexcept {
-  return std::lower_bound(sorted_px_.begin(), sorted_px_.begin() + static_cast<std::ptrdiff_t>(nc),
-                          x) -
-         sorted_px_.begin();
+  // The same position as std::lower_bound over sorted_px_, found from the bucket index.
+  if (nc == 0) return 0;
+  std::size_t k = static_cast<std::size_t>(bucket_start_[bucket_of(x)]);
+  while (k < nc && sorted_px_[k] < x) ++k;
+  return static_cast<std::ptrdiff_t>(k);
 }
 
 void Tracker::find_candidates(std::size_t nc, TrackFrame* out) noexcept {
   (void)out;
   const ClusterFeatures* cl = clusters_;
-  for (std::size_t i = 0; i < nc; ++i) order_[i] = static_cast<std::int32_t>(i);
-  std::sort(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(nc),
-            [cl](std::int32_t a, std::int32_t b) {
-              if (cl[a].px_m != cl[b].px_m) return cl[a].px_m < cl[b].px_m;
-              return a < b;
+  // Clusters sorted by (px, index), as (key, index) pairs: no indirection in the comparisons.
+  for (std::size_t i = 0; i < nc; ++i)
+    sort_keys_[i] = KeyIndex{cl[i].px_m, static_cast<std::int32_t>(i)};
+  std::sort(sort_keys_.begin(), sort_keys_.begin() + static_cast<std::ptrdiff_t>(nc),
+            [](const KeyIndex& a, const KeyIndex& b) {
+              if (a.key != b.key) return a.key < b.key;
+              return a.index < b.index;
             });
-  for (std::size_t k = 0; k < nc; ++k) sorted_px_[k] = cl[static_cast<std::size_t>(order_[k])].px_m;
+  for (std::size_t k = 0; k < nc; ++k) {
+    order_[k] = sort_keys_[k].index;
+    sorted_px_[k] = sort_keys_[k].key;
+  }
+  // Bucket index over the sorted px (about one cluster per bucket): first_cluster_at() starts its
+  // scan at its bucket instead of a binary search.
+  n_buckets_ = nc;
+  bucket_x0_ = nc > 0 ? sorted_px_[0] : 0.0f;
+  const float span = nc > 0 ? sorted_px_[nc - 1] - bucket_x0_ : 0.0f;
+  bucket_inv_cell_ = span > 0.0f ? static_cast<float>(n_buckets_) / span : 0.0f;
+  {
+    std::size_t k = 0;
+    for (std::size_t b = 0; b <= n_buckets_; ++b) {
+      while (k < nc && bucket_of(sorted_px_[k]) < b) ++k;
+      bucket_start_[b] = static_cast<std::int32_t>(k);
+    }
+  }
   pairs_.clear();
   const std::size_t nt = tracks_.size();
   for (std::size_t t = 0; t < nt; ++t) {
@@ -431,6 +485,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   out->stats.clusters_in = n;
   out->stats.clusters_ignored = n - nc;
   out->time_s = time_s;
+  StageLaps laps(clock_, timings_);
   // From here on the tracker sees each cluster at its measurement point (box_centre_weight).
   for (std::size_t i = 0; i < nc; ++i) {
     adjusted_[i] = clusters[i];
@@ -492,6 +547,8 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     cluster_match_[c] = -1;
     cluster_gated_[c] = 0;
   }
+
+  laps.mark(StageId::kPredict);
 
   // Steps 3-4: similarity, gate, global assignment.
   find_candidates(nc, out);
@@ -569,6 +626,8 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       if (has_fragment_[t]) apply_box_centre(params_.box_centre_weight, &merged_[t]);
   }
 
+  laps.mark(StageId::kAssociate);
+
   // Steps 5-10: update the matched tracks; the others coast.
   const float keep =
       params_.extent_memory_s > 0.0f ? std::exp(-dtf / params_.extent_memory_s) : 0.0f;
@@ -612,6 +671,8 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     manager_.update_moving(&tr, std::sqrt(vx * vx + vy * vy));
   }
 
+  laps.mark(StageId::kUpdate);
+
   // Unassigned clusters near an unmatched track's prediction seed no track.
   for (std::size_t c = 0; c < nc; ++c) cluster_suppressed_[c] = 0;
   if (params_.birth_exclusion_m > 0.0f) {
@@ -634,18 +695,17 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   // that seeded two tracks); the younger one goes.
   for (std::size_t t = 0; t < nt; ++t) duplicate_[t] = 0;
   if ((params_.fragment_margin_m > 0.0f || params_.static_merge_margin_m > 0.0f) && nt > 1) {
-    for (std::size_t t = 0; t < nt; ++t) {
-      track_order_[t] = static_cast<std::int32_t>(t);
-      track_px_[t] = tracks_[t].kf.state()(kPx);
-    }
-    const float* tpx = track_px_.data();
-    std::sort(track_order_.begin(), track_order_.begin() + static_cast<std::ptrdiff_t>(nt),
-              [tpx](std::int32_t a, std::int32_t b) {
-                if (tpx[a] != tpx[b]) return tpx[a] < tpx[b];
-                return a < b;  // same order as ids: tracks_ is kept in id order
+    for (std::size_t t = 0; t < nt; ++t)
+      track_keys_[t] = KeyIndex{tracks_[t].kf.state()(kPx), static_cast<std::int32_t>(t)};
+    std::sort(track_keys_.begin(), track_keys_.begin() + static_cast<std::ptrdiff_t>(nt),
+              [](const KeyIndex& a, const KeyIndex& b) {
+                if (a.key != b.key) return a.key < b.key;
+                return a.index < b.index;  // same order as ids: tracks_ is kept in id order
               });
-    for (std::size_t k = 0; k < nt; ++k)
-      sorted_track_px_[k] = tpx[static_cast<std::size_t>(track_order_[k])];
+    for (std::size_t k = 0; k < nt; ++k) {
+      track_order_[k] = track_keys_[k].index;
+      sorted_track_px_[k] = track_keys_[k].key;
+    }
     const float v2 = params_.duplicate_speed_mps * params_.duplicate_speed_mps;
     // Each box is grown by fragment_margin_m, or for two static tracks by half of
     // static_merge_margin_m (boxes within static_merge_margin_m of each other), if larger.
@@ -708,10 +768,15 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     if (!manager_.in_fov(clusters[c].px_m, clusters[c].py_m)) continue;
     births_[nb++] = static_cast<std::int32_t>(c);
   }
-  std::sort(births_.begin(), births_.begin() + static_cast<std::ptrdiff_t>(nb),
-            [clusters](std::int32_t a, std::int32_t b) {
-              return feature_less(clusters[a], clusters[b]);
+  // Sorted by feature_less, whose first key is px: compared on a (px, index) copy first.
+  for (std::size_t k = 0; k < nb; ++k)
+    sort_keys_[k] = KeyIndex{clusters[static_cast<std::size_t>(births_[k])].px_m, births_[k]};
+  std::sort(sort_keys_.begin(), sort_keys_.begin() + static_cast<std::ptrdiff_t>(nb),
+            [clusters](const KeyIndex& a, const KeyIndex& b) {
+              if (a.key != b.key) return a.key < b.key;
+              return feature_less(clusters[a.index], clusters[b.index]);
             });
+  for (std::size_t k = 0; k < nb; ++k) births_[k] = sort_keys_[k].index;
   for (std::size_t k = 0; k < nb; ++k) {
     const ClusterFeatures& cf = clusters[static_cast<std::size_t>(births_[k])];
     if (tracks_.full()) {
@@ -767,6 +832,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   }
   have_time_ = true;
   last_time_s_ = time_s;
+  laps.mark(StageId::kManage);
   return Status::ok();
 }
 

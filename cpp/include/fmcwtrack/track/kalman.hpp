@@ -2,7 +2,8 @@
 // and 7-10), written as x' = A x (the paper writes x A).
 //
 // The update is the careful one: it checks that every input is finite, solves with the innovation
-// covariance by LDLT (never an explicit inverse), updates P in the Joseph form
+// covariance by an L D L^T factorisation (FixedLdlt, ldlt.hpp: fixed-size, unpivoted, which is
+// also the positive-definiteness check; never an explicit inverse), updates P in the Joseph form
 // (I - K H) P (I - K H)^T + K R K^T, re-symmetrises P, and commits nothing on failure, so a bad
 // measurement leaves the filter exactly as it was. Fixed-size Eigen types only: no heap.
 #pragma once
@@ -10,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "fmcwtrack/core/status.hpp"
+#include "fmcwtrack/track/ldlt.hpp"
 
 namespace fmcwtrack {
 
@@ -30,7 +32,8 @@ class KalmanFilter {
     if (!x.allFinite() || !P.allFinite())
       return Status(StatusCode::kNumericalError, "state", "non-finite initial state");
     const StateCov Ps = symmetrised(P);
-    if (!is_positive_definite(Ps))
+    FixedLdlt<StateSize> ldlt;
+    if (!ldlt.factor(Ps))
       return Status(StatusCode::kNumericalError, "covariance", "not positive-definite");
     x_ = x;
     P_ = Ps;
@@ -76,15 +79,16 @@ class KalmanFilter {
       return Status(StatusCode::kNumericalError, "measurement", "non-finite z, H or R");
     const Meas y = z - H * x_;
     const MeasCov S = innovation_covariance(H, R);
-    const Eigen::LDLT<MeasCov> ldlt(S);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
-        !(ldlt.vectorD().array() > 0.0f).all())
+    FixedLdlt<MeasSize> ldlt;
+    if (!ldlt.factor(S))
       return Status(StatusCode::kNumericalError, "innovation", "S not positive-definite");
     // K = P H^T S^-1, computed as (S^-1 H P)^T since S and P are symmetric.
-    const Gain K = ldlt.solve(H * P_).transpose();
+    typename FixedLdlt<MeasSize>::template Rhs<StateSize> X = H * P_;
+    ldlt.solve_in_place(&X);
+    const Gain K = X.transpose();
     const State x = x_ + K * y;
     const StateCov I_KH = StateCov::Identity() - K * H;
-    const StateCov P = symmetrised(I_KH * P_ * I_KH.transpose() + K * R * K.transpose());
+    const StateCov P = joseph(I_KH, K, R);
     if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
       return Status(StatusCode::kNumericalError, "update", "non-finite or degenerate result");
     x_ = x;
@@ -100,14 +104,15 @@ class KalmanFilter {
       return Status(StatusCode::kNumericalError, "measurement", "non-finite z or R");
     const Meas y = z - x_;
     const MeasCov S = symmetrised(P_ + R);
-    const Eigen::LDLT<MeasCov> ldlt(S);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
-        !(ldlt.vectorD().array() > 0.0f).all())
+    FixedLdlt<MeasSize> ldlt;
+    if (!ldlt.factor(S))
       return Status(StatusCode::kNumericalError, "innovation", "S not positive-definite");
-    const Gain K = ldlt.solve(P_).transpose();
+    typename FixedLdlt<MeasSize>::template Rhs<StateSize> X = P_;
+    ldlt.solve_in_place(&X);
+    const Gain K = X.transpose();
     const State x = x_ + K * y;
     const StateCov I_K = StateCov::Identity() - K;
-    const StateCov P = symmetrised(I_K * P_ * I_K.transpose() + K * R * K.transpose());
+    const StateCov P = joseph(I_K, K, R);
     if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
       return Status(StatusCode::kNumericalError, "update", "non-finite or degenerate result");
     x_ = x;
@@ -128,6 +133,15 @@ class KalmanFilter {
   static typename Derived::PlainObject symmetrised(const Eigen::MatrixBase<Derived>& m) noexcept {
     const typename Derived::PlainObject p = m;
     return 0.5f * (p + p.transpose());
+  }
+
+  // Joseph form (I - K H) P (I - K H)^T + K R K^T, symmetrised. The two products of each term
+  // are written as lazy (coefficient-based) products of fixed-size matrices.
+  StateCov joseph(const StateCov& I_KH, const Gain& K, const MeasCov& R) const noexcept {
+    const StateCov A = I_KH.lazyProduct(P_);
+    const Gain B = K.lazyProduct(R);
+    const StateCov P = A.lazyProduct(I_KH.transpose()) + B.lazyProduct(K.transpose());
+    return symmetrised(P);
   }
 
   State x_;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "fmcwtrack/cluster/features.hpp"
+#include "fmcwtrack/core/stage_timing.hpp"
 #include "fmcwtrack/core/status.hpp"
 #include "fmcwtrack/track/assignment.hpp"
 #include "fmcwtrack/track/similarity.hpp"
@@ -40,6 +41,16 @@ class Tracker {
   Status step(const ClusterFeatures* clusters, std::size_t n, double time_s, const EgoMotion* ego,
               TrackFrame* out) noexcept;
 
+  // Optional per-step timing (off by default): step() adds the ticks of its predict (steps 1-2),
+  // associate (similarity, gating, assignment, fragments), update (Kalman updates, moving flag)
+  // and manage (birth exclusion, duplicates, deletions, births, output) parts to *timings, one
+  // call each per successful step. A null timings or a clock without a tick source switches it
+  // off. (Pipeline::set_timing times the whole Tracker::step as kTracking instead.)
+  void set_timing(const StageClock& clock, StageTimings* timings) noexcept {
+    clock_ = clock;
+    timings_ = timings;
+  }
+
   // Drops every track and the time base (ids keep counting).
   void reset() noexcept;
 
@@ -55,6 +66,11 @@ class Tracker {
     float score;  // > 0: higher is better
   };
 
+  struct KeyIndex {
+    float key;
+    std::int32_t index;
+  };
+
   ClusterFeatures predicted_features(const Track& t) const noexcept;
   void apply_extent_memory(const ClusterFeatures& predicted, float keep,
                            ClusterFeatures* measured) const noexcept;
@@ -63,8 +79,9 @@ class Tracker {
   void assign_greedy() noexcept;
   bool init_track(const ClusterFeatures& c, double time_s, Track* t) noexcept;
   void fill_diagnostics(std::size_t nt, std::size_t nc, TrackFrame* out) noexcept;
-  // First position in order_ whose cluster has px >= x.
+  // First position in order_ whose cluster has px >= x (equal to std::lower_bound on sorted_px_).
   std::ptrdiff_t first_cluster_at(float x, std::size_t nc) const noexcept;
+  std::size_t bucket_of(float x) const noexcept;  // bucket index of a px, in [0, n_buckets_]
   float pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) const noexcept;
   std::int32_t find_root(std::int32_t v) noexcept;
 
@@ -80,6 +97,9 @@ class Tracker {
   std::uint64_t next_id_ = 1;
   // Radar pose in the world frame (integrated from ego motion).
   double pose_x_ = 0.0, pose_y_ = 0.0, pose_yaw_ = 0.0;
+
+  StageClock clock_;
+  StageTimings* timings_ = nullptr;
 
   BoundedVector<Track> tracks_;
   const ClusterFeatures* clusters_ = nullptr;
@@ -103,8 +123,13 @@ class Tracker {
   std::vector<ClusterFeatures> adjusted_;  // per cluster: measurement point (box_centre_weight)
   std::vector<std::uint8_t> track_static_, has_fragment_;  // per track
   std::vector<std::int32_t> track_order_;
-  std::vector<float> track_px_, sorted_track_px_;  // per track, and in track_order_
-  std::vector<float> sorted_px_;                   // cluster px in order_ (contiguous search)
+  std::vector<KeyIndex> track_keys_;        // per track: (px, index), sorted
+  std::vector<float> sorted_track_px_;      // track px in track_order_
+  std::vector<float> sorted_px_;            // cluster px in order_ (contiguous search)
+  std::vector<KeyIndex> sort_keys_;         // per cluster: (px, index), sorted
+  std::vector<std::int32_t> bucket_start_;  // first position in order_ of each px bucket
+  std::size_t n_buckets_ = 0;
+  float bucket_x0_ = 0.0f, bucket_inv_cell_ = 0.0f;
 };
 
 }  // namespace fmcwtrack
