@@ -309,6 +309,7 @@ void register_track(py::module_& m) {
       .def_readwrite("meas_box_sigma_m", &TrackerParams::meas_box_sigma_m)
       .def_readwrite("tangential_prior_sigma_mps", &TrackerParams::tangential_prior_sigma_mps)
       .def_readwrite("xi", &TrackerParams::xi)
+      .def_readwrite("meas_azimuth_sigma_rad", &TrackerParams::meas_azimuth_sigma_rad)
       .def_readwrite("init_pos_sigma_m", &TrackerParams::init_pos_sigma_m)
       .def_readwrite("init_box_sigma_m", &TrackerParams::init_box_sigma_m)
       .def_readwrite("confirm_hits", &TrackerParams::confirm_hits)

@@ -87,6 +87,7 @@ class TrackParams:
     meas_box_sigma_m: float = _d("meas_box_sigma_m")
     tangential_prior_sigma_mps: float = _d("tangential_prior_sigma_mps")
     xi: float = _d("xi")
+    meas_azimuth_sigma_rad: float = _d("meas_azimuth_sigma_rad")
     init_pos_sigma_m: float = _d("init_pos_sigma_m")
     init_box_sigma_m: float = _d("init_box_sigma_m")
     # Track management.

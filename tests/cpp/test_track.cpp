@@ -11,6 +11,7 @@
 #include "alloc_counter.hpp"
 #include "fmcwtrack/track/assignment.hpp"
 #include "fmcwtrack/track/kalman.hpp"
+#include "fmcwtrack/track/ldlt.hpp"
 #include "fmcwtrack/track/measurement.hpp"
 #include "fmcwtrack/track/motion_model.hpp"
 #include "fmcwtrack/track/similarity.hpp"
@@ -132,6 +133,85 @@ TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteOver100kSteps) {
     }
   }
   EXPECT_EQ(failures, 0);
+}
+
+TEST(Kalman, FixedLdltSolvesLikeEigenAndRejectsIndefinite) {
+  std::mt19937 rng(8);
+  std::normal_distribution<float> n01(0.0f, 1.0f);
+  for (int trial = 0; trial < 200; ++trial) {
+    TrackCov M, B;
+    for (int i = 0; i < 64; ++i) {
+      M.data()[i] = n01(rng);
+      B.data()[i] = n01(rng);
+    }
+    const TrackCov S = M * M.transpose() + 0.1f * TrackCov::Identity();
+    FixedLdlt<8> f;
+    ASSERT_TRUE(f.factor(S));
+    FixedLdlt<8>::Rhs<8> X = B;
+    f.solve_in_place(&X);
+    const TrackCov ref = Eigen::LLT<TrackCov>(S).solve(B);
+    const float scale = 1.0f + ref.cwiseAbs().maxCoeff();
+    EXPECT_LT((TrackCov(X) - ref).cwiseAbs().maxCoeff(), 2e-3f * scale) << trial;
+    // The pivots multiply to the determinant.
+    EXPECT_NEAR(std::log(f.d().prod()), std::log(S.determinant()), 1e-2f);
+  }
+  TrackCov indefinite = TrackCov::Identity();
+  indefinite(5, 5) = -1e-3f;
+  FixedLdlt<8> f;
+  EXPECT_FALSE(f.factor(indefinite));
+  TrackCov singular = TrackCov::Identity();
+  singular(2, 2) = 0.0f;
+  EXPECT_FALSE(f.factor(singular));
+  TrackCov nan = TrackCov::Identity();
+  nan(7, 7) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(f.factor(nan));
+  // Positive diagonal, but not positive-definite: caught by a later pivot.
+  TrackCov offdiag = TrackCov::Identity();
+  offdiag(0, 1) = offdiag(1, 0) = 1.5f;
+  EXPECT_FALSE(f.factor(offdiag));
+  EXPECT_FALSE(TrackFilter().init(TrackState::Zero(), offdiag).is_ok());
+}
+
+TEST(Measurement, CrossRangeNoiseAddsRSigmaAlongUt) {
+  ClusterFeatures c;
+  c.px_m = 6.0f;
+  c.py_m = 8.0f;
+  c.range_m = 10.0f;
+  c.azimuth_rad = std::atan2(6.0f, 8.0f);
+  c.bx_max_m = 6.3f;
+  c.bx_min_m = 5.7f;
+  c.by_max_m = 8.2f;
+  c.by_min_m = 7.8f;
+  const PreviousCentroid prev{10.0f, c.azimuth_rad - 0.01f, 1.0};
+  MeasurementNoise off;
+  MeasurementNoise on = off;
+  on.azimuth_sigma_rad = 0.02f;
+  TrackState z0, z1;
+  TrackCov R0, R1;
+  cluster_measurement(c, prev, 1.05, off, &z0, &R0);
+  cluster_measurement(c, prev, 1.05, on, &z1, &R1);
+  EXPECT_EQ(z0, z1);  // the measurement itself is unchanged
+  const float s = 0.6f, co = 0.8f, vc = (10.0f * 0.02f) * (10.0f * 0.02f);
+  const int xs[3] = {kPx, kBxMax, kBxMin}, ys[3] = {kPy, kByMax, kByMin};
+  for (int i : xs)
+    for (int j : xs) EXPECT_NEAR(R1(i, j) - R0(i, j), vc * co * co, 1e-6f);
+  for (int i : ys)
+    for (int j : ys) EXPECT_NEAR(R1(i, j) - R0(i, j), vc * s * s, 1e-6f);
+  for (int i : xs)
+    for (int j : ys) {
+      EXPECT_NEAR(R1(i, j) - R0(i, j), -vc * co * s, 1e-6f);
+      EXPECT_EQ(R1(i, j), R1(j, i));
+    }
+  // Along the line of sight nothing changes; along u_t the velocity noise grows.
+  const Eigen::Vector2f ur(s, co), ut(co, -s);
+  const Eigen::Matrix2f V0 = R0.block<2, 2>(kVx, kVx), V1 = R1.block<2, 2>(kVx, kVx);
+  EXPECT_NEAR(ur.dot(V1 * ur), ur.dot(V0 * ur), 1e-4f);
+  const float vp = off.pos_sigma_m * off.pos_sigma_m;
+  EXPECT_NEAR(ut.dot(V1 * ut) / ut.dot(V0 * ut), (vp + vc) / vp, 1e-3f);
+  EXPECT_TRUE(TrackFilter::is_positive_definite(R1));
+  TrackerParams p;
+  p.meas_azimuth_sigma_rad = -0.1f;
+  EXPECT_STREQ(p.validate().field(), "meas_azimuth_sigma_rad");
 }
 
 TEST(Kalman, FailedUpdateCommitsNothing) {
@@ -432,10 +512,13 @@ TEST(Tracker, StepDoesNotAllocate) {
     TrackerParams p;
     p.associator = mode & 1 ? Associator::kMahalanobisGnn : Associator::kWeightedSimilarity;
     p.solver = mode & 2 ? AssignmentSolver::kGreedy : AssignmentSolver::kOptimal;
-    if (mode == 1) p.static_merge_margin_m = 2.5f;  // the optional static merging path too
+    if (mode == 1) p.static_merge_margin_m = 2.5f;    // the optional static merging path too
+    if (mode == 2) p.meas_azimuth_sigma_rad = 0.02f;  // and the cross-range noise
     TrackerCapacity cap;
     cap.diagnostics = mode == 0;
     Rig rig(p, cap);
+    StageTimings tm;
+    if (mode == 3) rig.tracker.set_timing(steady_stage_clock(), &tm);  // and the timing laps
     std::mt19937 rng(5);
     std::vector<std::vector<ClusterFeatures>> frames;
     for (int k = 0; k < 30; ++k) frames.push_back(scene(rng, 50, 50, 0.05 * k));
@@ -449,6 +532,53 @@ TEST(Tracker, StepDoesNotAllocate) {
     EXPECT_EQ(scope.allocations(), 0u) << "mode " << mode;
     EXPECT_GE(rig.frame.tracks.size(), 50u);
   }
+}
+
+std::uint64_t fake_ticks(void* context) noexcept {
+  return *static_cast<std::uint64_t*>(context) += 7;
+}
+
+TEST(Tracker, StageTimingLapsEveryStep) {
+  Rig rig;
+  std::uint64_t counter = 0;
+  StageTimings tm;
+  rig.tracker.set_timing(StageClock{&fake_ticks, &counter}, &tm);
+  std::mt19937 rng(6);
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(rig.step(scene(rng, 5, 5, 0.05 * k), 0.05 * k).is_ok());
+  for (StageId id : {StageId::kPredict, StageId::kAssociate, StageId::kUpdate, StageId::kManage}) {
+    EXPECT_EQ(tm.calls_of(id), 10u) << stage_name(id);
+    EXPECT_EQ(tm.ticks_of(id), 70u) << stage_name(id);  // one 7-tick lap per step
+  }
+  EXPECT_EQ(tm.calls_of(StageId::kCluster), 0u);
+  // A failed step laps nothing; switching off reads no clock.
+  EXPECT_FALSE(rig.step({}, 0.0).is_ok());
+  EXPECT_EQ(tm.calls_of(StageId::kPredict), 10u);
+  rig.tracker.set_timing(StageClock{}, &tm);
+  const std::uint64_t before = counter;
+  ASSERT_TRUE(rig.step({}, 1.0).is_ok());
+  EXPECT_EQ(counter, before);
+}
+
+TEST(Tracker, ExtremeClusterSpreadKeepsTheNearestCandidates) {
+  // The x bucket index is coarse when one cluster lies far away: candidates must not change.
+  Rig rig;
+  const float vr = 0.0f;  // moving across the line of sight
+  for (int k = 0; k < 10; ++k) {
+    const double t = 0.05 * k;
+    std::vector<ClusterFeatures> c = {make_cluster(-9.0e4f, 1.0e5f, 0.0f),
+                                      make_cluster(0.02f * static_cast<float>(k), 10.0f, vr),
+                                      make_cluster(9.0e4f, 1.0e5f, 0.0f)};
+    ASSERT_TRUE(rig.step(c, t).is_ok());
+  }
+  std::size_t near = 0;
+  for (std::size_t i = 0; i < rig.frame.tracks.size(); ++i) {
+    const TrackRecord& r = rig.frame.tracks[i];
+    if (std::fabs(r.state[kPy] - 10.0f) < 1.0f) {
+      ++near;
+      EXPECT_EQ(r.hits, 10);
+    }
+  }
+  EXPECT_EQ(near, 1u);
 }
 
 TEST(TrackManager, FieldOfViewMatchesAtan2) {

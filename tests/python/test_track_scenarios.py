@@ -77,14 +77,17 @@ def false_alarms(rng, rate, r_max=30.0, az_max=1.0472, v_max=8.8):
     return out
 
 
-def run(objs_per_frame, rng, params=None, fa_rate=0.0, pd=1.0):
-    """Runs the tracker; returns per frame (truth positions, tracks array)."""
+def run(objs_per_frame, rng, params=None, fa_rate=0.0, pd=1.0, record=None):
+    """Runs the tracker; returns per frame (truth positions, tracks array). With a list as
+    ``record``, each frame's cluster features are appended to it."""
     tr = Tracker(params)
     frames = []
     for k, objs in enumerate(objs_per_frame):
         clusters = [cluster_of(p) for p in (plots_of(o, rng, pd) for o in objs) if len(p)]
         clusters += [cluster_of(p[None]) for p in false_alarms(rng, fa_rate)]
         feats = np.array(clusters).reshape(-1, 12)
+        if record is not None:
+            record.append(feats)
         frames.append((objs, tr.step_clusters(feats, k * DT), dict(tr.last)))
     return frames
 
@@ -167,20 +170,40 @@ def test_crossing_pedestrians_gnn_baseline_report(capsys):
     assert sum(counts["weighted_similarity"]) == 0
 
 
-def cv_velocity_errors(o: Obj, az_sigma: float, seeds=range(6), n=100):
-    """|v estimate - v| for frames 20..n of a constant-velocity target, over seeds."""
+def cv_velocity_errors(o: Obj, az_sigma: float, params=None, seeds=range(6), n=100):
+    """|v estimate - v| of a constant-velocity target, (seeds, frames 20..n-1), and the same for
+    the least-squares straight-line fit (numpy) through the points the tracker measures (the box
+    centres, box_centre_weight = 1) of frames 0..20: the minimum-variance unbiased estimate of a
+    constant velocity from those points, i.e. what the data of the first 20 frames allow."""
     global AZ_SIGMA
     saved, AZ_SIGMA = AZ_SIGMA, az_sigma
     try:
-        errs = []
+        errs, ls = [], []
         for seed in seeds:
-            frames = run([[moved(o, k * DT)] for k in range(n)], np.random.default_rng(seed))
+            feats = []
+            frames = run(
+                [[moved(o, k * DT)] for k in range(n)],
+                np.random.default_rng(seed),
+                params,
+                record=feats,
+            )
+            e = []
             for _, _, last in frames[20:]:
                 assert len(last["id"]) == 1
-                errs.append(np.hypot(last["state"][0, 2] - o.vx, last["state"][0, 3] - o.vy))
-        return np.array(errs)
+                e.append(np.hypot(last["state"][0, 2] - o.vx, last["state"][0, 3] - o.vy))
+            errs.append(e)
+            f = np.concatenate(feats[:21])
+            t = np.arange(21) * DT
+            vx = np.polyfit(t, 0.5 * (f[:, 5] + f[:, 6]), 1)[0]
+            vy = np.polyfit(t, 0.5 * (f[:, 7] + f[:, 8]), 1)[0]
+            ls.append(np.hypot(vx - o.vx, vy - o.vy))
+        return np.array(errs), np.array(ls)
     finally:
         AZ_SIGMA = saved
+
+
+def rms(e, axis=0):
+    return np.sqrt(np.mean(np.square(e), axis=axis))
 
 
 @pytest.mark.parametrize(
@@ -189,21 +212,38 @@ def cv_velocity_errors(o: Obj, az_sigma: float, seeds=range(6), n=100):
     ids=["radial-14m", "diagonal-8m", "diagonal-12m"],
 )
 def test_constant_velocity_target_velocity_within_0p1_after_20_frames(obj, capsys):
-    # With a precise azimuth (0.3 deg), 95 % of the frames after the 20th are within 0.1 m/s
-    # (the rest are frames with one or two plots, whose centroid jumps across the footprint).
-    precise = cv_velocity_errors(obj, np.deg2rad(0.3))
-    # With the realistic 1.2 deg the cross-range noise of the centroid (0.25 m per plot at 12 m)
-    # limits what any estimator can do within 1 s: the mean error stays within 0.1 m/s.
-    realistic = cv_velocity_errors(obj, AZ_SIGMA)
+    """ "Within 0.1 m/s after 20 frames", stated precisely: the root-mean-square velocity error
+    over independent runs is <= 0.1 m/s in every frame from the 20th on, wherever the first 20
+    frames hold that much information (the least-squares fit through the same points reaches
+    0.1 m/s). The error is essentially tangential: it comes from the cross-range noise of the
+    centroid (azimuth noise times range, plus which parts of the footprint the plots hit)."""
+    # Precise azimuth (0.3 deg), defaults: RMS <= 0.1 m/s in every frame from frame 20 on.
+    precise, _ = cv_velocity_errors(obj, np.deg2rad(0.3))
+    assert rms(precise).max() <= 0.1
+    # The issue's quality noise (1.2 deg): one plot's cross-range sigma is 0.17-0.29 m here, and
+    # at frame 20 even the least-squares fit of frames 0..20 has an RMS error of 0.14-0.21 m/s:
+    # no estimator reaches 0.1 m/s by frame 20. The filter does as well as that fit (it also
+    # has the Doppler radial velocity), ...
+    realistic, ls = cv_velocity_errors(obj, AZ_SIGMA)
+    assert rms(ls) > 0.1
+    assert rms(realistic[:, 0]) <= 1.1 * rms(ls)
+    assert realistic.mean() < 0.1
+    # ... and with process and measurement noise that describe this target (a constant velocity:
+    # accel_psd 0.01; the azimuth noise as cross-range noise, meas_azimuth_sigma_rad) the RMS is
+    # within 0.1 m/s in every frame from frame 40 (2 s) on. The defaults keep accel_psd 0.05 for
+    # manoeuvring targets and the cross-range model off (docs/tuning.md: both trade MOTA on some
+    # goal scenes for others).
+    cv = TrackParams(accel_psd_m2_per_s3=0.01, meas_azimuth_sigma_rad=float(AZ_SIGMA))
+    matched, _ = cv_velocity_errors(obj, AZ_SIGMA, cv)
+    assert rms(matched[:, 20:]).max() <= 0.1
     with capsys.disabled():
         print(
-            f"\nCV velocity error after 20 frames: az 0.3 deg p95 {np.percentile(precise, 95):.3f} "
-            f"max {precise.max():.3f}; "
-            f"az 1.2 deg mean {realistic.mean():.3f} p90 {np.percentile(realistic, 90):.3f} "
-            f"max {realistic.max():.3f} m/s"
+            f"\nCV velocity RMS over runs, frames 20+: az 0.3 deg max {rms(precise).max():.3f}; "
+            f"az 1.2 deg frame 20 {rms(realistic[:, 0]):.3f} (least squares {rms(ls):.3f}), "
+            f"frames 40+ max {rms(realistic[:, 20:]).max():.3f} (defaults), "
+            f"{rms(matched[:, 20:]).max():.3f} (CV noise model); single-frame max "
+            f"{precise.max():.3f} / {realistic.max():.3f} m/s"
         )
-    assert np.percentile(precise, 95) < 0.1
-    assert realistic.mean() < 0.1
 
 
 def tangential_velocity_error(xi: float, seeds=range(5)):

@@ -51,11 +51,13 @@ void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev,
 
   const double dt = time_s - prev.time_s;
   const float dtf = dt > 1e-6 ? static_cast<float>(dt) : 1e-6f;
-  const float geom = xi * std::sqrt(2.0f) * noise.pos_sigma_m / dtf;
+  const float cross = noise.azimuth_sigma_rad * c.range_m;  // cross-range sigma, m
+  const float vp = noise.pos_sigma_m * noise.pos_sigma_m;
+  const float sigma_pos_t = cross > 0.0f ? std::sqrt(vp + cross * cross) : noise.pos_sigma_m;
+  const float geom = xi * std::sqrt(2.0f) * sigma_pos_t / dtf;
   const float unk = (1.0f - xi) * noise.tangential_prior_sigma_mps;
   const float sigma_t = std::sqrt(geom * geom + unk * unk);
   R->setZero();
-  const float vp = noise.pos_sigma_m * noise.pos_sigma_m;
   const float vb = noise.box_sigma_m * noise.box_sigma_m;
   (*R)(kPx, kPx) = vp;
   (*R)(kPy, kPy) = vp;
@@ -72,6 +74,20 @@ void cluster_measurement(const ClusterFeatures& c, const PreviousCentroid& prev,
       for (int j : g) (*R)(i, j) = vp;
     (*R)(g[1], g[1]) += vb;
     (*R)(g[2], g[2]) += vb;
+  }
+  if (cross > 0.0f) {
+    // Common sideways displacement of the centroid and edges: (r sigma_az)^2 u_t u_t^T.
+    const float vc = cross * cross;
+    const float txx = vc * co * co, txy = -vc * co * s, tyy = vc * s * s;  // u_t = (co, -s)
+    for (int i : groups[0]) {
+      for (int j : groups[0]) (*R)(i, j) += txx;
+      for (int j : groups[1]) {
+        (*R)(i, j) += txy;
+        (*R)(j, i) += txy;
+      }
+    }
+    for (int i : groups[1])
+      for (int j : groups[1]) (*R)(i, j) += tyy;
   }
 }
 

@@ -146,6 +146,7 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   noise_.box_sigma_m = params.meas_box_sigma_m;
   noise_.tangential_prior_sigma_mps = params.tangential_prior_sigma_mps;
   noise_.xi = params.xi;
+  noise_.azimuth_sigma_rad = params.meas_azimuth_sigma_rad;
   manager_.configure(params);
 
   const std::size_t nt = capacity.max_tracks, nc = capacity.max_clusters;

@@ -45,6 +45,9 @@ Status TrackerParams::validate() const noexcept {
   for (int i = 0; i < 6; ++i)
     if (!finite(pos[i]) || pos[i] <= 0.0f) return Status::invalid(pos_names[i], "must be > 0");
   if (!finite(xi) || xi < 0.0f || xi > 1.0f) return Status::invalid("xi", "must be in [0, 1]");
+  if (!finite(meas_azimuth_sigma_rad) || meas_azimuth_sigma_rad < 0.0f ||
+      meas_azimuth_sigma_rad > 1.0f)
+    return Status::invalid("meas_azimuth_sigma_rad", "must be in [0, 1]");
   if (confirm_hits < 1) return Status::invalid("confirm_hits", "must be >= 1");
   if (confirm_window < confirm_hits || confirm_window > 32)
     return Status::invalid("confirm_window", "must be in [confirm_hits, 32]");

@@ -23,6 +23,14 @@
 //   sigma_t^2 = (xi * sqrt(2) * sigma_pos / dt)^2 + ((1 - xi) * sigma_tangential_prior)^2:
 // the first term is the differenced centroid noise, the second the tangential speed that xi < 1
 // deliberately leaves out of the measurement (an unknown of typical size sigma_tangential_prior).
+//
+// Cross-range noise (azimuth_sigma_rad > 0; 0 = off, the isotropic model above exactly). An
+// azimuth error moves the whole cluster sideways by about r * sigma_az, along u_t: the centroid
+// and all four edges together. R then adds (r sigma_az)^2 u_t u_t^T to the common 2-D
+// displacement of the position-like entries (centroid and edges: x-like entries share the xx
+// term, y-like the yy term, every x-y pair the xy term), and the differenced-centroid term of
+// sigma_t uses sqrt(sigma_pos^2 + (r sigma_az)^2) in place of sigma_pos. So far targets, whose
+// cross-range position is noisier, move the filter (and its velocity) less per frame.
 #pragma once
 
 #include "fmcwtrack/cluster/features.hpp"
@@ -36,6 +44,7 @@ struct MeasurementNoise {
   float box_sigma_m = 0.4f;
   float tangential_prior_sigma_mps = 3.0f;
   float xi = 1.0f;
+  float azimuth_sigma_rad = 0.0f;  // cross-range noise r * sigma_az along u_t (0 = off)
 };
 
 // The centroid a track was last matched to (eq. 8's r_{k-1}, phi_{k-1}).

@@ -50,7 +50,8 @@ struct TrackerParams {
   float meas_box_sigma_m = 0.4f;            // box edge noise
   float tangential_prior_sigma_mps = 3.0f;  // typical tangential speed (init and xi < 1)
   float xi = 1.0f;                          // eqs. (9)-(10), in [0, 1]
-  float init_pos_sigma_m = 0.5f;            // initial P of a new track
+  float meas_azimuth_sigma_rad = 0.0f;  // cross-range noise r * sigma_az (0 = off; measurement.hpp)
+  float init_pos_sigma_m = 0.5f;        // initial P of a new track
   float init_box_sigma_m = 0.5f;
 
   // --- Track management.
