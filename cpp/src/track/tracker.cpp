@@ -182,6 +182,7 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   track_keys_.assign(nt, KeyIndex{0.0f, 0});
   sorted_track_px_.assign(nt, 0.0f);
   sorted_px_.assign(nc, 0.0f);
+  sorted_py_.assign(nc, 0.0f);
   sort_keys_.assign(nc, KeyIndex{0.0f, 0});
   bucket_start_.assign(nc + 1, 0);
   track_gated_.assign(nt, 0);
@@ -266,6 +267,7 @@ void Tracker::find_candidates(std::size_t nc, TrackFrame* out) noexcept {
   for (std::size_t k = 0; k < nc; ++k) {
     order_[k] = sort_keys_[k].index;
     sorted_px_[k] = sort_keys_[k].key;
+    sorted_py_[k] = cl[static_cast<std::size_t>(sort_keys_[k].index)].py_m;
   }
   // Bucket index over the sorted px (about one cluster per bucket): first_cluster_at() starts its
   // scan at its bucket instead of a binary search.
@@ -286,17 +288,18 @@ void Tracker::find_candidates(std::size_t nc, TrackFrame* out) noexcept {
     const float r = search_radius_[t];
     const float x0 = predicted_[t].px_m - r, x1 = predicted_[t].px_m + r;
     const float y0 = predicted_[t].py_m - r, y1 = predicted_[t].py_m + r;
-    auto it = order_.begin() + first_cluster_at(x0, nc);
-    for (; it != order_.begin() + static_cast<std::ptrdiff_t>(nc); ++it) {
-      const ClusterFeatures& c = cl[*it];
-      if (c.px_m > x1) break;
-      if (c.py_m < y0 || c.py_m > y1) continue;
+    // The window test reads the contiguous sorted coordinates; only clusters inside it are
+    // looked up.
+    for (std::size_t k = static_cast<std::size_t>(first_cluster_at(x0, nc)); k < nc; ++k) {
+      if (sorted_px_[k] > x1) break;
+      if (sorted_py_[k] < y0 || sorted_py_[k] > y1) continue;
+      const std::int32_t ci = order_[k];
       bool gated = false;
-      const float score = pair_score(t, c, &gated);
+      const float score = pair_score(t, cl[ci], &gated);
       if (!gated) continue;
-      pairs_.push_back(Pair{static_cast<std::int32_t>(t), *it, score});  // never full: nt*nc
+      pairs_.push_back(Pair{static_cast<std::int32_t>(t), ci, score});  // never full: nt*nc
       track_gated_[t] = 1;
-      cluster_gated_[static_cast<std::size_t>(*it)] = 1;
+      cluster_gated_[static_cast<std::size_t>(ci)] = 1;
     }
   }
 }
@@ -582,12 +585,12 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       const auto& xs = tracks_[t].kf.state();
       const float x0 = p.bx_min_m - m, x1 = p.bx_max_m + m;
       const float y0 = p.by_min_m - m, y1 = p.by_max_m + m;
-      auto it = order_.begin() + first_cluster_at(x0, nc);
-      for (; it != order_.begin() + static_cast<std::ptrdiff_t>(nc); ++it) {
-        const std::size_t c = static_cast<std::size_t>(*it);
+      for (std::size_t k = static_cast<std::size_t>(first_cluster_at(x0, nc)); k < nc; ++k) {
+        if (sorted_px_[k] > x1) break;
+        if (sorted_py_[k] < y0 || sorted_py_[k] > y1) continue;
+        const std::size_t c = static_cast<std::size_t>(order_[k]);
+        if (cluster_match_[c] >= 0) continue;
         const ClusterFeatures& f = clusters[c];
-        if (f.px_m > x1) break;
-        if (cluster_match_[c] >= 0 || f.py_m < y0 || f.py_m > y1) continue;
         const bool near = mf > 0.0f && f.px_m >= p.bx_min_m - mf && f.px_m <= p.bx_max_m + mf &&
                           f.py_m >= p.by_min_m - mf && f.py_m <= p.by_max_m + mf;
         if (!near) {
@@ -681,12 +684,11 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     for (std::size_t t = 0; t < nt; ++t) {
       if (track_match_[t] >= 0) continue;
       const float px = predicted_[t].px_m, py = predicted_[t].py_m;
-      auto it = order_.begin() + first_cluster_at(px - r, nc);
-      for (; it != order_.begin() + static_cast<std::ptrdiff_t>(nc); ++it) {
-        const ClusterFeatures& c = clusters[*it];
-        if (c.px_m > px + r) break;
-        const float dx = c.px_m - px, dy = c.py_m - py;
-        if (dx * dx + dy * dy <= r * r) cluster_suppressed_[static_cast<std::size_t>(*it)] = 1;
+      for (std::size_t k = static_cast<std::size_t>(first_cluster_at(px - r, nc)); k < nc; ++k) {
+        if (sorted_px_[k] > px + r) break;
+        const float dx = sorted_px_[k] - px, dy = sorted_py_[k] - py;
+        if (dx * dx + dy * dy <= r * r)
+          cluster_suppressed_[static_cast<std::size_t>(order_[k])] = 1;
       }
     }
   }

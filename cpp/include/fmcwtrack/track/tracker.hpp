@@ -125,6 +125,7 @@ class Tracker {
   std::vector<std::int32_t> track_order_;
   std::vector<KeyIndex> track_keys_;        // per track: (px, index), sorted
   std::vector<float> sorted_track_px_;      // track px in track_order_
+  std::vector<float> sorted_py_;            // cluster py in order_
   std::vector<float> sorted_px_;            // cluster px in order_ (contiguous search)
   std::vector<KeyIndex> sort_keys_;         // per cluster: (px, index), sorted
   std::vector<std::int32_t> bucket_start_;  // first position in order_ of each px bucket
