@@ -97,7 +97,7 @@ class KalmanFilter {
   }
 
   // Steps 7-10 for H = I (MeasSize == StateSize), with the same checks: the Joseph form reduces
-  // to (I - K) P (I - K)^T + K R K^T, and K = P S^-1 = (S^-1 P)^T.
+  // to (I - K) P (I - K)^T + K R K^T (joseph_identity), and K = P S^-1 = (S^-1 P)^T.
   Status update_identity(const Meas& z, const MeasCov& R) noexcept {
     static_assert(MeasSize == StateSize, "update_identity needs H = I");
     if (!z.allFinite() || !R.allFinite())
@@ -107,12 +107,14 @@ class KalmanFilter {
     FixedLdlt<MeasSize> ldlt;
     if (!ldlt.factor(S))
       return Status(StatusCode::kNumericalError, "innovation", "S not positive-definite");
-    typename FixedLdlt<MeasSize>::template Rhs<StateSize> X = P_;
+    // P is symmetric, so its column-major storage read row-major is P itself (a plain copy, no
+    // transposition), and X = S^-1 P stored row-major read column-major is X^T = K.
+    using Rhs = typename FixedLdlt<MeasSize>::template Rhs<StateSize>;
+    Rhs X = Eigen::Map<const Rhs>(P_.data());
     ldlt.solve_in_place(&X);
-    const Gain K = X.transpose();
+    const Gain K = Eigen::Map<const Gain>(X.data());
     const State x = x_ + K * y;
-    const StateCov I_K = StateCov::Identity() - K;
-    const StateCov P = joseph(I_K, K, R);
+    const StateCov P = joseph_identity(K, R);
     if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
       return Status(StatusCode::kNumericalError, "update", "non-finite or degenerate result");
     x_ = x;
@@ -135,12 +137,22 @@ class KalmanFilter {
     return 0.5f * (p + p.transpose());
   }
 
-  // Joseph form (I - K H) P (I - K H)^T + K R K^T, symmetrised. The two products of each term
-  // are written as lazy (coefficient-based) products of fixed-size matrices.
+  // Joseph form (I - K H) P (I - K H)^T + K R K^T, symmetrised (valid for any gain K). The
+  // products are lazy (coefficient-based) products of fixed-size matrices.
   StateCov joseph(const StateCov& I_KH, const Gain& K, const MeasCov& R) const noexcept {
     const StateCov A = I_KH.lazyProduct(P_);
     const Gain B = K.lazyProduct(R);
     const StateCov P = A.lazyProduct(I_KH.transpose()) + B.lazyProduct(K.transpose());
+    return symmetrised(P);
+  }
+
+  // The same Joseph form for H = I, with three 8x8 products instead of four: with
+  // A = (I - K) P, (I - K) P (I - K)^T + K R K^T = A - A K^T + K R K^T = A + (K R - A) K^T
+  // exactly, for any K.
+  StateCov joseph_identity(const Gain& K, const MeasCov& R) const noexcept {
+    const StateCov A = P_ - K.lazyProduct(P_);
+    const StateCov D = K.lazyProduct(R) - A;
+    const StateCov P = A + D.lazyProduct(K.transpose());
     return symmetrised(P);
   }
 
