@@ -316,6 +316,7 @@ void register_track(py::module_& m) {
       .def_readwrite("confirm_window", &TrackerParams::confirm_window)
       .def_readwrite("delete_misses", &TrackerParams::delete_misses)
       .def_readwrite("max_coast_s", &TrackerParams::max_coast_s)
+      .def_readwrite("merged_coast_s", &TrackerParams::merged_coast_s)
       .def_readwrite("fov_min_range_m", &TrackerParams::fov_min_range_m)
       .def_readwrite("fov_max_range_m", &TrackerParams::fov_max_range_m)
       .def_readwrite("fov_max_azimuth_rad", &TrackerParams::fov_max_azimuth_rad)

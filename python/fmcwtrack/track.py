@@ -95,6 +95,7 @@ class TrackParams:
     confirm_window: int = _d("confirm_window")
     delete_misses: int = _d("delete_misses")
     max_coast_s: float = _d("max_coast_s")
+    merged_coast_s: float = _d("merged_coast_s")
     fov_min_range_m: float = _d("fov_min_range_m")
     fov_max_range_m: float = _d("fov_max_range_m")
     fov_max_azimuth_rad: float = _d("fov_max_azimuth_rad")

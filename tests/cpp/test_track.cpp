@@ -514,6 +514,7 @@ TEST(Tracker, StepDoesNotAllocate) {
     p.solver = mode & 2 ? AssignmentSolver::kGreedy : AssignmentSolver::kOptimal;
     if (mode == 1) p.static_merge_margin_m = 2.5f;    // the optional static merging path too
     if (mode == 2) p.meas_azimuth_sigma_rad = 0.02f;  // and the cross-range noise
+    if (mode == 3) p.merged_coast_s = 1.0f;           // and the merged-coast rule
     TrackerCapacity cap;
     cap.diagnostics = mode == 0;
     Rig rig(p, cap);
@@ -579,6 +580,57 @@ TEST(Tracker, ExtremeClusterSpreadKeepsTheNearestCandidates) {
     }
   }
   EXPECT_EQ(near, 1u);
+}
+
+TEST(Tracker, MergedCoastKeepsATrackHiddenInAnotherTracksCluster) {
+  // Two targets 1.2 m apart in x, moving in +y at 1.0 and 1.6 m/s (level at frame 20); from
+  // frame 20 on the clustering merges them into one cluster. With merged_coast_s = 1 s the
+  // track left without a cluster coasts, hidden inside the other's cluster, past K = 6 misses
+  // (and past max_coast_s = 0.5 s) until 1 s after its last hit; without the rule it goes after
+  // K misses.
+  for (const float merged_coast_s : {0.0f, 1.0f}) {
+    TrackerParams p;
+    p.merged_coast_s = merged_coast_s;
+    Rig rig(p);
+    std::vector<std::uint64_t> ids_before, ids_after;
+    for (int k = 0; k < 36; ++k) {
+      const double t = 0.05 * k;
+      const float xa = -0.6f, xb = 0.6f;
+      const float ya = 11.0f + 1.0f * static_cast<float>(t);
+      const float yb = 10.4f + 1.6f * static_cast<float>(t);
+      const float vra = 1.0f * std::cos(std::atan2(xa, ya)),
+                  vrb = 1.6f * std::cos(std::atan2(xb, yb));
+      std::vector<ClusterFeatures> c;
+      if (k >= 20) {
+        ClusterFeatures m = make_cluster(0.0f, 0.5f * (ya + yb), 0.5f * (vra + vrb));
+        m.bx_min_m = xa - 0.3f;
+        m.bx_max_m = xb + 0.3f;
+        m.by_min_m = std::min(ya, yb) - 0.3f;
+        m.by_max_m = std::max(ya, yb) + 0.3f;
+        m.area_m2 = (m.bx_max_m - m.bx_min_m) * (m.by_max_m - m.by_min_m);
+        c.push_back(m);
+      } else {
+        c.push_back(make_cluster(xa, ya, vra));
+        c.push_back(make_cluster(xb, yb, vrb));
+      }
+      ASSERT_TRUE(rig.step(c, t).is_ok());
+      std::vector<std::uint64_t> ids;
+      for (std::size_t i = 0; i < rig.frame.tracks.size(); ++i)
+        if (rig.frame.tracks[i].status != TrackStatus::kTentative)
+          ids.push_back(rig.frame.tracks[i].id);
+      if (k == 19) ids_before = ids;
+      if (k == 35) ids_after = ids;  // 16 misses, 0.8 s after the last hit
+    }
+    ASSERT_EQ(ids_before.size(), 2u);
+    if (merged_coast_s > 0.0f) {
+      EXPECT_EQ(ids_after, ids_before) << "the hidden track is still there";
+    } else {
+      EXPECT_EQ(ids_after.size(), 1u) << "the track without a cluster was deleted after K misses";
+    }
+  }
+  TrackerParams bad;
+  bad.merged_coast_s = -1.0f;
+  EXPECT_STREQ(bad.validate().field(), "merged_coast_s");
 }
 
 TEST(TrackManager, FieldOfViewMatchesAtan2) {

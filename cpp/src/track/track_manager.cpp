@@ -30,7 +30,7 @@ void TrackManager::on_miss(Track* t) const noexcept {
   if (t->status == TrackStatus::kConfirmed) t->status = TrackStatus::kCoasting;
 }
 
-bool TrackManager::should_delete(const Track& t, double time_s) const noexcept {
+bool TrackManager::should_delete(const Track& t, double time_s, bool hidden) const noexcept {
   const auto& x = t.kf.state();
   if (!in_fov(x(state_index::kPx), x(state_index::kPy))) return true;
   if (t.status == TrackStatus::kTentative) {
@@ -38,6 +38,8 @@ bool TrackManager::should_delete(const Track& t, double time_s) const noexcept {
     const int left = p_.confirm_window - t.age;
     return window_hits(t) + (left > 0 ? left : 0) < p_.confirm_hits;
   }
+  if (hidden && t.misses > 0)
+    return time_s - t.last_centroid.time_s > static_cast<double>(p_.merged_coast_s);
   if (t.misses >= p_.delete_misses) return true;
   return t.misses > 0 && time_s - t.last_centroid.time_s > static_cast<double>(p_.max_coast_s);
 }

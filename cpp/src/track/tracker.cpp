@@ -175,6 +175,7 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   fragment_of_.assign(nc, -1);
   fragment_d2_.assign(nc, 0.0f);
   duplicate_.assign(nt, 0);
+  hidden_.assign(nt, 0);
   adjusted_.assign(nc, ClusterFeatures());
   track_static_.assign(nt, 0);
   has_fragment_.assign(nt, 0);
@@ -675,6 +676,23 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     manager_.update_moving(&tr, std::sqrt(vx * vx + vy * vy));
   }
 
+  // Hidden tracks (merged_coast_s > 0): an unmatched confirmed track whose predicted centroid
+  // lies inside the measured box (grown by fragment_margin_m) of another track's matched cluster
+  // is most likely merged into that cluster (two objects close together), not gone.
+  for (std::size_t t = 0; t < nt; ++t) hidden_[t] = 0;
+  if (params_.merged_coast_s > 0.0f) {
+    const float g = params_.fragment_margin_m;
+    for (std::size_t t = 0; t < nt; ++t) {
+      if (track_match_[t] >= 0 || tracks_[t].status == TrackStatus::kTentative) continue;
+      const float px = predicted_[t].px_m, py = predicted_[t].py_m;
+      for (std::size_t u = 0; u < nt && !hidden_[t]; ++u) {
+        if (u == t || track_match_[u] < 0) continue;
+        const ClusterFeatures& m = merged_[u];
+        hidden_[t] = px >= m.bx_min_m - g && px <= m.bx_max_m + g && py >= m.by_min_m - g &&
+                     py <= m.by_max_m + g;
+      }
+    }
+  }
   laps.mark(StageId::kUpdate);
 
   // Unassigned clusters near an unmatched track's prediction seed no track.
@@ -753,7 +771,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       out->stats.deleted++;
       continue;
     }
-    if (manager_.should_delete(tracks_[t], time_s)) {
+    if (manager_.should_delete(tracks_[t], time_s, hidden_[t] != 0)) {
       out->stats.deleted++;
       continue;
     }

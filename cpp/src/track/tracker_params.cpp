@@ -54,6 +54,8 @@ Status TrackerParams::validate() const noexcept {
   if (delete_misses < 1) return Status::invalid("delete_misses", "must be >= 1");
   if (!finite(max_coast_s) || max_coast_s <= 0.0f)
     return Status::invalid("max_coast_s", "must be > 0");
+  if (!finite(merged_coast_s) || merged_coast_s < 0.0f || merged_coast_s > 60.0f)
+    return Status::invalid("merged_coast_s", "must be in [0, 60]");
   if (!finite(fov_min_range_m) || fov_min_range_m < 0.0f)
     return Status::invalid("fov_min_range_m", "must be >= 0");
   if (!finite(fov_max_range_m) || fov_max_range_m <= fov_min_range_m)

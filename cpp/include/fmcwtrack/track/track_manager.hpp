@@ -22,7 +22,10 @@ class TrackManager {
   void on_miss(Track* t) const noexcept;
 
   // After on_hit/on_miss: should the track be removed? `time_s` is the frame time.
-  bool should_delete(const Track& t, double time_s) const noexcept;
+  // `hidden`: the track is unmatched inside another track's matched cluster this frame
+  // (merged_coast_s > 0); it then survives until merged_coast_s after its last hit instead of
+  // the delete_misses / max_coast_s rules.
+  bool should_delete(const Track& t, double time_s, bool hidden = false) const noexcept;
 
   bool in_fov(float x_m, float y_m) const noexcept;
 

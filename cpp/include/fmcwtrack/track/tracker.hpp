@@ -120,6 +120,7 @@ class Tracker {
   std::vector<std::int32_t> fragment_of_;
   std::vector<float> fragment_d2_;
   std::vector<std::uint8_t> duplicate_;
+  std::vector<std::uint8_t> hidden_;       // per track: unmatched inside another track's cluster
   std::vector<ClusterFeatures> adjusted_;  // per cluster: measurement point (box_centre_weight)
   std::vector<std::uint8_t> track_static_, has_fragment_;  // per track
   std::vector<std::int32_t> track_order_;

@@ -59,6 +59,9 @@ struct TrackerParams {
   int confirm_window = 5;    // N: ... within N frames; a tentative that cannot make it is deleted
   int delete_misses = 6;     // K: consecutive misses that delete a confirmed track
   float max_coast_s = 0.5f;  // also deleted when unmatched for this long (dropped frames)
+  float merged_coast_s = 0.0f;  // an unmatched confirmed track inside another track's matched
+                                // cluster (+ fragment_margin_m) survives this long after its
+                                // last hit instead of K / max_coast_s (0 = off)
   float fov_min_range_m = 0.0f;
   float fov_max_range_m = 100.0f;
   float fov_max_azimuth_rad = 1.40f;   // |azimuth| limit of the field of view (80 deg)
