@@ -87,6 +87,7 @@ class TrackParams:
     meas_box_sigma_m: float = _d("meas_box_sigma_m")
     tangential_prior_sigma_mps: float = _d("tangential_prior_sigma_mps")
     xi: float = _d("xi")
+    meas_azimuth_sigma_rad: float = _d("meas_azimuth_sigma_rad")
     init_pos_sigma_m: float = _d("init_pos_sigma_m")
     init_box_sigma_m: float = _d("init_box_sigma_m")
     # Track management.
@@ -94,6 +95,7 @@ class TrackParams:
     confirm_window: int = _d("confirm_window")
     delete_misses: int = _d("delete_misses")
     max_coast_s: float = _d("max_coast_s")
+    merged_coast_s: float = _d("merged_coast_s")
     fov_min_range_m: float = _d("fov_min_range_m")
     fov_max_range_m: float = _d("fov_max_range_m")
     fov_max_azimuth_rad: float = _d("fov_max_azimuth_rad")

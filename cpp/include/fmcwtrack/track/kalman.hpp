@@ -2,7 +2,8 @@
 // and 7-10), written as x' = A x (the paper writes x A).
 //
 // The update is the careful one: it checks that every input is finite, solves with the innovation
-// covariance by LDLT (never an explicit inverse), updates P in the Joseph form
+// covariance by an L D L^T factorisation (FixedLdlt, ldlt.hpp: fixed-size, unpivoted, which is
+// also the positive-definiteness check; never an explicit inverse), updates P in the Joseph form
 // (I - K H) P (I - K H)^T + K R K^T, re-symmetrises P, and commits nothing on failure, so a bad
 // measurement leaves the filter exactly as it was. Fixed-size Eigen types only: no heap.
 #pragma once
@@ -10,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include "fmcwtrack/core/status.hpp"
+#include "fmcwtrack/track/ldlt.hpp"
 
 namespace fmcwtrack {
 
@@ -30,7 +32,8 @@ class KalmanFilter {
     if (!x.allFinite() || !P.allFinite())
       return Status(StatusCode::kNumericalError, "state", "non-finite initial state");
     const StateCov Ps = symmetrised(P);
-    if (!is_positive_definite(Ps))
+    FixedLdlt<StateSize> ldlt;
+    if (!ldlt.factor(Ps))
       return Status(StatusCode::kNumericalError, "covariance", "not positive-definite");
     x_ = x;
     P_ = Ps;
@@ -76,15 +79,16 @@ class KalmanFilter {
       return Status(StatusCode::kNumericalError, "measurement", "non-finite z, H or R");
     const Meas y = z - H * x_;
     const MeasCov S = innovation_covariance(H, R);
-    const Eigen::LDLT<MeasCov> ldlt(S);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
-        !(ldlt.vectorD().array() > 0.0f).all())
+    FixedLdlt<MeasSize> ldlt;
+    if (!ldlt.factor(S))
       return Status(StatusCode::kNumericalError, "innovation", "S not positive-definite");
     // K = P H^T S^-1, computed as (S^-1 H P)^T since S and P are symmetric.
-    const Gain K = ldlt.solve(H * P_).transpose();
+    typename FixedLdlt<MeasSize>::template Rhs<StateSize> X = H * P_;
+    ldlt.solve_in_place(&X);
+    const Gain K = X.transpose();
     const State x = x_ + K * y;
     const StateCov I_KH = StateCov::Identity() - K * H;
-    const StateCov P = symmetrised(I_KH * P_ * I_KH.transpose() + K * R * K.transpose());
+    const StateCov P = joseph(I_KH, K, R);
     if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
       return Status(StatusCode::kNumericalError, "update", "non-finite or degenerate result");
     x_ = x;
@@ -93,21 +97,24 @@ class KalmanFilter {
   }
 
   // Steps 7-10 for H = I (MeasSize == StateSize), with the same checks: the Joseph form reduces
-  // to (I - K) P (I - K)^T + K R K^T, and K = P S^-1 = (S^-1 P)^T.
+  // to (I - K) P (I - K)^T + K R K^T (joseph_identity), and K = P S^-1 = (S^-1 P)^T.
   Status update_identity(const Meas& z, const MeasCov& R) noexcept {
     static_assert(MeasSize == StateSize, "update_identity needs H = I");
     if (!z.allFinite() || !R.allFinite())
       return Status(StatusCode::kNumericalError, "measurement", "non-finite z or R");
     const Meas y = z - x_;
     const MeasCov S = symmetrised(P_ + R);
-    const Eigen::LDLT<MeasCov> ldlt(S);
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive() ||
-        !(ldlt.vectorD().array() > 0.0f).all())
+    FixedLdlt<MeasSize> ldlt;
+    if (!ldlt.factor(S))
       return Status(StatusCode::kNumericalError, "innovation", "S not positive-definite");
-    const Gain K = ldlt.solve(P_).transpose();
+    // P is symmetric, so its column-major storage read row-major is P itself (a plain copy, no
+    // transposition), and X = S^-1 P stored row-major read column-major is X^T = K.
+    using Rhs = typename FixedLdlt<MeasSize>::template Rhs<StateSize>;
+    Rhs X = Eigen::Map<const Rhs>(P_.data());
+    ldlt.solve_in_place(&X);
+    const Gain K = Eigen::Map<const Gain>(X.data());
     const State x = x_ + K * y;
-    const StateCov I_K = StateCov::Identity() - K;
-    const StateCov P = symmetrised(I_K * P_ * I_K.transpose() + K * R * K.transpose());
+    const StateCov P = joseph_identity(K, R);
     if (!x.allFinite() || !P.allFinite() || !(P.diagonal().array() > 0.0f).all())
       return Status(StatusCode::kNumericalError, "update", "non-finite or degenerate result");
     x_ = x;
@@ -128,6 +135,25 @@ class KalmanFilter {
   static typename Derived::PlainObject symmetrised(const Eigen::MatrixBase<Derived>& m) noexcept {
     const typename Derived::PlainObject p = m;
     return 0.5f * (p + p.transpose());
+  }
+
+  // Joseph form (I - K H) P (I - K H)^T + K R K^T, symmetrised (valid for any gain K). The
+  // products are lazy (coefficient-based) products of fixed-size matrices.
+  StateCov joseph(const StateCov& I_KH, const Gain& K, const MeasCov& R) const noexcept {
+    const StateCov A = I_KH.lazyProduct(P_);
+    const Gain B = K.lazyProduct(R);
+    const StateCov P = A.lazyProduct(I_KH.transpose()) + B.lazyProduct(K.transpose());
+    return symmetrised(P);
+  }
+
+  // The same Joseph form for H = I, with three 8x8 products instead of four: with
+  // A = (I - K) P, (I - K) P (I - K)^T + K R K^T = A - A K^T + K R K^T = A + (K R - A) K^T
+  // exactly, for any K.
+  StateCov joseph_identity(const Gain& K, const MeasCov& R) const noexcept {
+    const StateCov A = P_ - K.lazyProduct(P_);
+    const StateCov D = K.lazyProduct(R) - A;
+    const StateCov P = A + D.lazyProduct(K.transpose());
+    return symmetrised(P);
   }
 
   State x_;

@@ -50,7 +50,8 @@ struct TrackerParams {
   float meas_box_sigma_m = 0.4f;            // box edge noise
   float tangential_prior_sigma_mps = 3.0f;  // typical tangential speed (init and xi < 1)
   float xi = 1.0f;                          // eqs. (9)-(10), in [0, 1]
-  float init_pos_sigma_m = 0.5f;            // initial P of a new track
+  float meas_azimuth_sigma_rad = 0.0f;  // cross-range noise r * sigma_az (0 = off; measurement.hpp)
+  float init_pos_sigma_m = 0.5f;        // initial P of a new track
   float init_box_sigma_m = 0.5f;
 
   // --- Track management.
@@ -58,6 +59,9 @@ struct TrackerParams {
   int confirm_window = 5;    // N: ... within N frames; a tentative that cannot make it is deleted
   int delete_misses = 6;     // K: consecutive misses that delete a confirmed track
   float max_coast_s = 0.5f;  // also deleted when unmatched for this long (dropped frames)
+  float merged_coast_s = 0.0f;  // an unmatched confirmed track inside another track's matched
+                                // cluster (+ fragment_margin_m) survives this long after its
+                                // last hit instead of K / max_coast_s (0 = off)
   float fov_min_range_m = 0.0f;
   float fov_max_range_m = 100.0f;
   float fov_max_azimuth_rad = 1.40f;  // |azimuth| limit of the field of view (80 deg)
