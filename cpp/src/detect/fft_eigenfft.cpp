@@ -39,6 +39,10 @@ Status BatchFft::configure(const FftBatch& b, cfloat* in, cfloat* out) {
 }
 
 void BatchFft::execute() noexcept {
+  if (impl_ != nullptr) execute(impl_->in, impl_->out);
+}
+
+void BatchFft::execute(const cfloat* in_base, cfloat* out_base) noexcept {
   if (impl_ == nullptr) return;
   Impl& p = *impl_;
   const FftBatch& b = p.batch;
@@ -46,8 +50,8 @@ void BatchFft::execute() noexcept {
   cfloat* dst = p.dst.data();
   for (int a = 0; a < b.count0; ++a) {
     for (int c = 0; c < b.count1; ++c) {
-      const cfloat* in = p.in + a * b.in_dist0 + c * b.in_dist1;
-      cfloat* out = p.out + a * b.out_dist0 + c * b.out_dist1;
+      const cfloat* in = in_base + a * b.in_dist0 + c * b.in_dist1;
+      cfloat* out = out_base + a * b.out_dist0 + c * b.out_dist1;
       for (int j = 0; j < b.length; ++j) src[j] = in[j * b.in_stride];
       p.fft.fwd(dst, src, static_cast<Eigen::Index>(b.length));
       for (int j = 0; j < b.length; ++j) out[j * b.out_stride] = dst[j];

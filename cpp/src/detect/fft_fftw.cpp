@@ -70,4 +70,13 @@ void BatchFft::execute() noexcept {
   if (impl_ != nullptr) fftwf_execute(impl_->plan);
 }
 
+void BatchFft::execute(const cfloat* in, cfloat* out) noexcept {
+  // New-array execute: FFTW's out-of-place complex transforms preserve their input (the default
+  // FFTW_PRESERVE_INPUT for c2c), so casting away const does not let it write there.
+  if (impl_ != nullptr)
+    fftwf_execute_dft(impl_->plan,
+                      reinterpret_cast<fftwf_complex*>(const_cast<cfloat*>(in)),  // NOLINT
+                      reinterpret_cast<fftwf_complex*>(out));
+}
+
 }  // namespace fmcwtrack

@@ -47,21 +47,31 @@ Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParam
   range_window2_.assign(2 * static_cast<std::size_t>(N), 0.0f);
   for (int i = 0; i < N; ++i) range_window2_[2 * i] = range_window2_[2 * i + 1] = range_window_[i];
   make_window(params.doppler_window, L, doppler_window_.data());
-  windowed_.assign(shape_.cube_size(), cfloat(0.0f, 0.0f));
+  range_fft_out_.assign(shape_.cube_size(), cfloat(0.0f, 0.0f));
   spectrum_.assign(shape_.cube_size(), cfloat(0.0f, 0.0f));
+  row_scratch_.assign(static_cast<std::size_t>(V) * static_cast<std::size_t>(N),
+                      cfloat(0.0f, 0.0f));
   mean_.assign(static_cast<std::size_t>(V) * static_cast<std::size_t>(N), cfloat(0.0f, 0.0f));
   power_.assign(shape_.map_size(), 0.0f);
   power_db_.assign(shape_.map_size(), kFloorDb);
 
-  // Range FFT in place along the contiguous samples of (l, n, s); then the Doppler FFT reads
-  // along loops (stride V*N) and writes the contiguous Doppler rows of (k, n, d). Writing the
-  // transpose from the range FFT instead is ~5x slower (scattered stores).
+  // Range FFT: the V contiguous sample rows of one loop, out of place into that loop's rows of
+  // range_fft_out_ (loop, element, range bin); planned on row_scratch_ and executed per loop
+  // (new-array execute) from the scratch or, with clutter removal, from the staged windowed
+  // cube in spectrum_. Out of place, FFTW_ESTIMATE picks the direct SIMD codelets (n2fv/t3fv
+  // for 256 points); the earlier in-place batch went through an indirect, transposing solver,
+  // ~3x slower, with the same output bits. Windowing one loop at a time into an L1-resident
+  // scratch also saves writing and re-reading the whole windowed cube.
+  // Doppler FFT: reads along loops (stride V*N) and writes the contiguous Doppler rows of
+  // (k, n, d) into spectrum_. Writing the transpose from the range FFT instead is ~5x slower
+  // (scattered stores).
   FftBatch range;
   range.length = N;
-  range.count0 = L * V;
+  range.count0 = V;
   range.in_dist0 = N;
   range.out_dist0 = N;
-  FMCWTRACK_RETURN_IF_ERROR(range_fft_.configure(range, windowed_.data(), windowed_.data()));
+  FMCWTRACK_RETURN_IF_ERROR(
+      range_fft_.configure(range, row_scratch_.data(), range_fft_out_.data()));
   FftBatch doppler;
   doppler.length = L;
   doppler.in_stride = static_cast<std::ptrdiff_t>(V) * N;
@@ -72,7 +82,8 @@ Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParam
   doppler.count1 = N;
   doppler.in_dist1 = 1;
   doppler.out_dist1 = static_cast<std::ptrdiff_t>(V) * L;
-  FMCWTRACK_RETURN_IF_ERROR(doppler_fft_.configure(doppler, windowed_.data(), spectrum_.data()));
+  FMCWTRACK_RETURN_IF_ERROR(
+      doppler_fft_.configure(doppler, range_fft_out_.data(), spectrum_.data()));
   configured_ = true;
   return Status::ok();
 }
@@ -85,19 +96,21 @@ Status RangeDoppler::transform(const cfloat* cube, std::size_t count,
     return Status::invalid("cube", "size does not match chirps x rx x samples of the config");
   const int N = shape_.samples, L = shape_.loops, V = shape_.elements;
   const float* wd = doppler_window_.data();
-  std::size_t bad = 0;
   const float* wr2 = range_window2_.data();
-  // Pass 1: windowed copy (range window, and the Doppler window unless the clutter mean must be
-  // removed first). The finiteness test is an integer OR over the exponent bits so the loop
-  // vectorises; a row holding NaN/Inf is redone sample by sample, zeroing those samples.
-  for (int l = 0; l < L; ++l) {
-    const float w_l = params_.static_clutter_removal ? 1.0f : wd[l];
+  const bool clutter = params_.static_clutter_removal;
+  const std::size_t plane = static_cast<std::size_t>(V) * static_cast<std::size_t>(N);
+  std::size_t bad = 0;
+  // Windowed copy of one loop's V rows (range window, and the Doppler window unless the
+  // clutter mean must be removed first) into dst. The finiteness test is an integer OR over
+  // the exponent bits so the loop vectorises; a row holding NaN/Inf is redone sample by sample,
+  // zeroing those samples.
+  auto window_loop = [&](int l, float* dst_loop) noexcept {
+    const float w_l = clutter ? 1.0f : wd[l];
     for (int n = 0; n < V; ++n) {
-      const std::size_t row = (static_cast<std::size_t>(l) * static_cast<std::size_t>(V) +
-                               static_cast<std::size_t>(n)) *
-                              static_cast<std::size_t>(N);
-      const float* src = reinterpret_cast<const float*>(cube + row);
-      float* dst = reinterpret_cast<float*>(windowed_.data() + row);
+      const std::size_t off = static_cast<std::size_t>(n) * static_cast<std::size_t>(N);
+      const float* src =
+          reinterpret_cast<const float*>(cube + static_cast<std::size_t>(l) * plane + off);
+      float* dst = dst_loop + 2 * off;
       std::uint32_t special = 0;
       for (int i = 0; i < 2 * N; ++i) {
         std::uint32_t bits;
@@ -116,25 +129,34 @@ Status RangeDoppler::transform(const cfloat* cube, std::size_t count,
         }
       }
     }
-  }
-  if (params_.static_clutter_removal) {
+  };
+  if (!clutter) {
+    float* scratch = reinterpret_cast<float*>(row_scratch_.data());
+    for (int l = 0; l < L; ++l) {
+      window_loop(l, scratch);
+      range_fft_.execute(row_scratch_.data(),
+                         range_fft_out_.data() + static_cast<std::size_t>(l) * plane);
+    }
+  } else {
+    for (int l = 0; l < L; ++l)
+      window_loop(l,
+                  reinterpret_cast<float*>(spectrum_.data() + static_cast<std::size_t>(l) * plane));
     // Mean over loops per (element, sample) commutes with the range FFT, so subtracting it here
     // equals subtracting the mean over chirps per range bin and element.
     std::fill(mean_.begin(), mean_.end(), cfloat(0.0f, 0.0f));
-    const std::size_t plane = static_cast<std::size_t>(V) * static_cast<std::size_t>(N);
     for (int l = 0; l < L; ++l) {
-      const cfloat* src = windowed_.data() + static_cast<std::size_t>(l) * plane;
+      const cfloat* src = spectrum_.data() + static_cast<std::size_t>(l) * plane;
       for (std::size_t i = 0; i < plane; ++i) mean_[i] += src[i];
     }
     const float inv = 1.0f / static_cast<float>(L);
     for (auto& m : mean_) m *= inv;
     for (int l = 0; l < L; ++l) {
-      cfloat* dst = windowed_.data() + static_cast<std::size_t>(l) * plane;
+      cfloat* dst = spectrum_.data() + static_cast<std::size_t>(l) * plane;
       const float w = wd[l];
       for (std::size_t i = 0; i < plane; ++i) dst[i] = (dst[i] - mean_[i]) * w;
+      range_fft_.execute(dst, range_fft_out_.data() + static_cast<std::size_t>(l) * plane);
     }
   }
-  range_fft_.execute();
   doppler_fft_.execute();
   if (nonfinite != nullptr) *nonfinite = bad;
   return Status::ok();

@@ -42,6 +42,10 @@ class BatchFft {
   Status configure(const FftBatch& batch, cfloat* in, cfloat* out);
   // Runs the planned batch on the configured buffers. No allocation.
   void execute() noexcept;
+  // Runs the planned batch on other buffers with the same layout, and the same alignment as the
+  // planned ones modulo kBufferAlignment (aligned_buffer.hpp); out-of-place plans only (`in` is
+  // not modified). No allocation.
+  void execute(const cfloat* in, cfloat* out) noexcept;
   bool configured() const noexcept { return impl_ != nullptr; }
 
   // "fftw" or "eigen".

@@ -14,6 +14,7 @@
 
 #include "fmcwtrack/config/radar_config.hpp"
 #include "fmcwtrack/core/status.hpp"
+#include "fmcwtrack/detect/aligned_buffer.hpp"
 #include "fmcwtrack/detect/fft.hpp"
 #include "fmcwtrack/detect/window.hpp"
 
@@ -72,14 +73,21 @@ class RangeDoppler {
   RangeDopplerParams params_;
   std::vector<float> range_window_;
   std::vector<float> doppler_window_;
-  std::vector<cfloat> windowed_;  // (loop, element, sample), then range FFT in place
-  std::vector<cfloat> spectrum_;  // (range, element, Doppler)
-  std::vector<cfloat> mean_;      // (element, sample): clutter mean over loops
+  // Work buffers (64-byte aligned: the FFTW plans are made on them and reused on rows of them).
+  // Default path: each loop's V rows are windowed into row_scratch_ (L1-resident) and
+  // range-transformed from there into range_fft_out_ (loop, element, range bin), so the
+  // windowed cube is never written out whole. With clutter removal the windowed cube is
+  // staged in spectrum_ first (the mean needs every loop). The Doppler FFT then writes the
+  // final (range, element, Doppler) spectrum into spectrum_.
+  AlignedVector<cfloat> spectrum_;
+  AlignedVector<cfloat> range_fft_out_;
+  AlignedVector<cfloat> row_scratch_;  // (element, sample) of one loop
+  std::vector<cfloat> mean_;           // (element, sample): clutter mean over loops
   std::vector<float> power_;
   std::vector<float> power_db_;
   std::vector<float> range_window2_;  // range window, each value twice (re, im)
   bool db_ready_ = false;
-  BatchFft range_fft_;
+  BatchFft range_fft_;  // the V range FFTs of one loop, executed per loop
   BatchFft doppler_fft_;
   bool configured_ = false;
 };
