@@ -42,14 +42,18 @@ Status AngleEstimator::configure(int elements, const AngleParams& p) {
   params_ = p;
   sin_limit_ = static_cast<float>(std::sin(p.fov_deg * kPi / 180.0)) + 1e-6f;
   const int P = p.angle_bins;
-  steer_conj_.assign(static_cast<std::size_t>(P) * V_, cfloat());
+  steer_re_.assign(static_cast<std::size_t>(P) * V_, 0.0f);
+  steer_im_.assign(static_cast<std::size_t>(P) * V_, 0.0f);
+  beam_re_.assign(static_cast<std::size_t>(P), 0.0f);
+  beam_im_.assign(static_cast<std::size_t>(P), 0.0f);
   steer_sub_.assign(static_cast<std::size_t>(P) * Ms_, cdouble());
   for (int i = 0; i < P; ++i) {
     const double s = 2.0 * (i - P / 2) / P;
     for (int n = 0; n < V_; ++n) {
       const double ph = kPi * n * s;
-      steer_conj_[static_cast<std::size_t>(i) * V_ + n] =
-          cfloat(static_cast<float>(std::cos(ph)), static_cast<float>(-std::sin(ph)));
+      // conj(a_i[n]) = exp(-j*pi*n*s_i), element-major
+      steer_re_[static_cast<std::size_t>(n) * P + i] = static_cast<float>(std::cos(ph));
+      steer_im_[static_cast<std::size_t>(n) * P + i] = static_cast<float>(-std::sin(ph));
       if (n < Ms_) steer_sub_[static_cast<std::size_t>(i) * Ms_ + n] = std::polar(1.0, ph);
     }
   }
@@ -69,16 +73,23 @@ void AngleEstimator::fft_spectrum(const cfloat* y, float* db) noexcept {
 }
 
 void AngleEstimator::fft_power(const cfloat* y, float* lin) noexcept {
-  const int P = params_.angle_bins;
-  for (int i = 0; i < P; ++i) {
-    const cfloat* a = steer_conj_.data() + static_cast<std::size_t>(i) * V_;
-    float re = 0.0f, im = 0.0f;
-    for (int n = 0; n < V_; ++n) {
-      re += a[n].real() * y[n].real() - a[n].imag() * y[n].imag();
-      im += a[n].real() * y[n].imag() + a[n].imag() * y[n].real();
+  // Beam i accumulates over the elements n in order, exactly as a per-beam dot product would;
+  // the steering table is stored element-major ([n][i], real and imaginary planes) so that the
+  // loop over beams is contiguous and vectorises.
+  const auto P = static_cast<std::size_t>(params_.angle_bins);
+  float* re = beam_re_.data();
+  float* im = beam_im_.data();
+  for (std::size_t i = 0; i < P; ++i) re[i] = im[i] = 0.0f;
+  for (int n = 0; n < V_; ++n) {
+    const float* ar = steer_re_.data() + static_cast<std::size_t>(n) * P;
+    const float* ai = steer_im_.data() + static_cast<std::size_t>(n) * P;
+    const float yr = y[n].real(), yi = y[n].imag();
+    for (std::size_t i = 0; i < P; ++i) {
+      re[i] += ar[i] * yr - ai[i] * yi;
+      im[i] += ar[i] * yi + ai[i] * yr;
     }
-    lin[i] = re * re + im * im;
   }
+  for (std::size_t i = 0; i < P; ++i) lin[i] = re[i] * re[i] + im[i] * im[i];
 }
 
 static float lin_db(float p) noexcept { return p > 1e-30f ? 10.0f * std::log10(p) : -300.0f; }

@@ -326,14 +326,33 @@ std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* no
       }
       continue;
     }
-    for (int d = 0; d < L; ++d) sl[d] = sg[d] = 0.0f;
-    for (int i = lead.lo; i < lead.hi; ++i) {
-      const float* r = power + static_cast<std::size_t>(i) * Ls;
-      for (int d = 0; d < L; ++d) sl[d] += r[d];
+    // Training sums, blocked along Doppler so that each block's partial sums stay in registers
+    // across the training rows (the same additions in the same order as a row-by-row loop).
+    constexpr int kBlock = 16;
+    int d0 = 0;
+    for (; d0 + kBlock <= L; d0 += kBlock) {
+      float al[kBlock] = {}, ag[kBlock] = {};
+      for (int i = lead.lo; i < lead.hi; ++i) {
+        const float* r = power + static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d0);
+        for (int u = 0; u < kBlock; ++u) al[u] += r[u];
+      }
+      for (int i = lag.lo; i < lag.hi; ++i) {
+        const float* r = power + static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d0);
+        for (int u = 0; u < kBlock; ++u) ag[u] += r[u];
+      }
+      for (int u = 0; u < kBlock; ++u) {
+        sl[d0 + u] = al[u];
+        sg[d0 + u] = ag[u];
+      }
     }
-    for (int i = lag.lo; i < lag.hi; ++i) {
-      const float* r = power + static_cast<std::size_t>(i) * Ls;
-      for (int d = 0; d < L; ++d) sg[d] += r[d];
+    for (int d = d0; d < L; ++d) {
+      float al = 0.0f, ag = 0.0f;
+      for (int i = lead.lo; i < lead.hi; ++i)
+        al += power[static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d)];
+      for (int i = lag.lo; i < lag.hi; ++i)
+        ag += power[static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d)];
+      sl[d] = al;
+      sg[d] = ag;
     }
     if (type == CfarType::kCa || nl == 0 || ng == 0) {
       const float inv = 1.0f / static_cast<float>(nl + ng);
@@ -375,16 +394,22 @@ std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* no
       if (type == CfarType::kOs) {
         int c = 0;
         for (int j = gd + 1; j <= wd; ++j) {
-          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d - j + L) % L)];
-          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d + j) % L)];
+          const int lo = d - j, hi = d + j;
+          os_buf_[static_cast<std::size_t>(c++)] =
+              p[static_cast<std::size_t>(lo < 0 ? lo + L : lo)];
+          os_buf_[static_cast<std::size_t>(c++)] =
+              p[static_cast<std::size_t>(hi >= L ? hi - L : hi)];
         }
         est = os_value(os_buf_.data(), c);
         scale = sd_all;
       } else {
+        // Same summation order as ever; the wrap is a compare, not an integer division (the
+        // modulo was ~40 % of this pass at ~4k hits).
         float a = 0.0f, b = 0.0f;
         for (int j = gd + 1; j <= wd; ++j) {
-          a += p[static_cast<std::size_t>((d - j + L) % L)];
-          b += p[static_cast<std::size_t>((d + j) % L)];
+          const int lo = d - j, hi = d + j;
+          a += p[static_cast<std::size_t>(lo < 0 ? lo + L : lo)];
+          b += p[static_cast<std::size_t>(hi >= L ? hi - L : hi)];
         }
         if (type == CfarType::kCa) {
           est = (a + b) * inv_all;

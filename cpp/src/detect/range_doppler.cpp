@@ -166,13 +166,30 @@ Status RangeDoppler::process(const cfloat* cube, std::size_t count,
                              std::size_t* nonfinite) noexcept {
   FMCWTRACK_RETURN_IF_ERROR(transform(cube, count, nonfinite));
   const int N = shape_.samples, L = shape_.loops, V = shape_.elements;
+  // Non-coherent integration, blocked along Doppler so that the partial sums stay in registers
+  // over the V element rows (same additions, same order: element 0 first).
+  constexpr int kBlock = 16;
   for (int k = 0; k < N; ++k) {
     float* p = power_.data() + static_cast<std::size_t>(k) * L;
     const cfloat* base = spectrum_.data() + static_cast<std::size_t>(k) * V * L;
-    for (int d = 0; d < L; ++d) p[d] = 0.0f;
-    for (int n = 0; n < V; ++n) {
-      const float* row = reinterpret_cast<const float*>(base + static_cast<std::size_t>(n) * L);
-      for (int d = 0; d < L; ++d) p[d] += row[2 * d] * row[2 * d] + row[2 * d + 1] * row[2 * d + 1];
+    int d0 = 0;
+    for (; d0 + kBlock <= L; d0 += kBlock) {
+      float acc[kBlock] = {};
+      for (int n = 0; n < V; ++n) {
+        const float* row =
+            reinterpret_cast<const float*>(base + static_cast<std::size_t>(n) * L + d0);
+        for (int u = 0; u < kBlock; ++u)
+          acc[u] += row[2 * u] * row[2 * u] + row[2 * u + 1] * row[2 * u + 1];
+      }
+      for (int u = 0; u < kBlock; ++u) p[d0 + u] = acc[u];
+    }
+    for (int d = d0; d < L; ++d) {
+      float acc = 0.0f;
+      for (int n = 0; n < V; ++n) {
+        const float* row = reinterpret_cast<const float*>(base + static_cast<std::size_t>(n) * L);
+        acc += row[2 * d] * row[2 * d] + row[2 * d + 1] * row[2 * d + 1];
+      }
+      p[d] = acc;
     }
   }
   db_ready_ = false;

@@ -82,7 +82,10 @@ class AngleEstimator {
   int V_ = 0, Ms_ = 0;
   AngleParams params_;
   float sin_limit_ = 1.0f;
-  std::vector<cfloat> steer_conj_;    // [i][n] conj(a_i[n]), n < V
+  std::vector<float> steer_re_;  // [n][i] Re conj(a_i[n]), n < V (element-major)
+  std::vector<float> steer_im_;  // [n][i] Im conj(a_i[n])
+  std::vector<float> beam_re_;   // [i] FFT-beam scratch
+  std::vector<float> beam_im_;
   std::vector<cdouble> steer_sub_;    // [i][n] a_i[n], n < Ms
   std::vector<float> spec_;           // grid spectrum scratch
   double lag_re_[kMaxElements] = {};  // superdiagonal sums of R^-1 (see prepare_capon)
