@@ -181,10 +181,11 @@ float Cfar::os_value(float* buf, int count) const noexcept {
   return buf[r];
 }
 
-std::size_t Cfar::process(const float* power, std::uint8_t* hit, float* noise) noexcept {
+std::size_t Cfar::process(const float* power, std::uint8_t* hit, float* noise,
+                          std::uint32_t* hit_index) noexcept {
   if (N_ == 0) return 0;
-  return params_.cfar_mode == CfarMode::kTwoD ? process_2d(power, hit, noise)
-                                              : process_cross(power, hit, noise);
+  return params_.cfar_mode == CfarMode::kTwoD ? process_2d(power, hit, noise, hit_index)
+                                              : process_cross(power, hit, noise, hit_index);
 }
 
 // Circular Doppler window sums of one row: out[d] = sum_{|j|<=w} p[d+j], guard likewise.
@@ -204,7 +205,8 @@ static void doppler_sums(const float* p, int L, int w, int g, double* ext_prefix
   }
 }
 
-std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise) noexcept {
+std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise,
+                             std::uint32_t* hit_index) noexcept {
   const int L = L_, N = N_;
   const int wr = params_.cfar_window_range, gr = params_.cfar_guard_range;
   const int wd = params_.cfar_window_doppler, gd = params_.cfar_guard_doppler;
@@ -279,6 +281,7 @@ std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise
       noise[idx] = static_cast<float>(est);
       const bool h = scale > 0.0 && static_cast<double>(power[idx]) > scale * est;
       hit[idx] = h ? 1 : 0;
+      if (h && hit_index != nullptr) hit_index[hits] = static_cast<std::uint32_t>(idx);
       hits += h ? 1u : 0u;
     }
   }
@@ -293,7 +296,8 @@ void Cfar::range_intervals(int k, int window, int guard, Interval* lead,
   lag->hi = std::min(N_, k + window + 1);
 }
 
-std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* noise) noexcept {
+std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* noise,
+                                std::uint32_t* hit_index) noexcept {
   const int L = L_, N = N_;
   const int wr = params_.cfar_window_range, gr = params_.cfar_guard_range;
   const int wd = params_.cfar_window_doppler, gd = params_.cfar_guard_doppler;
@@ -421,6 +425,9 @@ std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* no
         }
       }
       h[d] = p[d] > scale * est ? 1 : 0;
+      if (h[d] != 0 && hit_index != nullptr)
+        hit_index[hits] = static_cast<std::uint32_t>(static_cast<std::size_t>(k) * Ls +
+                                                     static_cast<std::size_t>(d));
       hits += h[d];
     }
   }

@@ -43,6 +43,7 @@ Status Detector::configure(const RadarConfig& radar, const DetectorParams& param
   capacity_ = capacity;
   hit_.assign(s.map_size(), 0);
   noise_.assign(s.map_size(), 0.0f);
+  hit_index_.assign(s.map_size(), 0u);
   peaks_.clear();
   peaks_.reserve(capacity.max_peaks);
   const auto V = static_cast<std::size_t>(s.elements);
@@ -162,30 +163,33 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
   const RangeDopplerShape& s = rd_.shape();
   const int N = s.samples, L = s.loops, V = s.elements, R = s.num_rx, T = s.num_tx;
   const float* power = rd_.power();
-  st.cfar_hits = static_cast<std::uint32_t>(cfar_.process(power, hit_.data(), noise_.data()));
+  const std::size_t nhits = cfar_.process(power, hit_.data(), noise_.data(), hit_index_.data());
+  st.cfar_hits = static_cast<std::uint32_t>(nhits);
 
   // Step 6: pooling, keeping the strongest max_peaks in a heap whose top is the weakest.
   peaks_.clear();
   const std::size_t cap = capacity_.max_peaks;
   std::uint32_t npeaks = 0;
-  for (int k = min_bin_; k <= max_bin_; ++k) {
-    const std::uint8_t* hrow = hit_.data() + static_cast<std::size_t>(k) * L;
-    for (int d = 0; d < L; ++d) {
-      if (!hrow[d] || !is_pooled_peak(power, N, L, k, d, params_.pooling)) continue;
-      const std::size_t idx = static_cast<std::size_t>(k) * L + static_cast<std::size_t>(d);
-      if (power[idx] < min_snr_ratio_ * noise_[idx]) continue;
-      ++npeaks;
-      Peak p{power[idx], noise_[idx], k, d};
-      if (peaks_.size() < cap) {
-        peaks_.push_back(p);
+  // The hits in increasing flat index, i.e. the row-major order of a scan of the mask.
+  const auto Ls = static_cast<std::uint32_t>(L);
+  for (std::size_t h = 0; h < nhits; ++h) {
+    const std::uint32_t idx = hit_index_[h];
+    const int k = static_cast<int>(idx / Ls), d = static_cast<int>(idx % Ls);
+    if (k < min_bin_ || k > max_bin_) continue;
+    // Cheapest test first: a peak below the SNR floor is dropped whatever its neighbours.
+    if (power[idx] < min_snr_ratio_ * noise_[idx]) continue;
+    if (!is_pooled_peak(power, N, L, k, d, params_.pooling)) continue;
+    ++npeaks;
+    Peak p{power[idx], noise_[idx], k, d};
+    if (peaks_.size() < cap) {
+      peaks_.push_back(p);
+      std::push_heap(peaks_.begin(), peaks_.end(), stronger);
+    } else {
+      st.overflow = true;
+      if (stronger(p, peaks_.front())) {
+        std::pop_heap(peaks_.begin(), peaks_.end(), stronger);
+        peaks_.back() = p;
         std::push_heap(peaks_.begin(), peaks_.end(), stronger);
-      } else {
-        st.overflow = true;
-        if (stronger(p, peaks_.front())) {
-          std::pop_heap(peaks_.begin(), peaks_.end(), stronger);
-          peaks_.back() = p;
-          std::push_heap(peaks_.begin(), peaks_.end(), stronger);
-        }
       }
     }
   }

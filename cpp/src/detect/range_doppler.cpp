@@ -47,7 +47,11 @@ Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParam
   range_window2_.assign(2 * static_cast<std::size_t>(N), 0.0f);
   for (int i = 0; i < N; ++i) range_window2_[2 * i] = range_window2_[2 * i + 1] = range_window_[i];
   make_window(params.doppler_window, L, doppler_window_.data());
-  range_fft_out_.assign(shape_.cube_size(), cfloat(0.0f, 0.0f));
+  // Loops of range_fft_out_ are pitch_ apart, padded by 16 samples (128 bytes, alignment kept):
+  // the Doppler FFT reads along loops, and an unpadded power-of-two stride (16 KiB here) puts
+  // every read of a transform into the same L1 cache set (measured ~5 % on the whole transform).
+  pitch_ = static_cast<std::size_t>(V) * static_cast<std::size_t>(N) + kLoopPad;
+  range_fft_out_.assign(pitch_ * static_cast<std::size_t>(L), cfloat(0.0f, 0.0f));
   spectrum_.assign(shape_.cube_size(), cfloat(0.0f, 0.0f));
   row_scratch_.assign(static_cast<std::size_t>(V) * static_cast<std::size_t>(N),
                       cfloat(0.0f, 0.0f));
@@ -74,7 +78,7 @@ Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParam
       range_fft_.configure(range, row_scratch_.data(), range_fft_out_.data()));
   FftBatch doppler;
   doppler.length = L;
-  doppler.in_stride = static_cast<std::ptrdiff_t>(V) * N;
+  doppler.in_stride = static_cast<std::ptrdiff_t>(pitch_);
   doppler.out_stride = 1;
   doppler.count0 = V;
   doppler.in_dist0 = N;
@@ -135,7 +139,7 @@ Status RangeDoppler::transform(const cfloat* cube, std::size_t count,
     for (int l = 0; l < L; ++l) {
       window_loop(l, scratch);
       range_fft_.execute(row_scratch_.data(),
-                         range_fft_out_.data() + static_cast<std::size_t>(l) * plane);
+                         range_fft_out_.data() + static_cast<std::size_t>(l) * pitch_);
     }
   } else {
     for (int l = 0; l < L; ++l)
@@ -154,7 +158,7 @@ Status RangeDoppler::transform(const cfloat* cube, std::size_t count,
       cfloat* dst = spectrum_.data() + static_cast<std::size_t>(l) * plane;
       const float w = wd[l];
       for (std::size_t i = 0; i < plane; ++i) dst[i] = (dst[i] - mean_[i]) * w;
-      range_fft_.execute(dst, range_fft_out_.data() + static_cast<std::size_t>(l) * plane);
+      range_fft_.execute(dst, range_fft_out_.data() + static_cast<std::size_t>(l) * pitch_);
     }
   }
   doppler_fft_.execute();
@@ -166,30 +170,16 @@ Status RangeDoppler::process(const cfloat* cube, std::size_t count,
                              std::size_t* nonfinite) noexcept {
   FMCWTRACK_RETURN_IF_ERROR(transform(cube, count, nonfinite));
   const int N = shape_.samples, L = shape_.loops, V = shape_.elements;
-  // Non-coherent integration, blocked along Doppler so that the partial sums stay in registers
-  // over the V element rows (same additions, same order: element 0 first).
-  constexpr int kBlock = 16;
+  // Non-coherent integration (the compiler vectorises the row loop with shuffles; a blocked
+  // register-accumulating version measured no faster: this pass is bound by reading the 2 MiB
+  // spectrum).
   for (int k = 0; k < N; ++k) {
     float* p = power_.data() + static_cast<std::size_t>(k) * L;
     const cfloat* base = spectrum_.data() + static_cast<std::size_t>(k) * V * L;
-    int d0 = 0;
-    for (; d0 + kBlock <= L; d0 += kBlock) {
-      float acc[kBlock] = {};
-      for (int n = 0; n < V; ++n) {
-        const float* row =
-            reinterpret_cast<const float*>(base + static_cast<std::size_t>(n) * L + d0);
-        for (int u = 0; u < kBlock; ++u)
-          acc[u] += row[2 * u] * row[2 * u] + row[2 * u + 1] * row[2 * u + 1];
-      }
-      for (int u = 0; u < kBlock; ++u) p[d0 + u] = acc[u];
-    }
-    for (int d = d0; d < L; ++d) {
-      float acc = 0.0f;
-      for (int n = 0; n < V; ++n) {
-        const float* row = reinterpret_cast<const float*>(base + static_cast<std::size_t>(n) * L);
-        acc += row[2 * d] * row[2 * d] + row[2 * d + 1] * row[2 * d + 1];
-      }
-      p[d] = acc;
+    for (int d = 0; d < L; ++d) p[d] = 0.0f;
+    for (int n = 0; n < V; ++n) {
+      const float* row = reinterpret_cast<const float*>(base + static_cast<std::size_t>(n) * L);
+      for (int d = 0; d < L; ++d) p[d] += row[2 * d] * row[2 * d] + row[2 * d + 1] * row[2 * d + 1];
     }
   }
   db_ready_ = false;

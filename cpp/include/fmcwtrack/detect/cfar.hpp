@@ -67,7 +67,14 @@ class Cfar {
   // power: [range][doppler] linear. Writes hit[k*L+d] (0/1) and noise[k*L+d] (the noise
   // estimate, linear; in kCross mode the range-axis estimate) for every cell. Returns the
   // number of hits.
-  std::size_t process(const float* power, std::uint8_t* hit, float* noise) noexcept;
+  std::size_t process(const float* power, std::uint8_t* hit, float* noise) noexcept {
+    return process(power, hit, noise, nullptr);
+  }
+  // The same, also writing the flat index k*L+d of every hit, in increasing order, into
+  // hit_index (room for range_bins * doppler_bins entries; nullptr = not wanted), so that the
+  // caller visits the hits without scanning the mask.
+  std::size_t process(const float* power, std::uint8_t* hit, float* noise,
+                      std::uint32_t* hit_index) noexcept;
 
   const CfarParams& params() const noexcept { return params_; }
 
@@ -76,8 +83,10 @@ class Cfar {
     int lo = 0, hi = 0;  // inclusive-exclusive [lo, hi)
   };
   void range_intervals(int k, int window, int guard, Interval* lead, Interval* lag) const noexcept;
-  std::size_t process_2d(const float* power, std::uint8_t* hit, float* noise) noexcept;
-  std::size_t process_cross(const float* power, std::uint8_t* hit, float* noise) noexcept;
+  std::size_t process_2d(const float* power, std::uint8_t* hit, float* noise,
+                         std::uint32_t* hit_index) noexcept;
+  std::size_t process_cross(const float* power, std::uint8_t* hit, float* noise,
+                            std::uint32_t* hit_index) noexcept;
   float os_value(float* buf, int count) const noexcept;
   double scale_for(int cells) const noexcept;
 

@@ -84,9 +84,10 @@ class Detector {
   AngleEstimator angle_;
   std::vector<std::uint8_t> hit_;
   std::vector<float> noise_;
-  std::vector<Peak> peaks_;              // heap of the strongest, capacity max_peaks
-  std::vector<cfloat> cov_;              // [k][V][V]
-  std::vector<std::uint8_t> cov_ready_;  // per range bin, this frame
+  std::vector<std::uint32_t> hit_index_;  // flat indices of this frame's CFAR hits, in order
+  std::vector<Peak> peaks_;               // heap of the strongest, capacity max_peaks
+  std::vector<cfloat> cov_;               // [k][V][V]
+  std::vector<std::uint8_t> cov_ready_;   // per range bin, this frame
   double range_res_ = 0.0, vel_res_ = 0.0;
   int min_bin_ = 0, max_bin_ = 0;
   float min_snr_ratio_ = 0.0f;  // 10^(min_snr_db / 10)

@@ -75,10 +75,10 @@ class RangeDoppler {
   std::vector<float> doppler_window_;
   // Work buffers (64-byte aligned: the FFTW plans are made on them and reused on rows of them).
   // Default path: each loop's V rows are windowed into row_scratch_ (L1-resident) and
-  // range-transformed from there into range_fft_out_ (loop, element, range bin), so the
-  // windowed cube is never written out whole. With clutter removal the windowed cube is
-  // staged in spectrum_ first (the mean needs every loop). The Doppler FFT then writes the
-  // final (range, element, Doppler) spectrum into spectrum_.
+  // range-transformed from there into range_fft_out_ (loop, element, range bin; loops pitch_
+  // apart), so the windowed cube is never written out whole. With clutter removal the windowed cube
+  // is staged in spectrum_ first (the mean needs every loop). The Doppler FFT then writes the final
+  // (range, element, Doppler) spectrum into spectrum_.
   AlignedVector<cfloat> spectrum_;
   AlignedVector<cfloat> range_fft_out_;
   AlignedVector<cfloat> row_scratch_;  // (element, sample) of one loop
@@ -87,7 +87,9 @@ class RangeDoppler {
   std::vector<float> power_db_;
   std::vector<float> range_window2_;  // range window, each value twice (re, im)
   bool db_ready_ = false;
-  BatchFft range_fft_;  // the V range FFTs of one loop, executed per loop
+  static constexpr std::size_t kLoopPad = 16;  // samples between loops of range_fft_out_
+  std::size_t pitch_ = 0;                      // V * N + kLoopPad
+  BatchFft range_fft_;                         // the V range FFTs of one loop, executed per loop
   BatchFft doppler_fft_;
   bool configured_ = false;
 };
