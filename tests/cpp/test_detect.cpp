@@ -263,6 +263,68 @@ TEST(Detector, InvalidParamsNameTheField) {
   EXPECT_STREQ(det.configure(cfg, DetectorParams{}, cap).field(), "max_detections");
 }
 
+TEST(Cfar, HitIndexListsTheMaskInOrder) {
+  const RadarConfig cfg;
+  const auto cube = synthesize(cfg, kFour, 1.0, 7);
+  for (CfarMode mode : {CfarMode::kCross, CfarMode::kTwoD}) {
+    DetectorParams p;
+    p.cfar.cfar_mode = mode;
+    RangeDoppler rd;
+    ASSERT_TRUE(rd.configure(cfg, p.range_doppler).is_ok());
+    ASSERT_TRUE(rd.process(cube.data(), cube.size(), nullptr).is_ok());
+    const int N = rd.shape().samples, L = rd.shape().loops;
+    Cfar cfar;
+    ASSERT_TRUE(cfar.configure(N, L, rd.shape().elements, p.cfar).is_ok());
+    const std::size_t cells = static_cast<std::size_t>(N) * static_cast<std::size_t>(L);
+    std::vector<std::uint8_t> hit(cells), hit2(cells);
+    std::vector<float> noise(cells), noise2(cells);
+    std::vector<std::uint32_t> index(cells);
+    const std::size_t n = cfar.process(rd.power(), hit.data(), noise.data(), index.data());
+    EXPECT_EQ(cfar.process(rd.power(), hit2.data(), noise2.data()), n);
+    EXPECT_EQ(hit, hit2);
+    EXPECT_EQ(noise, noise2);
+    std::vector<std::uint32_t> scan;
+    for (std::size_t i = 0; i < cells; ++i)
+      if (hit[i]) scan.push_back(static_cast<std::uint32_t>(i));
+    ASSERT_GT(scan.size(), 4u);
+    EXPECT_EQ(std::vector<std::uint32_t>(index.begin(), index.begin() + static_cast<long>(n)),
+              scan);
+  }
+}
+
+TEST(Detector, SingleElementReportsNoAngle) {
+  RadarConfig cfg;
+  cfg.num_tx = 1;
+  cfg.num_rx = 1;
+  ASSERT_TRUE(cfg.validate().is_ok());
+  const std::vector<Target> targets = {{6.0, 0.0, 0.0, 10.0}, {12.3, 1.5, 20.0, 10.0}};
+  const auto cube = synthesize(cfg, targets, 1.0, 3);
+  for (AngleMethod m : {AngleMethod::kFft, AngleMethod::kCapon}) {
+    DetectorParams p;
+    p.angle.angle_method = m;
+    Detector det;
+    ASSERT_TRUE(det.configure(cfg, p, DetectorCapacity{}).is_ok());
+    DetectionFrame frame;
+    det.make_frame(&frame);
+    ASSERT_TRUE(det.process(cube.data(), cube.size(), &frame).is_ok());
+    ASSERT_EQ(frame.detections.size(), 2u);
+    for (const Detection& d : frame.detections) {
+      EXPECT_EQ(d.angle_bin, kNoAngleBin);
+      EXPECT_EQ(d.azimuth_rad, 0.0f);
+      EXPECT_EQ(d.x_m, 0.0f);
+      EXPECT_EQ(d.y_m, d.range_m);
+      const Target& t = std::fabs(d.range_m - 6.0) < 1.0 ? targets[0] : targets[1];
+      EXPECT_LE(std::fabs(d.range_m - t.range_m), 0.3 * cfg.range_resolution_m());
+      EXPECT_LE(std::fabs(d.velocity_mps - t.velocity_mps),
+                0.5 * cfg.velocity_resolution_m_per_s());
+    }
+  }
+  DetectorParams bad;
+  bad.angle.capon_subarray = 2;
+  Detector det;
+  EXPECT_STREQ(det.configure(cfg, bad, DetectorCapacity{}).field(), "capon_subarray");
+}
+
 TEST(Cfar, ScaleReducesToTextbookAlpha) {
   for (int n : {4, 16, 64}) {
     const double alpha = n * (std::pow(1e-6, -1.0 / n) - 1.0);

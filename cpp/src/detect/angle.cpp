@@ -22,8 +22,8 @@ Status parse_angle_method(const char* name, AngleMethod* out) {
 const char* angle_method_name(AngleMethod m) { return m == AngleMethod::kFft ? "fft" : "capon"; }
 
 Status AngleEstimator::configure(int elements, const AngleParams& p) {
-  if (elements < 2 || elements > kMaxElements)
-    return Status::invalid("elements", "the virtual array needs 2 to 16 elements");
+  if (elements < 1 || elements > kMaxElements)
+    return Status::invalid("elements", "the virtual array needs 1 to 16 elements");
   if (p.angle_bins < elements || p.angle_bins % 2 != 0 || p.angle_bins > 4096)
     return Status::invalid("angle_bins", "must be even, >= the virtual elements and <= 4096");
   if (!(p.fov_deg > 0.0 && p.fov_deg <= 90.0))
@@ -34,9 +34,17 @@ Status AngleEstimator::configure(int elements, const AngleParams& p) {
     return Status::invalid("multi_peak_db", "must be >= 0");
   if (!(p.capon_loading >= 0.0) || !std::isfinite(p.capon_loading))
     return Status::invalid("capon_loading", "must be >= 0");
+  // One element (a single-antenna capture) has no angle to measure: the estimators then report
+  // one peak per cell at boresight with bin kNoAngleBin (see angle.hpp); Capon's "subarray" is
+  // the element itself.
   int ms = p.capon_subarray == 0 ? std::max(2, elements - 2) : p.capon_subarray;
-  if (ms < 2 || ms > elements)
+  if (elements == 1) {
+    if (p.capon_subarray > 1)
+      return Status::invalid("capon_subarray", "must be 0 (auto) or 1 for a single element");
+    ms = 1;
+  } else if (ms < 2 || ms > elements) {
     return Status::invalid("capon_subarray", "must be 0 (auto) or in [2, elements]");
+  }
   V_ = elements;
   Ms_ = ms;
   params_ = p;
@@ -136,7 +144,15 @@ int AngleEstimator::find_peaks(const float* lin, AnglePeak* out, int max_out) no
   return count;
 }
 
+int AngleEstimator::single_element_peak(AnglePeak* out, int max_out) noexcept {
+  if (max_out < 1) return 0;
+  out[0] = AnglePeak{};  // sin_az 0, rel_db 0
+  out[0].bin = kNoAngleBin;
+  return 1;
+}
+
 int AngleEstimator::estimate_fft(const cfloat* y, AnglePeak* out, int max_out) noexcept {
+  if (V_ == 1) return single_element_peak(out, max_out);
   fft_power(y, spec_.data());
   return find_peaks(spec_.data(), out, max_out);
 }
@@ -266,6 +282,7 @@ bool AngleEstimator::capon_power(const cfloat* R, float* lin) noexcept {
 
 int AngleEstimator::estimate_capon(const cfloat* R, AnglePeak* out, int max_out) noexcept {
   if (!capon_power(R, spec_.data())) return 0;
+  if (V_ == 1) return single_element_peak(out, max_out);
   const int n = find_peaks(spec_.data(), out, max_out);
   // Capon peaks are sharp: refine each with a parabola on a grid a quarter bin wide.
   const double h = 0.5 / params_.angle_bins;

@@ -252,7 +252,10 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
     for (int a = 0; a < nang; ++a) {
       Detection det;
       det.range_m = range;
-      det.azimuth_rad = az_sign * std::asin(std::clamp(ap[a].sin_az, -1.0f, 1.0f));
+      // No angle measured (one virtual element): azimuth exactly 0, so x = 0 and y = range.
+      det.azimuth_rad = ap[a].bin == kNoAngleBin
+                            ? 0.0f
+                            : az_sign * std::asin(std::clamp(ap[a].sin_az, -1.0f, 1.0f));
       polar_to_xy(range, det.azimuth_rad, &det.x_m, &det.y_m);
       det.velocity_mps = vel;
       det.amplitude_db = cell_db + ap[a].rel_db;

@@ -13,6 +13,8 @@
 // `capon_subarray` elements) and forward-backward averaged before diagonal loading.
 // Multi-object beamforming: every local maximum within `multi_peak_db` of the strongest one
 // (at most `max_angles_per_cell`) whose azimuth lies within +-fov_deg is reported.
+// One element (elements == 1): no angle can be measured; both estimators report exactly one
+// peak per cell, at sin_az = 0 with bin kNoAngleBin (Capon only if the covariance is valid).
 #pragma once
 
 #include <complex>
@@ -28,6 +30,10 @@ Status parse_angle_method(const char* name, AngleMethod* out);  // "fft", "capon
 const char* angle_method_name(AngleMethod m);
 
 inline constexpr int kMaxElements = 16;  // virtual elements (kMaxTx * kMaxRx)
+// AnglePeak::bin (and Detection::angle_bin) of a cell whose azimuth was not measured: with a
+// single virtual element there is no angle information, and the cell is reported at boresight
+// (sin_az = 0, so x = 0 and y = range).
+inline constexpr int kNoAngleBin = -1;
 
 struct AngleParams {
   AngleMethod angle_method = AngleMethod::kFft;
@@ -48,7 +54,7 @@ struct AngleParams {
 struct AnglePeak {
   float sin_az = 0.0f;  // interpolated sin(azimuth), array frame (before azimuth_sign)
   float rel_db = 0.0f;  // spectrum level relative to the strongest peak [dB, <= 0]
-  int bin = 0;          // grid bin of the peak
+  int bin = 0;          // grid bin of the peak; kNoAngleBin with a single element
 };
 
 class AngleEstimator {
@@ -74,6 +80,7 @@ class AngleEstimator {
  private:
   using cdouble = std::complex<double>;
   int find_peaks(const float* lin, AnglePeak* out, int max_out) noexcept;
+  static int single_element_peak(AnglePeak* out, int max_out) noexcept;
   void fft_power(const cfloat* y, float* lin) noexcept;
   bool capon_power(const cfloat* R, float* lin) noexcept;
   bool prepare_capon(const cfloat* R) noexcept;  // fills lag_re_/lag_im_

@@ -11,7 +11,7 @@ namespace fmcwtrack {
 
 struct Detection {
   float range_m = 0.0f;       // interpolated on the range peak
-  float azimuth_rad = 0.0f;   // from +y toward +x, azimuth_sign applied
+  float azimuth_rad = 0.0f;   // from +y toward +x, azimuth_sign applied; 0 when not measured
   float x_m = 0.0f;           // r sin(az)
   float y_m = 0.0f;           // r cos(az)
   float velocity_mps = 0.0f;  // radial, positive receding; interpolated, in [-vmax, vmax)
@@ -21,7 +21,9 @@ struct Detection {
   float snr_db = 0.0f;        // cell power over the CFAR noise estimate [dB]
   std::int32_t range_bin = 0;
   std::int32_t doppler_bin = 0;  // signed, in [-loops/2, loops/2)
-  std::int32_t angle_bin = 0;    // angle grid bin (angle_bins/2 = boresight)
+  // Angle grid bin (angle_bins/2 = boresight); -1 (kNoAngleBin) = azimuth not measured (a
+  // single virtual element): azimuth 0, x = 0, y = range.
+  std::int32_t angle_bin = 0;
 };
 
 struct DetectionStats {
