@@ -76,6 +76,8 @@ def environment() -> dict:
         "numpy": numpy.__version__,
         "threads": "1 (OMP_NUM_THREADS=1; our core is single-threaded)",
     }
+    if hasattr(os, "getloadavg"):  # the machine's load when the rows were taken (shared cores)
+        info["load_average"] = " ".join(f"{x:.2f}" for x in os.getloadavg())
     try:
         import fmcwtrack
 
@@ -113,6 +115,8 @@ def table(rows) -> str:
 
 def emit(rows, args, extra: dict | None = None) -> None:
     print(table(rows))
+    if hasattr(os, "getloadavg"):
+        print("load average (1, 5, 15 min): " + " ".join(f"{x:.2f}" for x in os.getloadavg()))
     if args.json:
         data = {"environment": environment(), "rows": rows, **(extra or {})}
         tmp = args.json + ".tmp"

@@ -1,12 +1,17 @@
 """Benchmark of the detection front end (issue 3), single thread, on the default AWR1642 frame
-(256 samples x 128 loops x 2 TX x 4 RX) holding ~200 point scatterers.
+(256 samples x 128 loops x 2 TX x 4 RX) holding 270 point scatterers (range uniform in
+1 m .. 0.95 max range, velocity in +-0.95 v_max, azimuth in +-60 deg, amplitude 10^U(-0.5, 1)
+with random phase, noise std 1; seed 0). At the default parameters (SO-CFAR, 3x3 pooling,
+min_snr_db 9) this cube gives 4267 CFAR hits -> 243 pooled peaks -> 244 detections with FFT
+beamforming (the issue's "about 200 detections"; the table's input column prints the counts).
 
 Rows: process() with FFT beamforming (goal <= 1.5 ms, and within 2x of the bare windowed FFTW
-range+Doppler FFT of the same cube, measured in the same run); OpenRadar's chain on the same
-cube (range FFT, Doppler FFT with clutter removal, CA-CFAR, Bartlett angles; goal: process()
->= 10x faster; a numpy stand-in is used and labelled if OpenRadar is missing); process() with
-Capon on every detected range bin (goal <= 3 ms); the numpy cube synthesizer with 50
-scatterers (goal <= 50 ms).
+range+Doppler FFT of the same cube, measured in the same run; the note adds the minimum and the
+thread-CPU-time median, which leaves out descheduling on a loaded machine); OpenRadar's chain
+on the same cube (range FFT, Doppler FFT with clutter removal, CA-CFAR, Bartlett angles; goal:
+process() >= 10x faster; a numpy stand-in is used and labelled if OpenRadar is missing);
+process() with Capon on every detected range bin (goal <= 3 ms); the numpy cube synthesizer
+with 50 scatterers (goal <= 50 ms).
 
     python3 tools/bench/bench_detect.py [--quick] [--json OUT]
 """
@@ -32,19 +37,33 @@ from fmcwtrack.sim.adc import scatterers, synthesize_cube  # noqa: E402
 
 
 def interleaved(fns, repeat):
-    """measure()-style dicts for each of ``fns``, timed round-robin."""
+    """measure()-style dicts for each of ``fns``, timed round-robin. Besides the wall time
+    (median_ms, min_ms: what the goals are judged on) each dict has ``cpu_median_ms``, the
+    median of the thread's CPU time (time.thread_time), which leaves out the time the thread
+    was descheduled: on a shared, loaded machine it shows what the code itself costs."""
     import statistics
     import time
 
     for fn in fns:
         fn()
     times = [[] for _ in fns]
+    cpu = [[] for _ in fns]
     for _ in range(repeat):
-        for fn, t in zip(fns, times, strict=True):
+        for fn, t, c in zip(fns, times, cpu, strict=True):
+            c0 = time.thread_time()
             t0 = time.perf_counter()
             fn()
             t.append((time.perf_counter() - t0) * 1e3)
-    return [{"median_ms": statistics.median(t), "min_ms": min(t), "n": len(t)} for t in times]
+            c.append((time.thread_time() - c0) * 1e3)
+    return [
+        {
+            "median_ms": statistics.median(t),
+            "min_ms": min(t),
+            "cpu_median_ms": statistics.median(c),
+            "n": len(t),
+        }
+        for t, c in zip(times, cpu, strict=True)
+    ]
 
 
 def scene(cfg, count, seed=0):
@@ -169,7 +188,11 @@ def main() -> int:
             t_bare,
             goal="<= 1.5 ms and ratio >= 0.5 (within 2x)",
             met=t_fft["median_ms"] <= 1.5 and t_bare["median_ms"] / t_fft["median_ms"] >= 0.5,
-            note=f"FFT backend: {_core.fft_backend}",
+            note=(
+                f"FFT backend: {_core.fft_backend}; min {t_fft['min_ms']:.3f} ms; thread CPU "
+                f"time median {t_fft['cpu_median_ms']:.3f} ms (bare FFT "
+                f"{t_bare['cpu_median_ms']:.3f} ms)"
+            ),
         ),
         row(
             "detect: process() vs OpenRadar",
@@ -187,6 +210,10 @@ def main() -> int:
             t_capon,
             goal="<= 3 ms",
             met=t_capon["median_ms"] <= 3.0,
+            note=(
+                f"min {t_capon['min_ms']:.3f} ms; thread CPU time median "
+                f"{t_capon['cpu_median_ms']:.3f} ms"
+            ),
         ),
         row(
             "sim: synthesize_cube, 50 scatterers + noise",
