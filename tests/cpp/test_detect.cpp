@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <random>
 #include <vector>
 
@@ -157,6 +158,81 @@ TEST(Detector, BackendComparisonDump) {
     }
   }
   if (f != nullptr) std::fclose(f);
+}
+
+// The stages of process() run one by one give the same map, noise and hits as process() itself
+// (what the stage profile below relies on). With FMCWTRACK_DETECT_PROFILE=REPS it also prints
+// the minimum thread CPU time per stage over REPS frames (the profiling notes of
+// docs/detect.md), on the raw complex64 (256, 4, 256) cube in FMCWTRACK_DETECT_PROFILE_CUBE
+// (bench_detect's cube: `scene(cfg, 270).tofile(path)`) or else on a synthesized one:
+//   FMCWTRACK_DETECT_PROFILE=400 build/dev/tests/cpp/test_detect --gtest_filter='*StageProfile*'
+TEST(Detector, StageProfile) {
+  const RadarConfig cfg;
+  std::vector<cfloat> cube;
+  const char* cube_path = std::getenv("FMCWTRACK_DETECT_PROFILE_CUBE");
+  if (cube_path != nullptr) {
+    cube.resize(static_cast<std::size_t>(cfg.chirps_per_frame()) * cfg.num_rx *
+                cfg.samples_per_chirp);
+    std::FILE* f = std::fopen(cube_path, "rb");
+    ASSERT_NE(f, nullptr) << cube_path;
+    ASSERT_EQ(std::fread(cube.data(), sizeof(cfloat), cube.size(), f), cube.size());
+    std::fclose(f);
+  } else {
+    std::vector<Target> many = kFour;
+    std::mt19937 gen(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int i = 0; i < 60; ++i)
+      many.push_back({1.0 + 35.0 * u(gen), -8.0 + 16.0 * u(gen), -60.0 + 120.0 * u(gen),
+                      std::pow(10.0, -0.5 + 1.5 * u(gen))});
+    cube = synthesize(cfg, many, 1.0, 5);
+  }
+  const DetectorParams p;
+  Detector det;
+  ASSERT_TRUE(det.configure(cfg, p, DetectorCapacity{}).is_ok());
+  DetectionFrame frame;
+  det.make_frame(&frame);
+  RangeDoppler rd;
+  ASSERT_TRUE(rd.configure(cfg, p.range_doppler).is_ok());
+  Cfar cfar;
+  const RangeDopplerShape& sh = rd.shape();
+  ASSERT_TRUE(cfar.configure(sh.samples, sh.loops, sh.elements, p.cfar).is_ok());
+  std::vector<std::uint8_t> hit(sh.map_size());
+  std::vector<float> noise(sh.map_size());
+  ASSERT_TRUE(det.process(cube.data(), cube.size(), &frame).is_ok());
+  ASSERT_TRUE(rd.process(cube.data(), cube.size(), nullptr).is_ok());
+  const std::size_t hits = cfar.process(rd.power(), hit.data(), noise.data());
+  EXPECT_EQ(hits, frame.stats.cfar_hits);
+  EXPECT_GT(frame.stats.detections, 4u);
+  EXPECT_EQ(0, std::memcmp(rd.power(), det.range_doppler().power(), sh.map_size() * sizeof(float)));
+  EXPECT_EQ(0, std::memcmp(hit.data(), det.cfar_mask(), sh.map_size()));
+  EXPECT_EQ(0, std::memcmp(noise.data(), det.noise(), sh.map_size() * sizeof(float)));
+  const char* reps_env = std::getenv("FMCWTRACK_DETECT_PROFILE");
+  if (reps_env == nullptr) return;
+  const int reps = std::max(1, std::atoi(reps_env));
+  auto cpu_ms = [] {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+  };
+  auto best = [&](auto&& fn) {
+    double m = 1e300;
+    for (int i = 0; i < reps; ++i) {
+      const double t0 = cpu_ms();
+      fn();
+      m = std::min(m, cpu_ms() - t0);
+    }
+    return m;
+  };
+  const double t_process = best([&] { (void)det.process(cube.data(), cube.size(), &frame); });
+  const double t_transform = best([&] { (void)rd.transform(cube.data(), cube.size(), nullptr); });
+  const double t_rd = best([&] { (void)rd.process(cube.data(), cube.size(), nullptr); });
+  const double t_cfar = best([&] { cfar.process(rd.power(), hit.data(), noise.data()); });
+  std::printf(
+      "stage profile (min thread CPU ms over %d): process %.3f = windows + FFTs %.3f, "
+      "integration %.3f, CFAR %.3f, pooling + angles + output %.3f (%u hits, %u peaks, %u "
+      "detections)\n",
+      reps, t_process, t_transform, t_rd - t_transform, t_cfar, t_process - t_rd - t_cfar,
+      frame.stats.cfar_hits, frame.stats.peaks, frame.stats.detections);
 }
 
 TEST(Detector, NoAllocationInProcessOver100Frames) {
