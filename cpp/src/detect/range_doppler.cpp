@@ -66,7 +66,7 @@ Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParam
   // for 256 points); the earlier in-place batch went through an indirect, transposing solver,
   // ~3x slower, with the same output bits. Windowing one loop at a time into an L1-resident
   // scratch also saves writing and re-reading the whole windowed cube.
-  // Doppler FFT: reads along loops (stride V*N) and writes the contiguous Doppler rows of
+  // Doppler FFT: reads along loops (stride pitch_) and writes the contiguous Doppler rows of
   // (k, n, d) into spectrum_. Writing the transpose from the range FFT instead is ~5x slower
   // (scattered stores).
   FftBatch range;
