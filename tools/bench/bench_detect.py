@@ -6,8 +6,9 @@ min_snr_db 9) this cube gives 4267 CFAR hits -> 243 pooled peaks -> 244 detectio
 beamforming (the issue's "about 200 detections"; the table's input column prints the counts).
 
 Rows: process() with FFT beamforming (goal <= 1.5 ms, and within 2x of the bare windowed FFTW
-range+Doppler FFT of the same cube, measured in the same run; the note adds the minimum and the
-thread-CPU-time median, which leaves out descheduling on a loaded machine); OpenRadar's chain
+range+Doppler FFT of the same cube, measured in the same run, round-robin in blocks of 10
+calls; the note adds the minimum, the thread-CPU-time median, which leaves out descheduling on
+a loaded machine, and the medians when the three alternate at every call); OpenRadar's chain
 on the same cube (range FFT, Doppler FFT with clutter removal, CA-CFAR, Bartlett angles; goal:
 process() >= 10x faster; a numpy stand-in is used and labelled if OpenRadar is missing);
 process() with Capon on every detected range bin (goal <= 3 ms); the numpy cube synthesizer
@@ -36,11 +37,17 @@ from fmcwtrack import _core  # noqa: E402
 from fmcwtrack.sim.adc import scatterers, synthesize_cube  # noqa: E402
 
 
-def interleaved(fns, repeat):
-    """measure()-style dicts for each of ``fns``, timed round-robin. Besides the wall time
+def interleaved(fns, repeat, block=1):
+    """measure()-style dicts for each of ``fns``, timed round-robin: ``block`` consecutive calls
+    of each function per round, ``repeat`` calls of each in all. Besides the wall time
     (median_ms, min_ms: what the goals are judged on) each dict has ``cpu_median_ms``, the
     median of the thread's CPU time (time.thread_time), which leaves out the time the thread
-    was descheduled: on a shared, loaded machine it shows what the code itself costs."""
+    was descheduled: on a shared, loaded machine it shows what the code itself costs.
+
+    block=1 alternates every call, so each call of one object finds its buffers evicted by the
+    others' (each detector touches ~6 MiB per frame, more than the 2 MiB L2); block > 1 keeps
+    the round-robin against load drift while each object runs a few frames in a row, as a
+    detector does in an application (one detector, frame after frame)."""
     import statistics
     import time
 
@@ -48,13 +55,14 @@ def interleaved(fns, repeat):
         fn()
     times = [[] for _ in fns]
     cpu = [[] for _ in fns]
-    for _ in range(repeat):
+    for _ in range(max(1, repeat // block)):
         for fn, t, c in zip(fns, times, cpu, strict=True):
-            c0 = time.thread_time()
-            t0 = time.perf_counter()
-            fn()
-            t.append((time.perf_counter() - t0) * 1e3)
-            c.append((time.thread_time() - c0) * 1e3)
+            for _ in range(block):
+                c0 = time.thread_time()
+                t0 = time.perf_counter()
+                fn()
+                t.append((time.perf_counter() - t0) * 1e3)
+                c.append((time.thread_time() - c0) * 1e3)
     return [
         {
             "median_ms": statistics.median(t),
@@ -147,15 +155,16 @@ def main() -> int:
         f"{stats['detections']} detections"
     )
 
-    # Interleaved, so that the load of other jobs on a shared machine hits all three alike.
-    t_bare, t_fft, t_capon = interleaved(
-        [
-            lambda: bare.transform(cube),
-            lambda: det_fft.process(cube),
-            lambda: det_capon.process(cube),
-        ],
-        repeat=repeat,
-    )
+    # Interleaved, so that the load of other jobs on a shared machine hits all three alike; in
+    # blocks of 10 calls (see interleaved()); the strict call-by-call alternation (cold caches
+    # at every call) is measured too and reported in the notes.
+    fns = [
+        lambda: bare.transform(cube),
+        lambda: det_fft.process(cube),
+        lambda: det_capon.process(cube),
+    ]
+    t_bare, t_fft, t_capon = interleaved(fns, repeat=repeat, block=1 if args.quick else 10)
+    c_bare, c_fft, c_capon = interleaved(fns, repeat=repeat, block=1)
     try:
         chain, chain_name = openradar_chain()
         chain(cube)
@@ -191,7 +200,8 @@ def main() -> int:
             note=(
                 f"FFT backend: {_core.fft_backend}; min {t_fft['min_ms']:.3f} ms; thread CPU "
                 f"time median {t_fft['cpu_median_ms']:.3f} ms (bare FFT "
-                f"{t_bare['cpu_median_ms']:.3f} ms)"
+                f"{t_bare['cpu_median_ms']:.3f} ms); alternating every call (cold caches): "
+                f"median {c_fft['median_ms']:.3f} ms, bare {c_bare['median_ms']:.3f} ms"
             ),
         ),
         row(
@@ -212,7 +222,8 @@ def main() -> int:
             met=t_capon["median_ms"] <= 3.0,
             note=(
                 f"min {t_capon['min_ms']:.3f} ms; thread CPU time median "
-                f"{t_capon['cpu_median_ms']:.3f} ms"
+                f"{t_capon['cpu_median_ms']:.3f} ms; alternating every call: median "
+                f"{c_capon['median_ms']:.3f} ms"
             ),
         ),
         row(
