@@ -22,8 +22,8 @@ Status parse_angle_method(const char* name, AngleMethod* out) {
 const char* angle_method_name(AngleMethod m) { return m == AngleMethod::kFft ? "fft" : "capon"; }
 
 Status AngleEstimator::configure(int elements, const AngleParams& p) {
-  if (elements < 2 || elements > kMaxElements)
-    return Status::invalid("elements", "the virtual array needs 2 to 16 elements");
+  if (elements < 1 || elements > kMaxElements)
+    return Status::invalid("elements", "the virtual array needs 1 to 16 elements");
   if (p.angle_bins < elements || p.angle_bins % 2 != 0 || p.angle_bins > 4096)
     return Status::invalid("angle_bins", "must be even, >= the virtual elements and <= 4096");
   if (!(p.fov_deg > 0.0 && p.fov_deg <= 90.0))
@@ -34,22 +34,34 @@ Status AngleEstimator::configure(int elements, const AngleParams& p) {
     return Status::invalid("multi_peak_db", "must be >= 0");
   if (!(p.capon_loading >= 0.0) || !std::isfinite(p.capon_loading))
     return Status::invalid("capon_loading", "must be >= 0");
+  // One element (a single-antenna capture) has no angle to measure: the estimators then report
+  // one peak per cell at boresight with bin kNoAngleBin (see angle.hpp); Capon's "subarray" is
+  // the element itself.
   int ms = p.capon_subarray == 0 ? std::max(2, elements - 2) : p.capon_subarray;
-  if (ms < 2 || ms > elements)
+  if (elements == 1) {
+    if (p.capon_subarray > 1)
+      return Status::invalid("capon_subarray", "must be 0 (auto) or 1 for a single element");
+    ms = 1;
+  } else if (ms < 2 || ms > elements) {
     return Status::invalid("capon_subarray", "must be 0 (auto) or in [2, elements]");
+  }
   V_ = elements;
   Ms_ = ms;
   params_ = p;
   sin_limit_ = static_cast<float>(std::sin(p.fov_deg * kPi / 180.0)) + 1e-6f;
   const int P = p.angle_bins;
-  steer_conj_.assign(static_cast<std::size_t>(P) * V_, cfloat());
+  steer_re_.assign(static_cast<std::size_t>(P) * V_, 0.0f);
+  steer_im_.assign(static_cast<std::size_t>(P) * V_, 0.0f);
+  beam_re_.assign(static_cast<std::size_t>(P), 0.0f);
+  beam_im_.assign(static_cast<std::size_t>(P), 0.0f);
   steer_sub_.assign(static_cast<std::size_t>(P) * Ms_, cdouble());
   for (int i = 0; i < P; ++i) {
     const double s = 2.0 * (i - P / 2) / P;
     for (int n = 0; n < V_; ++n) {
       const double ph = kPi * n * s;
-      steer_conj_[static_cast<std::size_t>(i) * V_ + n] =
-          cfloat(static_cast<float>(std::cos(ph)), static_cast<float>(-std::sin(ph)));
+      // conj(a_i[n]) = exp(-j*pi*n*s_i), element-major
+      steer_re_[static_cast<std::size_t>(n) * P + i] = static_cast<float>(std::cos(ph));
+      steer_im_[static_cast<std::size_t>(n) * P + i] = static_cast<float>(-std::sin(ph));
       if (n < Ms_) steer_sub_[static_cast<std::size_t>(i) * Ms_ + n] = std::polar(1.0, ph);
     }
   }
@@ -69,16 +81,23 @@ void AngleEstimator::fft_spectrum(const cfloat* y, float* db) noexcept {
 }
 
 void AngleEstimator::fft_power(const cfloat* y, float* lin) noexcept {
-  const int P = params_.angle_bins;
-  for (int i = 0; i < P; ++i) {
-    const cfloat* a = steer_conj_.data() + static_cast<std::size_t>(i) * V_;
-    float re = 0.0f, im = 0.0f;
-    for (int n = 0; n < V_; ++n) {
-      re += a[n].real() * y[n].real() - a[n].imag() * y[n].imag();
-      im += a[n].real() * y[n].imag() + a[n].imag() * y[n].real();
+  // Beam i accumulates over the elements n in order, exactly as a per-beam dot product would;
+  // the steering table is stored element-major ([n][i], real and imaginary planes) so that the
+  // loop over beams is contiguous and vectorises.
+  const auto P = static_cast<std::size_t>(params_.angle_bins);
+  float* re = beam_re_.data();
+  float* im = beam_im_.data();
+  for (std::size_t i = 0; i < P; ++i) re[i] = im[i] = 0.0f;
+  for (int n = 0; n < V_; ++n) {
+    const float* ar = steer_re_.data() + static_cast<std::size_t>(n) * P;
+    const float* ai = steer_im_.data() + static_cast<std::size_t>(n) * P;
+    const float yr = y[n].real(), yi = y[n].imag();
+    for (std::size_t i = 0; i < P; ++i) {
+      re[i] += ar[i] * yr - ai[i] * yi;
+      im[i] += ar[i] * yi + ai[i] * yr;
     }
-    lin[i] = re * re + im * im;
   }
+  for (std::size_t i = 0; i < P; ++i) lin[i] = re[i] * re[i] + im[i] * im[i];
 }
 
 static float lin_db(float p) noexcept { return p > 1e-30f ? 10.0f * std::log10(p) : -300.0f; }
@@ -125,7 +144,15 @@ int AngleEstimator::find_peaks(const float* lin, AnglePeak* out, int max_out) no
   return count;
 }
 
+int AngleEstimator::single_element_peak(AnglePeak* out, int max_out) noexcept {
+  if (max_out < 1) return 0;
+  out[0] = AnglePeak{};  // sin_az 0, rel_db 0
+  out[0].bin = kNoAngleBin;
+  return 1;
+}
+
 int AngleEstimator::estimate_fft(const cfloat* y, AnglePeak* out, int max_out) noexcept {
+  if (V_ == 1) return single_element_peak(out, max_out);
   fft_power(y, spec_.data());
   return find_peaks(spec_.data(), out, max_out);
 }
@@ -255,6 +282,7 @@ bool AngleEstimator::capon_power(const cfloat* R, float* lin) noexcept {
 
 int AngleEstimator::estimate_capon(const cfloat* R, AnglePeak* out, int max_out) noexcept {
   if (!capon_power(R, spec_.data())) return 0;
+  if (V_ == 1) return single_element_peak(out, max_out);
   const int n = find_peaks(spec_.data(), out, max_out);
   // Capon peaks are sharp: refine each with a parabola on a grid a quarter bin wide.
   const double h = 0.5 / params_.angle_bins;

@@ -181,10 +181,11 @@ float Cfar::os_value(float* buf, int count) const noexcept {
   return buf[r];
 }
 
-std::size_t Cfar::process(const float* power, std::uint8_t* hit, float* noise) noexcept {
+std::size_t Cfar::process(const float* power, std::uint8_t* hit, float* noise,
+                          std::uint32_t* hit_index) noexcept {
   if (N_ == 0) return 0;
-  return params_.cfar_mode == CfarMode::kTwoD ? process_2d(power, hit, noise)
-                                              : process_cross(power, hit, noise);
+  return params_.cfar_mode == CfarMode::kTwoD ? process_2d(power, hit, noise, hit_index)
+                                              : process_cross(power, hit, noise, hit_index);
 }
 
 // Circular Doppler window sums of one row: out[d] = sum_{|j|<=w} p[d+j], guard likewise.
@@ -204,7 +205,8 @@ static void doppler_sums(const float* p, int L, int w, int g, double* ext_prefix
   }
 }
 
-std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise) noexcept {
+std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise,
+                             std::uint32_t* hit_index) noexcept {
   const int L = L_, N = N_;
   const int wr = params_.cfar_window_range, gr = params_.cfar_guard_range;
   const int wd = params_.cfar_window_doppler, gd = params_.cfar_guard_doppler;
@@ -279,6 +281,7 @@ std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise
       noise[idx] = static_cast<float>(est);
       const bool h = scale > 0.0 && static_cast<double>(power[idx]) > scale * est;
       hit[idx] = h ? 1 : 0;
+      if (h && hit_index != nullptr) hit_index[hits] = static_cast<std::uint32_t>(idx);
       hits += h ? 1u : 0u;
     }
   }
@@ -293,7 +296,8 @@ void Cfar::range_intervals(int k, int window, int guard, Interval* lead,
   lag->hi = std::min(N_, k + window + 1);
 }
 
-std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* noise) noexcept {
+std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* noise,
+                                std::uint32_t* hit_index) noexcept {
   const int L = L_, N = N_;
   const int wr = params_.cfar_window_range, gr = params_.cfar_guard_range;
   const int wd = params_.cfar_window_doppler, gd = params_.cfar_guard_doppler;
@@ -326,14 +330,33 @@ std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* no
       }
       continue;
     }
-    for (int d = 0; d < L; ++d) sl[d] = sg[d] = 0.0f;
-    for (int i = lead.lo; i < lead.hi; ++i) {
-      const float* r = power + static_cast<std::size_t>(i) * Ls;
-      for (int d = 0; d < L; ++d) sl[d] += r[d];
+    // Training sums, blocked along Doppler so that each block's partial sums stay in registers
+    // across the training rows (the same additions in the same order as a row-by-row loop).
+    constexpr int kBlock = 16;
+    int d0 = 0;
+    for (; d0 + kBlock <= L; d0 += kBlock) {
+      float al[kBlock] = {}, ag[kBlock] = {};
+      for (int i = lead.lo; i < lead.hi; ++i) {
+        const float* r = power + static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d0);
+        for (int u = 0; u < kBlock; ++u) al[u] += r[u];
+      }
+      for (int i = lag.lo; i < lag.hi; ++i) {
+        const float* r = power + static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d0);
+        for (int u = 0; u < kBlock; ++u) ag[u] += r[u];
+      }
+      for (int u = 0; u < kBlock; ++u) {
+        sl[d0 + u] = al[u];
+        sg[d0 + u] = ag[u];
+      }
     }
-    for (int i = lag.lo; i < lag.hi; ++i) {
-      const float* r = power + static_cast<std::size_t>(i) * Ls;
-      for (int d = 0; d < L; ++d) sg[d] += r[d];
+    for (int d = d0; d < L; ++d) {
+      float al = 0.0f, ag = 0.0f;
+      for (int i = lead.lo; i < lead.hi; ++i)
+        al += power[static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d)];
+      for (int i = lag.lo; i < lag.hi; ++i)
+        ag += power[static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(d)];
+      sl[d] = al;
+      sg[d] = ag;
     }
     if (type == CfarType::kCa || nl == 0 || ng == 0) {
       const float inv = 1.0f / static_cast<float>(nl + ng);
@@ -375,16 +398,22 @@ std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* no
       if (type == CfarType::kOs) {
         int c = 0;
         for (int j = gd + 1; j <= wd; ++j) {
-          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d - j + L) % L)];
-          os_buf_[static_cast<std::size_t>(c++)] = p[static_cast<std::size_t>((d + j) % L)];
+          const int lo = d - j, hi = d + j;
+          os_buf_[static_cast<std::size_t>(c++)] =
+              p[static_cast<std::size_t>(lo < 0 ? lo + L : lo)];
+          os_buf_[static_cast<std::size_t>(c++)] =
+              p[static_cast<std::size_t>(hi >= L ? hi - L : hi)];
         }
         est = os_value(os_buf_.data(), c);
         scale = sd_all;
       } else {
+        // Same summation order as ever; the wrap is a compare, not an integer division (the
+        // modulo was ~40 % of this pass at ~4k hits).
         float a = 0.0f, b = 0.0f;
         for (int j = gd + 1; j <= wd; ++j) {
-          a += p[static_cast<std::size_t>((d - j + L) % L)];
-          b += p[static_cast<std::size_t>((d + j) % L)];
+          const int lo = d - j, hi = d + j;
+          a += p[static_cast<std::size_t>(lo < 0 ? lo + L : lo)];
+          b += p[static_cast<std::size_t>(hi >= L ? hi - L : hi)];
         }
         if (type == CfarType::kCa) {
           est = (a + b) * inv_all;
@@ -396,6 +425,9 @@ std::size_t Cfar::process_cross(const float* power, std::uint8_t* hit, float* no
         }
       }
       h[d] = p[d] > scale * est ? 1 : 0;
+      if (h[d] != 0 && hit_index != nullptr)
+        hit_index[hits] = static_cast<std::uint32_t>(static_cast<std::size_t>(k) * Ls +
+                                                     static_cast<std::size_t>(d));
       hits += h[d];
     }
   }
