@@ -322,6 +322,7 @@ void register_track(py::module_& m) {
       .def_readwrite("fov_max_azimuth_rad", &TrackerParams::fov_max_azimuth_rad)
       .def_readwrite("moving_speed_mps", &TrackerParams::moving_speed_mps)
       .def_readwrite("moving_hysteresis_mps", &TrackerParams::moving_hysteresis_mps)
+      .def_readwrite("moving_significance", &TrackerParams::moving_significance)
       .def_readwrite("amplitude_alpha", &TrackerParams::amplitude_alpha)
       .def_readwrite("birth_exclusion_m", &TrackerParams::birth_exclusion_m)
       .def_readwrite("fragment_margin_m", &TrackerParams::fragment_margin_m)

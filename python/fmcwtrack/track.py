@@ -101,6 +101,7 @@ class TrackParams:
     fov_max_azimuth_rad: float = _d("fov_max_azimuth_rad")
     moving_speed_mps: float = _d("moving_speed_mps")
     moving_hysteresis_mps: float = _d("moving_hysteresis_mps")
+    moving_significance: float = _d("moving_significance")
     amplitude_alpha: float = _d("amplitude_alpha")
     birth_exclusion_m: float = _d("birth_exclusion_m")
     fragment_margin_m: float = _d("fragment_margin_m")

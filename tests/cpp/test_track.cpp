@@ -651,6 +651,31 @@ TEST(TrackManager, FieldOfViewMatchesAtan2) {
   }
 }
 
+TEST(TrackManager, MovingNeedsASignificantSpeedAndHasHysteresis) {
+  TrackerParams p;  // defaults: 0.5 m/s, hysteresis 0.2 m/s, significance 3 sigma
+  TrackManager m;
+  m.configure(p);
+  Track t;
+  t.moving = false;
+  m.update_moving(&t, 0.7f, 0.3f * 0.3f);  // 0.7 m/s but sigma 0.3: 2.3 sigma, not significant
+  EXPECT_FALSE(t.moving);
+  m.update_moving(&t, 0.7f, 0.2f * 0.2f);  // 3.5 sigma
+  EXPECT_TRUE(t.moving);
+  m.update_moving(&t, 0.35f, 1.0f);  // above 0.5 - 0.2: stays moving, whatever its variance
+  EXPECT_TRUE(t.moving);
+  m.update_moving(&t, 0.29f, 0.0f);
+  EXPECT_FALSE(t.moving);
+  m.update_moving(&t, 0.45f, 0.0f);  // below the threshold, however certain
+  EXPECT_FALSE(t.moving);
+  p.moving_significance = 0.0f;  // off: the speed alone decides
+  m.configure(p);
+  m.update_moving(&t, 0.7f, 100.0f);
+  EXPECT_TRUE(t.moving);
+  TrackerParams bad;
+  bad.moving_significance = -1.0f;
+  EXPECT_STREQ(bad.validate().field(), "moving_significance");
+}
+
 TEST(Tracker, DiagnosticsExplainMatches) {
   TrackerCapacity cap;
   cap.diagnostics = true;

@@ -164,7 +164,8 @@ def test_params_defaults_come_from_the_core():
     assert sum(
         getattr(p, w) for w in ("w_distance", "w_velocity", "w_area", "w_overlap", "w_amplitude")
     ) == pytest.approx(1.0)
-    assert p.moving_speed_mps == pytest.approx(0.8)  # docs/experiments.md (adcqual)
+    assert p.moving_speed_mps == pytest.approx(0.5)  # issue 5: 0.5 m/s, with hysteresis
+    assert p.moving_significance == pytest.approx(3.0)
 
 
 def test_bad_weights_are_rejected_with_values_named():

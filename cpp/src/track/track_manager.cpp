@@ -52,11 +52,13 @@ bool TrackManager::in_fov(float x_m, float y_m) const noexcept {
   return y_m >= std::sqrt(r2) * cos_max_azimuth_;
 }
 
-void TrackManager::update_moving(Track* t, float ground_speed_mps) const noexcept {
+void TrackManager::update_moving(Track* t, float ground_speed_mps, float var_speed) const noexcept {
   if (t->moving) {
     if (ground_speed_mps < p_.moving_speed_mps - p_.moving_hysteresis_mps) t->moving = false;
   } else if (ground_speed_mps > p_.moving_speed_mps) {
-    t->moving = true;
+    const float k = p_.moving_significance;
+    // speed > k * sigma, compared squared (no sqrt of a possibly tiny variance).
+    if (k <= 0.0f || ground_speed_mps * ground_speed_mps > k * k * var_speed) t->moving = true;
   }
 }
 

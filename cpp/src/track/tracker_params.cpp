@@ -65,6 +65,8 @@ Status TrackerParams::validate() const noexcept {
     return Status::invalid("fov_max_azimuth_rad", "must be in (0, pi]");
   if (!finite(moving_speed_mps) || moving_speed_mps < 0.0f)
     return Status::invalid("moving_speed_mps", "must be >= 0");
+  if (!finite(moving_significance) || moving_significance < 0.0f)
+    return Status::invalid("moving_significance", "must be >= 0 and finite");
   if (!finite(moving_hysteresis_mps) || moving_hysteresis_mps < 0.0f ||
       moving_hysteresis_mps > moving_speed_mps)
     return Status::invalid("moving_hysteresis_mps", "must be in [0, moving_speed_mps]");

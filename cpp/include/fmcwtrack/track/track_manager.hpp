@@ -30,7 +30,8 @@ class TrackManager {
   bool in_fov(float x_m, float y_m) const noexcept;
 
   // Ground speed with hysteresis: updates t->moving.
-  void update_moving(Track* t, float ground_speed_mps) const noexcept;
+  // var_speed: variance of the speed estimate along the velocity direction [m^2/s^2].
+  void update_moving(Track* t, float ground_speed_mps, float var_speed = 0.0f) const noexcept;
 
  private:
   int window_hits(const Track& t) const noexcept;

@@ -66,11 +66,14 @@ struct TrackerParams {
   float fov_max_range_m = 100.0f;
   float fov_max_azimuth_rad = 1.40f;  // |azimuth| limit of the field of view (80 deg)
   // Moving when the ground speed exceeds moving_speed_mps, static again below moving_speed_mps
-  // - moving_hysteresis_mps. A young track of a static extended object (a post, a rail) has a
-  // speed estimate of up to ~0.7 m/s from centroid jitter; walkers move at >= 1 m/s and a
-  // crossing mover's estimate may dip while its radial velocity is ~0 (docs/experiments.md).
-  float moving_speed_mps = 0.8f;
-  float moving_hysteresis_mps = 0.5f;
+  // - moving_hysteresis_mps. Turning on also needs the speed to be significant: above
+  // moving_significance standard deviations of the filter's speed estimate (its velocity
+  // covariance projected on the velocity direction; 0 = off). A young track of a static extended
+  // object (a post, a rail) estimates up to ~0.7 m/s from centroid jitter with a large
+  // covariance; the test keeps such tracks static without raising the speed threshold.
+  float moving_speed_mps = 0.5f;
+  float moving_hysteresis_mps = 0.2f;
+  float moving_significance = 3.0f;
   float amplitude_alpha = 0.3f;    // smoothing weight of a new amplitude, in (0, 1]
   float birth_exclusion_m = 2.0f;  // unassigned clusters this close to an unmatched
                                    // track's prediction seed no new track (0 = off)
