@@ -1,9 +1,12 @@
 """Benchmark of the detection front end (issue 3), single thread, on the default AWR1642 frame
-(256 samples x 128 loops x 2 TX x 4 RX) holding 270 point scatterers (range uniform in
-1 m .. 0.95 max range, velocity in +-0.95 v_max, azimuth in +-60 deg, amplitude 10^U(-0.5, 1)
-with random phase, noise std 1; seed 0). At the default parameters (SO-CFAR, 3x3 pooling,
-min_snr_db 9) this cube gives 4267 CFAR hits -> 243 pooled peaks -> 244 detections with FFT
-beamforming (the issue's "about 200 detections"; the table's input column prints the counts).
+(256 samples x 128 loops x 2 TX x 4 RX) holding point scatterers (range uniform in 1 m .. 0.95
+max range, velocity in +-0.95 v_max, azimuth in +-60 deg, amplitude 10^U(-0.5, 1) with random
+phase, noise std 1; seed 0). The issue's workload is "about 200 detections after CFAR": at the
+current defaults (2-D SO-CFAR, 1 x 3 pooling for extended targets, min_snr_db 9) a point
+scatterer gives ~4-5 detections (its main-lobe and range-sidelobe cells), so the cube holds 40
+scatterers (~660 CFAR hits -> ~193 detections). The denser 270-scatterer cube of earlier runs
+(~690 detections at these defaults, 244 at the old 3 x 3 pooling) is timed too, as an
+informative row. The input column prints the counts.
 
 Rows: process() with FFT beamforming (goal <= 1.5 ms, and within 2x of the bare windowed FFTW
 range+Doppler FFT of the same cube, measured in the same run, round-robin in blocks of 10
@@ -142,7 +145,8 @@ def main() -> int:
     args = parser(__doc__).parse_args()
     repeat = 5 if args.quick else 200
     cfg = fmcwtrack.RadarConfig.default()
-    cube = scene(cfg, 60 if args.quick else 270)
+    cube = scene(cfg, 40)
+    dense = scene(cfg, 270)
     det_fft = fmcwtrack.Detector(cfg, dict(angle_method="fft"))
     det_capon = fmcwtrack.Detector(cfg, dict(angle_method="capon"))
     bare = _core.RangeDoppler(cfg, _core.DetectorParams())
@@ -175,6 +179,10 @@ def main() -> int:
         )
         chain, chain_name = numpy_chain()
     n_chain = len(chain(cube)[0])
+    det_dense = fmcwtrack.Detector(cfg, dict(angle_method="fft"))
+    det_dense.process(dense)
+    dstats = det_dense.stats
+    t_dense = measure(lambda: det_dense.process(dense), repeat=max(3, repeat // 4))
     t_chain = measure(lambda: chain(cube), repeat=max(3, repeat // 10))
 
     rng = np.random.default_rng(1)
@@ -225,6 +233,14 @@ def main() -> int:
                 f"{t_capon['cpu_median_ms']:.3f} ms; alternating every call: median "
                 f"{c_capon['median_ms']:.3f} ms"
             ),
+        ),
+        row(
+            "detect: process() FFT beamforming, dense cube",
+            f"270 scatterers, {dstats['cfar_hits']} CFAR hits -> {dstats['peaks']} peaks -> "
+            f"{dstats['detections']} detections",
+            t_dense,
+            goal="(informative: ~3.5x the issue's detection count)",
+            note=f"min {t_dense['min_ms']:.3f} ms",
         ),
         row(
             "sim: synthesize_cube, 50 scatterers + noise",
