@@ -384,7 +384,7 @@ TEST(Detector, SingleElementReportsNoAngle) {
   const std::vector<Target> targets = {{6.0, 0.0, 0.0, 10.0}, {12.3, 1.5, 20.0, 10.0}};
   const auto cube = synthesize(cfg, targets, 1.0, 3);
   for (AngleMethod m : {AngleMethod::kFft, AngleMethod::kCapon}) {
-    DetectorParams p;
+    DetectorParams p = point_params();  // one detection per point target
     p.angle.angle_method = m;
     Detector det;
     ASSERT_TRUE(det.configure(cfg, p, DetectorCapacity{}).is_ok());

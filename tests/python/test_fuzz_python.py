@@ -230,7 +230,10 @@ def test_cli_argument_handling(tmp_path, monkeypatch, argv):
     monkeypatch.chdir(tmp_path)
     _scratch_inputs(tmp_path)
     out, err = io.StringIO(), io.StringIO()
-    with time_limit(20), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+    # A valid `demo` is the whole raw-ADC chain (~16 s quiet, more on a loaded CI machine): it
+    # gets a longer limit; any other command is small here, and 20 s means a hang.
+    limit = 180 if "demo" in argv else 20
+    with time_limit(limit), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
             code = cli.main(argv)
         except SystemExit as e:

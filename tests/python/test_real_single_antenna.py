@@ -58,7 +58,12 @@ def test_single_antenna_frame_defaults_find_the_mover(frame, angle_method):
     d = det.process(cube)
     check_no_angle(d)
     hit = near_mover(cfg, d)
-    assert hit.sum() == 1, d[["range", "velocity", "amplitude"]]
+    # At the default 1 x 3 pooling the mover also reports its main-lobe range cells (+-1 bin).
+    assert 1 <= hit.sum() <= 3, d[["range", "velocity", "amplitude"]]
+    one = fmcwtrack.Detector(
+        cfg, fmcwtrack.DetectParams(angle_method=angle_method, pool_range=3)
+    ).process(cube)
+    assert near_mover(cfg, one).sum() == 1, one[["range", "velocity", "amplitude"]]
     # The strongest moving detection is the mover (the stronger ones are static: TX/RX leakage
     # near 0.05 m and a static return at 5.2 m, both at Doppler bin 0).
     moving = d[d["doppler_bin"] != 0]
@@ -95,7 +100,9 @@ def test_synthesized_single_element_cube():
     )
     cube = synthesize_cube(cfg, sc, noise_std=1.0, rng=4)
     for method in ("fft", "capon"):
-        d = fmcwtrack.Detector(cfg, fmcwtrack.DetectParams(angle_method=method)).process(cube)
+        # pool_range 3: one detection per point target (the issue-3 contract, docs/detect.md).
+        params = fmcwtrack.DetectParams(angle_method=method, pool_range=3)
+        d = fmcwtrack.Detector(cfg, params).process(cube)
         check_no_angle(d)
         assert len(d) == 3, d[["range", "velocity"]]
         for r, v in truth:
