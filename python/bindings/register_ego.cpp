@@ -223,6 +223,13 @@ flags and the filter frame for a moving radar), as one flat struct. Defaults are
                       "P_v the tracker's velocity covariance (0: off).");
   FMCWTRACK_EGO_FIELD("activity_latch", tracking.moving.activity_latch,
                       "A track already moving stays moving on speed and consistency alone.");
+  FMCWTRACK_EGO_FIELD("doppler_mean_alpha", tracking.moving.mean_alpha,
+                      "Per-frame forgetting of a track's decayed mean compensated Doppler.");
+  FMCWTRACK_EGO_FIELD("doppler_mean_significance", tracking.moving.mean_significance,
+                      "z^2 of a track's mean compensated Doppler against static needed as "
+                      "moving evidence (0: off).");
+  FMCWTRACK_EGO_FIELD("doppler_mean_min_mps", tracking.moving.mean_min_mps,
+                      "|mean compensated Doppler| a track needs for that evidence (m/s).");
   FMCWTRACK_EGO_FIELD("activity_rms_mps", tracking.moving.activity_rms_mps,
                       "RMS compensated Doppler above which a track is Doppler-active (m/s).");
   p.def_property(

@@ -73,6 +73,9 @@ class EgoParams:
     activity_min_plots: int = _D["activity_min_plots"]
     activity_latch: bool = _D["activity_latch"]
     moving_velocity_significance: float = _D["moving_velocity_significance"]
+    doppler_mean_alpha: float = _D["doppler_mean_alpha"]
+    doppler_mean_significance: float = _D["doppler_mean_significance"]
+    doppler_mean_min_mps: float = _D["doppler_mean_min_mps"]
 
     @classmethod
     def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "[ego]") -> EgoParams:

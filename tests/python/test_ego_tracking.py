@@ -35,7 +35,7 @@ def scenario_c():
     return [sim.simulate_points(sc, seed) for seed in sc.runs]
 
 
-def check_scene(m):
+def check_scene(m, moving_min):
     """The issue's numbers (issue 6) on one seed of scenario C, as far as they are reached."""
     assert m["static_plots_static"] >= 0.98, m
     assert m["pedestrian_world_error_m"] <= 0.5, m
@@ -46,18 +46,17 @@ def check_scene(m):
     assert m["pedestrian_plots_moving_doppler"] < 0.2, m
     assert m["moving_plots_moving"] >= m["moving_plots_moving_doppler"] + 0.1, m
     assert m["static_plots_static"] >= m["static_plots_static_doppler"] - 0.01, m
-    # The issue asks >= 95 % of the moving plots moving: reached on 2 of 5 seeds (0.89-0.95,
-    # docs/ego.md); the pedestrian's first ~1.5 s far ahead (tentative fragments at the edge of
-    # the range) and the onset of its track's flag are what is missing. What is reached is
-    # asserted per seed so that a regression shows.
-    assert m["moving_plots_moving"] >= 0.88, m
+    # The issue asks >= 95 % of the moving plots moving (docs/ego.md: reached on every seed
+    # with ego.csv; from the radar alone not yet on every seed). What is reached is asserted per
+    # seed so that a regression shows.
+    assert m["moving_plots_moving"] >= moving_min, m
 
 
 @pytest.mark.parametrize("filter_frame", ["world", "radar"])
 def test_scenario_c_with_ego_csv(scenario_c, filter_frame):
     for r in scenario_c:
         m = moving_radar_scores(r, *run_stream(r, EgoParams(filter_frame=filter_frame)))
-        check_scene(m)
+        check_scene(m, 0.95)
         assert m["static_plots_static"] >= 0.995, m
         # The world-frame filter (the default) reports no static object as a moving track; the
         # radar-frame filter one, on some seeds (docs/ego.md, "Which filter frame").
@@ -69,7 +68,7 @@ def test_scenario_c_ego_from_the_radar_alone(scenario_c):
         rows, lasts = run_stream(r, EgoParams(estimate_from_radar=True), use_ego=False)
         m = moving_radar_scores(r, rows, lasts)
         assert m["ego_error_median_mps"] <= 0.1, m
-        check_scene(m)
+        check_scene(m, 0.93)
         assert m["static_objects_as_moving_tracks"] == 0, m  # no post or parked car
 
 

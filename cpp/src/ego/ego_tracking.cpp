@@ -164,7 +164,10 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
     // The Doppler power in excess of what the ego estimate's uncertainty explains: an ego
     // velocity error e shifts every compensated velocity by e.u, variance u^T P u (0 for an ego
     // motion given by the caller).
-    m.sum_vr2 += vr * vr - (ux * ux * cov.xx + 2.0 * ux * uy * cov.xy + uy * uy * cov.yy);
+    const double ego_var = ux * ux * cov.xx + 2.0 * ux * uy * cov.xy + uy * uy * cov.yy;
+    m.sum_vr2 += vr * vr - ego_var;
+    m.sum_vr += vr;
+    m.sum_ego_var += ego_var;
     m.count += 1;
   }
   ids_.resize_within_capacity(nt);
@@ -178,6 +181,7 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
       const auto ci = static_cast<std::size_t>(rec.cluster);
       ev = moments_[ci];
       ev.has_cluster = true;
+      ev.doppler_valid = ef.ego_valid;
       ev.fraction = fraction_[ci];
       ev.vx_mps = rec.state[kVx];
       ev.vy_mps = rec.state[kVy];

@@ -32,6 +32,12 @@ Status MovingTrackFlags::configure(const Config& config, const Params& params) {
   if (params.activity_min_plots < 0) return Status::invalid("activity_min_plots", "must be >= 0");
   if (!(std::isfinite(params.activity_rms_mps) && params.activity_rms_mps >= 0.0f))
     return Status::invalid("activity_rms_mps", "must be finite and >= 0");
+  if (!in_unit(params.mean_alpha))
+    return Status::invalid("doppler_mean_alpha", "must be in (0, 1]");
+  if (!(std::isfinite(params.mean_significance) && params.mean_significance >= 0.0f))
+    return Status::invalid("doppler_mean_significance", "must be finite and >= 0");
+  if (!(std::isfinite(params.mean_min_mps) && params.mean_min_mps >= 0.0f))
+    return Status::invalid("doppler_mean_min_mps", "must be finite and >= 0");
   params_ = params;
   a_.reset_capacity(config.max_tracks);
   b_.reset_capacity(config.max_tracks);
@@ -64,8 +70,9 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
     const MovingEvidence& ev = evidence[i];
     if (ev.has_cluster &&
         !(std::isfinite(ev.fraction) && std::isfinite(ev.vx_mps) && std::isfinite(ev.vy_mps) &&
-          std::isfinite(ev.sum_vr2) && std::isfinite(ev.sum_vr_ux) && std::isfinite(ev.sum_vr_uy) &&
-          std::isfinite(ev.cov_vxx) && std::isfinite(ev.cov_vxy) && std::isfinite(ev.cov_vyy)))
+          std::isfinite(ev.sum_vr2) && std::isfinite(ev.sum_vr) && std::isfinite(ev.sum_ego_var) &&
+          std::isfinite(ev.sum_vr_ux) && std::isfinite(ev.sum_vr_uy) && std::isfinite(ev.cov_vxx) &&
+          std::isfinite(ev.cov_vxy) && std::isfinite(ev.cov_vyy)))
       return Status::invalid("evidence", "non-finite");
     if (i > 0 && !(ids[i] > ids[i - 1])) return Status::invalid("ids", "not strictly increasing");
   }
@@ -101,7 +108,10 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
       const double vy = e.vy;
       const double d = (vx * vx * ev.sum_ux2 + 2.0 * vx * vy * ev.sum_uxuy + vy * vy * ev.sum_uy2 -
                         2.0 * (vx * ev.sum_vr_ux + vy * ev.sum_vr_uy)) *
-                       inv_s2;
+                       (ev.count > 0 && ev.doppler_valid
+                            ? 1.0 / (1.0 / inv_s2 +
+                                     std::max(ev.sum_ego_var, 0.0) / static_cast<double>(ev.count))
+                            : inv_s2);
       bool fast = std::hypot(e.vx, e.vy) > p.moving_speed_mps;
       if (fast && p.velocity_significance > 0.0f) {
         // The smoothed velocity must be significant under the tracker's own velocity
@@ -123,7 +133,35 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
                           (p.activity_latch && e.flag != 0);
       const float g = (fast && consistent && active) ? 1.0f : 0.0f;
       const float f = std::min(std::max(ev.fraction, 0.0f), 1.0f);
-      e.score += p.alpha * (std::max(f, g) - e.score);
+      // h: the decayed mean of the compensated Doppler over the track's life. Under "static"
+      // each vr_i is noise of sigma doppler_sigma_mps, plus an ego-velocity error common to all
+      // plots (variance u^T P_ego u, which no averaging removes): var(S) = sigma^2 sum w_i^2 +
+      // (sum w_i)^2 mean(u^T P_ego u).
+      const double keep = 1.0 - static_cast<double>(p.mean_alpha);
+      const double n_plots = ev.doppler_valid ? static_cast<double>(std::max(ev.count, 0)) : 0.0;
+      const double sum_vr = ev.doppler_valid ? ev.sum_vr : 0.0;
+      const double sum_ego_var = ev.doppler_valid ? ev.sum_ego_var : 0.0;
+      if (known) {
+        e.msum = keep * e.msum + sum_vr;
+        e.mw = keep * e.mw + n_plots;
+        e.mw2 = keep * keep * e.mw2 + n_plots;
+        e.mvar = keep * e.mvar + sum_ego_var;
+      } else {
+        e.msum = sum_vr;
+        e.mw = n_plots;
+        e.mw2 = n_plots;
+        e.mvar = sum_ego_var;
+      }
+      float h = 0.0f;
+      if (p.mean_significance > 0.0f && e.plots >= p.activity_min_plots && e.mw > 0.0) {
+        const double mean = e.msum / e.mw;
+        const double var_s = e.mw2 / inv_s2 + e.mw * std::max(e.mvar, 0.0);
+        if (std::fabs(mean) >= static_cast<double>(p.mean_min_mps) && var_s > 0.0 &&
+            e.msum * e.msum >= static_cast<double>(p.mean_significance) * var_s)
+          h = 1.0f;
+      }
+      const float e_now = std::max(std::max(f, g), h);
+      e.score += p.alpha * (e_now - e.score);
       if (!e.flag && e.score >= p.on_fraction) e.flag = 1;
       if (e.flag && e.score <= p.off_fraction) e.flag = 0;
     }

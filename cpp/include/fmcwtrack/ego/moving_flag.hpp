@@ -51,7 +51,12 @@ struct MovingEvidence {
   // Moments of the cluster's plots (u = line of sight, vr = compensated radial velocity):
   double sum_ux2 = 0.0, sum_uy2 = 0.0, sum_uxuy = 0.0, sum_vr_ux = 0.0, sum_vr_uy = 0.0;
   double sum_vr2 = 0.0;
+  double sum_vr = 0.0;       // sum of vr_i (signed)
+  double sum_ego_var = 0.0;  // sum of u_i^T P_ego u_i, (m/s)^2 (0 for a given ego motion)
   std::int32_t count = 0;
+  // false: this frame's compensation used no valid ego motion (e.g. the first frame before an
+  // estimate exists), so sum_vr and sum_ego_var do not enter the mean Doppler evidence.
+  bool doppler_valid = true;
 };
 
 class MovingTrackFlags {
@@ -72,6 +77,12 @@ class MovingTrackFlags {
     std::int32_t activity_min_plots = 8;  // plots seen before the activity counts
     float velocity_significance = 6.0f;   // v^T P_v^-1 v needed for "fast" (0: off)
     bool activity_latch = true;           // a moving track needs no activity to stay moving
+    // Mean Doppler evidence h (docs/ego.md): the track's decayed mean compensated Doppler over
+    // its life (tentative frames included) is significantly non-zero: z^2 >= mean_significance
+    // (0: off) and |mean| >= mean_min_mps, after activity_min_plots plots.
+    float mean_alpha = 0.1f;          // per-frame forgetting of the decayed sums, (0, 1]
+    float mean_significance = 16.0f;  // z^2 needed, ~4 sigma (0: off)
+    float mean_min_mps = 0.08f;       // |mean compensated vr| needed (m/s)
   };
 
   [[nodiscard]] Status configure(const Config& config, const Params& params);
@@ -93,6 +104,10 @@ class MovingTrackFlags {
     float vy = 0.0f;
     float activity = 0.0f;   // smoothed mean vr^2
     std::int32_t plots = 0;  // plots seen (saturating at a large value)
+    double msum = 0.0;       // decayed sum of vr_i
+    double mw = 0.0;         // decayed count (sum of weights)
+    double mw2 = 0.0;        // decayed sum of squared weights
+    double mvar = 0.0;       // decayed sum of u^T P_ego u
     std::uint8_t flag = 0;
   };
   Params params_{};
