@@ -214,6 +214,9 @@ flags and the filter frame for a moving radar), as one flat struct. Defaults are
                       "Sigma of the Doppler consistency statistic D (m/s).");
   FMCWTRACK_EGO_FIELD("doppler_veto", tracking.moving.doppler_veto,
                       "D at or above: the track's speed is not moving evidence.");
+  FMCWTRACK_EGO_FIELD("doppler_veto_moving", tracking.moving.doppler_veto_moving,
+                      "D at or above: a track already moving loses its speed evidence "
+                      "(>= doppler_veto).");
   FMCWTRACK_EGO_FIELD("activity_alpha", tracking.moving.activity_alpha,
                       "EMA gain of a track's Doppler activity (mean compensated vr^2).");
   FMCWTRACK_EGO_FIELD("activity_min_plots", tracking.moving.activity_min_plots,

@@ -68,6 +68,7 @@ class EgoParams:
     moving_ground_speed_mps: float = _D["moving_ground_speed_mps"]
     doppler_sigma_mps: float = _D["doppler_sigma_mps"]
     doppler_veto: float = _D["doppler_veto"]
+    doppler_veto_moving: float = _D["doppler_veto_moving"]
     activity_alpha: float = _D["activity_alpha"]
     activity_rms_mps: float = _D["activity_rms_mps"]
     activity_min_plots: int = _D["activity_min_plots"]

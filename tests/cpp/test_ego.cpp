@@ -689,6 +689,7 @@ MovingEvidence cluster_evidence(const std::vector<float>& az, const std::vector<
     e.sum_vr_ux += vr[i] * ux;
     e.sum_vr_uy += vr[i] * uy;
     e.sum_vr2 += static_cast<double>(vr[i]) * vr[i];
+    e.sum_vr += vr[i];
     e.count += 1;
   }
   return e;
@@ -805,6 +806,7 @@ TEST(MovingTrackFlags, ActivityNeedsMinPlotsAndSpeedNeedsSignificance) {
     return -1;
   };
   MovingTrackFlags::Params p;
+  p.mean_significance = 0.0f;  // the speed evidence alone (the mean Doppler is tested below)
   p.activity_min_plots = 0;
   EXPECT_EQ(frames_to_flip(p, 0.0f), 2);  // three frames of evidence
   p.activity_min_plots = 8;
@@ -815,6 +817,107 @@ TEST(MovingTrackFlags, ActivityNeedsMinPlotsAndSpeedNeedsSignificance) {
   p.velocity_significance = -1.0f;
   MovingTrackFlags flags;
   EXPECT_STREQ(flags.configure({}, p).field(), "moving_velocity_significance");
+}
+
+TEST(MovingTrackFlags, MeanDopplerFlagsASlowRadialMoverButNoStaticTrack) {
+  // A pedestrian far ahead whose radial speed over the ground is -0.15 m/s (below eq. 12's
+  // per-plot threshold), seen with 3 plots a frame while its tracker velocity is still ~0 (no
+  // speed evidence), next to a static post (noise only, sigma_v 0.06 m/s), 300 frames.
+  std::mt19937 rng(11);
+  std::normal_distribution<float> nv(0.0f, 0.06f);
+  for (float significance : {16.0f, 0.0f}) {
+    MovingTrackFlags::Params p;
+    p.mean_significance = significance;
+    MovingTrackFlags flags;
+    ASSERT_TRUE(flags.configure({}, p).is_ok());
+    const std::uint64_t ids[2] = {1, 2};
+    int first_on = -1;
+    bool post_ever = false;
+    for (int f = 0; f < 300; ++f) {
+      const std::vector<float> az{-0.2f, -0.19f, -0.21f};
+      std::vector<float> vr_ped, vr_post;
+      for (std::size_t i = 0; i < az.size(); ++i) {
+        vr_ped.push_back(-0.15f + nv(rng));
+        vr_post.push_back(nv(rng));
+      }
+      MovingEvidence ev[2] = {cluster_evidence(az, vr_ped, 0.1f, 0.0f),
+                              cluster_evidence(az, vr_post, 0.0f, 0.1f)};
+      std::uint8_t out[2] = {0, 0};
+      ASSERT_TRUE(flags.update(ids, ev, 2, out).is_ok());
+      if (out[0] && first_on < 0) first_on = f;
+      post_ever = post_ever || out[1] != 0;
+    }
+    EXPECT_FALSE(post_ever) << significance;
+    if (significance > 0.0f) {
+      // The 8th plot comes in frame 2, then three frames of evidence.
+      EXPECT_GE(first_on, 4);
+      EXPECT_LE(first_on, 6);
+    } else {
+      EXPECT_EQ(first_on, -1);  // off: nothing else sees it
+    }
+  }
+}
+
+TEST(MovingTrackFlags, MeanDopplerAccountsForTheEgoUncertaintyAndInvalidFrames) {
+  auto flips = [](double ego_var, bool valid_first, int frames) {
+    MovingTrackFlags flags;
+    EXPECT_TRUE(flags.configure({}, {}).is_ok());
+    const std::uint64_t id = 3;
+    std::uint8_t out = 0;
+    for (int f = 0; f < frames; ++f) {
+      // Without a valid ego motion (frame 0 of an estimate) the compensated velocity is the
+      // raw one, -5 m/s; afterwards the plots show a common offset of 0.1 m/s.
+      const bool valid = f > 0 || valid_first;
+      const float v = valid ? 0.1f : -5.0f;
+      MovingEvidence ev = cluster_evidence({0.0f, 0.01f, 0.02f, 0.03f}, {v, v, v, v}, 0.0f, 0.0f);
+      ev.sum_ego_var = 4.0 * ego_var;
+      ev.doppler_valid = valid;
+      EXPECT_TRUE(flags.update(&id, &ev, 1, &out).is_ok());
+    }
+    return out != 0;
+  };
+  EXPECT_TRUE(flips(0.0, true, 30));      // 0.1 m/s over many plots: significant
+  EXPECT_FALSE(flips(0.0025, true, 30));  // an ego std of 0.05 m/s explains it (z = 2)
+  // A first frame without ego motion (f = 1 from eq. 12 there) does not enter the mean; with
+  // an uncertain ego afterwards the track stays static.
+  EXPECT_FALSE(flips(0.0025, false, 30));
+}
+
+TEST(MovingTrackFlags, DopplerVetoHasHysteresis) {
+  // A track moving at 1 m/s along x whose single plot (az 0.5 rad, v.u = 0.479 m/s) shows a
+  // Doppler of 0.145 m/s: D = (0.479^2 - 2 x 0.145 x 0.479) / 0.1^2 = 9.0, between doppler_veto
+  // (4) and doppler_veto_moving (16). Eq. (12) flagged it moving in the first 5 frames.
+  auto last_flag = [](float veto_moving) {
+    MovingTrackFlags::Params p;
+    p.doppler_veto_moving = veto_moving;
+    p.mean_significance = 0.0f;
+    p.activity_min_plots = 0;
+    MovingTrackFlags flags;
+    EXPECT_TRUE(flags.configure({}, p).is_ok());
+    const std::uint64_t id = 8;
+    std::uint8_t out = 0;
+    for (int f = 0; f < 40; ++f) {
+      const float vr = f < 5 ? 0.8f : 0.145f;
+      MovingEvidence ev = cluster_evidence({0.5f}, {vr}, 1.0f, 0.0f, f < 5 ? 1.0f : 0.0f);
+      EXPECT_TRUE(flags.update(&id, &ev, 1, &out).is_ok());
+    }
+    return out;
+  };
+  EXPECT_EQ(last_flag(16.0f), 1);  // moving: D < 16 keeps the speed evidence (latched activity)
+  EXPECT_EQ(last_flag(4.0f), 0);   // without hysteresis the veto turns it off
+  MovingTrackFlags::Params p;
+  p.doppler_veto_moving = 3.0f;
+  MovingTrackFlags flags;
+  EXPECT_STREQ(flags.configure({}, p).field(), "doppler_veto_moving");
+  p = {};
+  p.mean_alpha = 0.0f;
+  EXPECT_STREQ(flags.configure({}, p).field(), "doppler_mean_alpha");
+  p = {};
+  p.mean_significance = -1.0f;
+  EXPECT_STREQ(flags.configure({}, p).field(), "doppler_mean_significance");
+  p = {};
+  p.mean_min_mps = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_STREQ(flags.configure({}, p).field(), "doppler_mean_min_mps");
 }
 
 TEST(MovingTrackFlags, UpdateDoesNotAllocate) {

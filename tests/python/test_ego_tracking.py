@@ -68,7 +68,7 @@ def test_scenario_c_ego_from_the_radar_alone(scenario_c):
         rows, lasts = run_stream(r, EgoParams(estimate_from_radar=True), use_ego=False)
         m = moving_radar_scores(r, rows, lasts)
         assert m["ego_error_median_mps"] <= 0.1, m
-        check_scene(m, 0.93)
+        check_scene(m, 0.95)
         assert m["static_objects_as_moving_tracks"] == 0, m  # no post or parked car
 
 

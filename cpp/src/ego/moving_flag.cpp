@@ -25,6 +25,8 @@ Status MovingTrackFlags::configure(const Config& config, const Params& params) {
   if (!(std::isfinite(params.doppler_sigma_mps) && params.doppler_sigma_mps > 0.0f))
     return Status::invalid("doppler_sigma_mps", "must be finite and > 0");
   if (!(params.doppler_veto >= 0.0f)) return Status::invalid("doppler_veto", "must be >= 0");
+  if (!(params.doppler_veto_moving >= params.doppler_veto))
+    return Status::invalid("doppler_veto_moving", "must be >= doppler_veto");
   if (!in_unit(params.activity_alpha))
     return Status::invalid("activity_alpha", "must be in (0, 1]");
   if (!(std::isfinite(params.velocity_significance) && params.velocity_significance >= 0.0f))
@@ -123,7 +125,11 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
           fast = m2 >= static_cast<double>(p.velocity_significance);
         }
       }
-      const bool consistent = d < static_cast<double>(p.doppler_veto);
+      // Hysteresis on the veto as on the score: a track already moving loses its speed
+      // evidence only at the larger doppler_veto_moving (a biased ego estimate at the end of a
+      // drive shifts every compensated velocity and made D pass 4 for a crossing pedestrian).
+      const bool consistent =
+          d < static_cast<double>(e.flag ? p.doppler_veto_moving : p.doppler_veto);
       if (e.plots < (1 << 30)) e.plots += std::max(ev.count, 0);
       // An RMS over fewer than activity_min_plots plots is too noisy to count (a new post
       // track's single first plot at 2.7 sigma_v would make it "active" for ten frames while

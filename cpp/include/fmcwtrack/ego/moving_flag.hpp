@@ -72,6 +72,7 @@ class MovingTrackFlags {
     float moving_speed_mps = 0.5f;        // speed for g
     float doppler_sigma_mps = 0.1f;       // sigma of the consistency statistic D
     float doppler_veto = 4.0f;            // D at or above: not consistent
+    float doppler_veto_moving = 16.0f;    // ... for a track already moving (>= doppler_veto)
     float activity_alpha = 0.1f;          // EMA gain of the Doppler activity
     float activity_rms_mps = 0.12f;       // RMS compensated Doppler above: active
     std::int32_t activity_min_plots = 8;  // plots seen before the activity counts
