@@ -25,6 +25,13 @@
 // activity_latch, a track already moving needs none (speed and consistency keep it moving);
 // "speed" also needs significance, v^T P^-1 v >= velocity_significance with P the covariance
 // given in the evidence (the tracker's velocity covariance plus the ego estimate's).
+// Session 2 (docs/ego.md): a third evidence h, e = max(f, g, h): the track's decayed mean
+// compensated Doppler over its life (tentative frames included) is significantly non-zero,
+// S^2 >= mean_significance var(S) with var(S) = sigma^2 sum w_i^2 + (sum w_i)^2 mean(u^T P_ego u)
+// (the ego error is common to all plots) and |S / W| >= mean_min_mps: eq. (12) on the track's
+// averaged Doppler, for a slow radial mover (a crossing pedestrian far ahead) whose tracker
+// velocity has not converged yet. D's per-plot variance includes mean(u^T P_ego u), and the veto
+// has hysteresis: a track already moving keeps its speed evidence up to doppler_veto_moving.
 // The per-track score s <- s + alpha (e - s) starts at 0 for a new track (a track is static
 // until shown otherwise); the flag turns on at s >= on_fraction and off at s <= off_fraction, and
 // a coasting track (no cluster) keeps s and its flag. With the defaults (alpha 0.3, on 0.6,
