@@ -395,3 +395,16 @@ def test_params_filter_frame_and_moving_fields():
         EgoParams.from_mapping({"filter_frame": "car"}, "p.toml: [ego]")
     with pytest.raises(FmcwtrackError, match="moving_off_fraction"):
         EgoParams.from_mapping({"moving_off_fraction": 0.9}, "p.toml: [ego]")
+    # The mean-Doppler evidence and the veto hysteresis (docs/ego.md).
+    d = EgoParams()
+    assert (d.doppler_veto_moving, d.doppler_mean_significance) == (16.0, 16.0)
+    p = EgoParams.from_mapping({"doppler_mean_significance": 0.0}, "p.toml: [ego]")
+    assert p.to_core().doppler_mean_significance == 0.0
+    for key, bad in (
+        ("doppler_veto_moving", 1.0),
+        ("doppler_mean_alpha", 0.0),
+        ("doppler_mean_significance", -1.0),
+        ("doppler_mean_min_mps", -0.1),
+    ):
+        with pytest.raises(FmcwtrackError, match=key):
+            EgoParams.from_mapping({key: bad}, "p.toml: [ego]")
