@@ -68,11 +68,15 @@ class EgoParams:
     moving_ground_speed_mps: float = _D["moving_ground_speed_mps"]
     doppler_sigma_mps: float = _D["doppler_sigma_mps"]
     doppler_veto: float = _D["doppler_veto"]
+    doppler_veto_moving: float = _D["doppler_veto_moving"]
     activity_alpha: float = _D["activity_alpha"]
     activity_rms_mps: float = _D["activity_rms_mps"]
     activity_min_plots: int = _D["activity_min_plots"]
     activity_latch: bool = _D["activity_latch"]
     moving_velocity_significance: float = _D["moving_velocity_significance"]
+    doppler_mean_alpha: float = _D["doppler_mean_alpha"]
+    doppler_mean_significance: float = _D["doppler_mean_significance"]
+    doppler_mean_min_mps: float = _D["doppler_mean_min_mps"]
 
     @classmethod
     def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "[ego]") -> EgoParams:

@@ -25,6 +25,13 @@
 // activity_latch, a track already moving needs none (speed and consistency keep it moving);
 // "speed" also needs significance, v^T P^-1 v >= velocity_significance with P the covariance
 // given in the evidence (the tracker's velocity covariance plus the ego estimate's).
+// Session 2 (docs/ego.md): a third evidence h, e = max(f, g, h): the track's decayed mean
+// compensated Doppler over its life (tentative frames included) is significantly non-zero,
+// S^2 >= mean_significance var(S) with var(S) = sigma^2 sum w_i^2 + (sum w_i)^2 mean(u^T P_ego u)
+// (the ego error is common to all plots) and |S / W| >= mean_min_mps: eq. (12) on the track's
+// averaged Doppler, for a slow radial mover (a crossing pedestrian far ahead) whose tracker
+// velocity has not converged yet. D's per-plot variance includes mean(u^T P_ego u), and the veto
+// has hysteresis: a track already moving keeps its speed evidence up to doppler_veto_moving.
 // The per-track score s <- s + alpha (e - s) starts at 0 for a new track (a track is static
 // until shown otherwise); the flag turns on at s >= on_fraction and off at s <= off_fraction, and
 // a coasting track (no cluster) keeps s and its flag. With the defaults (alpha 0.3, on 0.6,
@@ -51,7 +58,12 @@ struct MovingEvidence {
   // Moments of the cluster's plots (u = line of sight, vr = compensated radial velocity):
   double sum_ux2 = 0.0, sum_uy2 = 0.0, sum_uxuy = 0.0, sum_vr_ux = 0.0, sum_vr_uy = 0.0;
   double sum_vr2 = 0.0;
+  double sum_vr = 0.0;       // sum of vr_i (signed)
+  double sum_ego_var = 0.0;  // sum of u_i^T P_ego u_i, (m/s)^2 (0 for a given ego motion)
   std::int32_t count = 0;
+  // false: this frame's compensation used no valid ego motion (e.g. the first frame before an
+  // estimate exists), so sum_vr and sum_ego_var do not enter the mean Doppler evidence.
+  bool doppler_valid = true;
 };
 
 class MovingTrackFlags {
@@ -67,11 +79,18 @@ class MovingTrackFlags {
     float moving_speed_mps = 0.5f;        // speed for g
     float doppler_sigma_mps = 0.1f;       // sigma of the consistency statistic D
     float doppler_veto = 4.0f;            // D at or above: not consistent
+    float doppler_veto_moving = 16.0f;    // ... for a track already moving (>= doppler_veto)
     float activity_alpha = 0.1f;          // EMA gain of the Doppler activity
     float activity_rms_mps = 0.12f;       // RMS compensated Doppler above: active
     std::int32_t activity_min_plots = 8;  // plots seen before the activity counts
     float velocity_significance = 6.0f;   // v^T P_v^-1 v needed for "fast" (0: off)
     bool activity_latch = true;           // a moving track needs no activity to stay moving
+    // Mean Doppler evidence h (docs/ego.md): the track's decayed mean compensated Doppler over
+    // its life (tentative frames included) is significantly non-zero: z^2 >= mean_significance
+    // (0: off) and |mean| >= mean_min_mps, after activity_min_plots plots.
+    float mean_alpha = 0.1f;          // per-frame forgetting of the decayed sums, (0, 1]
+    float mean_significance = 16.0f;  // z^2 needed, ~4 sigma (0: off)
+    float mean_min_mps = 0.08f;       // |mean compensated vr| needed (m/s)
   };
 
   [[nodiscard]] Status configure(const Config& config, const Params& params);
@@ -93,6 +112,10 @@ class MovingTrackFlags {
     float vy = 0.0f;
     float activity = 0.0f;   // smoothed mean vr^2
     std::int32_t plots = 0;  // plots seen (saturating at a large value)
+    double msum = 0.0;       // decayed sum of vr_i
+    double mw = 0.0;         // decayed count (sum of weights)
+    double mw2 = 0.0;        // decayed sum of squared weights
+    double mvar = 0.0;       // decayed sum of u^T P_ego u
     std::uint8_t flag = 0;
   };
   Params params_{};
