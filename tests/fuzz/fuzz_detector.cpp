@@ -122,7 +122,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                std::isfinite(d.amplitude_db) && std::isfinite(d.snr_db));
     FUZZ_CHECK(d.range_bin >= 0 && d.range_bin < radar.samples_per_chirp);
     FUZZ_CHECK(d.doppler_bin >= -half && d.doppler_bin < half);
-    FUZZ_CHECK(d.angle_bin >= 0 && d.angle_bin < p.angle.angle_bins);
+    if (radar.virtual_elements() == 1) {  // no angle with one element (docs/detect.md)
+      FUZZ_CHECK(d.angle_bin == fmcwtrack::kNoAngleBin && d.azimuth_rad == 0.0f);
+    } else {
+      FUZZ_CHECK(d.angle_bin >= 0 && d.angle_bin < p.angle.angle_bins);
+    }
   }
   return 0;
 }

@@ -130,7 +130,7 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
       // drive shifts every compensated velocity and made D pass 4 for a crossing pedestrian).
       const bool consistent =
           d < static_cast<double>(e.flag ? p.doppler_veto_moving : p.doppler_veto);
-      if (e.plots < (1 << 30)) e.plots += std::max(ev.count, 0);
+      if (e.plots < (1 << 30)) e.plots += std::max<std::int32_t>(ev.count, 0);
       // An RMS over fewer than activity_min_plots plots is too noisy to count (a new post
       // track's single first plot at 2.7 sigma_v would make it "active" for ten frames while
       // its velocity still converges).
@@ -144,7 +144,8 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
       // plots (variance u^T P_ego u, which no averaging removes): var(S) = sigma^2 sum w_i^2 +
       // (sum w_i)^2 mean(u^T P_ego u).
       const double keep = 1.0 - static_cast<double>(p.mean_alpha);
-      const double n_plots = ev.doppler_valid ? static_cast<double>(std::max(ev.count, 0)) : 0.0;
+      const double n_plots =
+          ev.doppler_valid ? static_cast<double>(std::max<std::int32_t>(ev.count, 0)) : 0.0;
       const double sum_vr = ev.doppler_valid ? ev.sum_vr : 0.0;
       const double sum_ego_var = ev.doppler_valid ? ev.sum_ego_var : 0.0;
       if (known) {
