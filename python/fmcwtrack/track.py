@@ -111,6 +111,7 @@ class TrackParams:
     static_merge_margin_m: float = _d("static_merge_margin_m")
     static_merge_speed_mps: float = _d("static_merge_speed_mps")
     extent_memory_s: float = _d("extent_memory_s")
+    containment_weight: float = _d("containment_weight")
     # Capacity (sizes fixed when the tracker is built).
     max_tracks: int = _CAP.max_tracks
     max_clusters: int = _CAP.max_clusters

@@ -355,6 +355,37 @@ TEST(Similarity, TermsFollowEquations2To7AndClip) {
   EXPECT_GE(far.amplitude, 0.0f);
 }
 
+TEST(Similarity, ContainedViewsScoreTheContainmentRatio) {
+  // A 1 x 1 box inside a 2 x 4 box: IoU 1/8, containment 1; area terms 1 - 7/8 and 1.
+  ClusterFeatures small = make_cluster(0, 10, 0.0f, 20.0f, 0.5f);
+  ClusterFeatures big = make_cluster(0, 11, 0.0f, 20.0f, 1.0f);
+  big.by_min_m = 9.0f;
+  big.by_max_m = 13.0f;
+  big.area_m2 = 8.0f;
+  EXPECT_NEAR(box_containment(small, big), 1.0f, 1e-6);
+  EXPECT_NEAR(box_containment(big, small), 1.0f, 1e-6);
+  SimilarityParams p;
+  const SimilarityTerms off = similarity(small, big, p);
+  EXPECT_NEAR(off.overlap, 1.0f / 8.0f, 1e-6);
+  EXPECT_NEAR(off.area, 1.0f - 7.0f / p.area_thres_m2, 1e-6);
+  p.containment_weight = 0.5f;
+  const SimilarityTerms half = similarity(small, big, p);
+  EXPECT_NEAR(half.overlap, 0.5f * (1.0f / 8.0f) + 0.5f, 1e-6);
+  EXPECT_NEAR(half.area, 0.5f * (1.0f - 7.0f / p.area_thres_m2) + 0.5f, 1e-6);
+  EXPECT_NEAR(half.distance, off.distance, 1e-6);
+  EXPECT_NEAR(half.total - off.total,
+              p.w_area * (half.area - off.area) + p.w_overlap * (half.overlap - off.overlap), 1e-6);
+  // Half of the small box outside the big one: containment 1/2; disjoint boxes: 0.
+  ClusterFeatures shifted = small;
+  shifted.bx_min_m = 0.5f;
+  shifted.bx_max_m = 1.5f;
+  EXPECT_NEAR(box_containment(shifted, big), 0.5f, 1e-6);
+  EXPECT_EQ(box_containment(make_cluster(10, 10, 0.0f), big), 0.0f);
+  ClusterFeatures empty = small;
+  empty.bx_max_m = empty.bx_min_m;
+  EXPECT_EQ(box_containment(empty, big), 0.0f);
+}
+
 TEST(TrackerParams, RejectsBadWeightsAndFields) {
   TrackerParams p;
   EXPECT_TRUE(p.validate().is_ok());
@@ -376,6 +407,11 @@ TEST(TrackerParams, RejectsBadWeightsAndFields) {
   p = TrackerParams();
   p.extent_memory_s = -1.0f;
   EXPECT_STREQ(p.validate().field(), "extent_memory_s");
+  p = TrackerParams{};
+  p.containment_weight = 1.5f;
+  EXPECT_STREQ(p.validate().field(), "containment_weight");
+  p.containment_weight = -0.1f;
+  EXPECT_STREQ(p.validate().field(), "containment_weight");
   p = TrackerParams();
   p.static_merge_margin_m = -1.0f;
   EXPECT_STREQ(p.validate().field(), "static_merge_margin_m");
@@ -514,6 +550,7 @@ TEST(Tracker, StepDoesNotAllocate) {
     p.solver = mode & 2 ? AssignmentSolver::kGreedy : AssignmentSolver::kOptimal;
     if (mode == 1) p.static_merge_margin_m = 2.5f;    // the optional static merging path too
     if (mode == 2) p.meas_azimuth_sigma_rad = 0.02f;  // and the cross-range noise
+    if (mode == 2) p.containment_weight = 1.0f;       // and the contained-views similarity
     if (mode == 3) p.merged_coast_s = 1.0f;           // and the merged-coast rule
     TrackerCapacity cap;
     cap.diagnostics = mode == 0;
@@ -720,6 +757,41 @@ TEST(Tracker, ExtentMemoryKeepsTheHiddenSide) {
   // the memory moves it toward the hidden side.
   EXPECT_GT(centre[0], 10.8f);
   EXPECT_GT(centre[1], centre[0] + 0.07f);
+}
+
+TEST(Tracker, ContainedViewsMatchAFaceTrackToTheWholeObject) {
+  // A track seen only by its front face (2 x 0.6 m at y 10 .. 10.6) then gets the cluster of the
+  // whole car (2 x 4.5 m, y 10 .. 14.5): centres 1.95 m apart, IoU 0.13, area difference 7.8 m2.
+  // The paper's similarity (~0.54) is below the 0.6 gate; the contained view (~0.77) is not.
+  for (int m = 0; m < 2; ++m) {
+    TrackerParams p;
+    p.containment_weight = m == 0 ? 0.0f : 1.0f;
+    p.extent_memory_s = 0.0f;
+    Rig rig(p);
+    ClusterFeatures face = make_cluster(0.0f, 10.3f, 0.0f, 20.0f, 1.0f);
+    face.by_min_m = 10.0f;
+    face.by_max_m = 10.6f;
+    face.area_m2 = 2.0f * 0.6f;
+    int k = 0;
+    for (; k < 10; ++k) ASSERT_TRUE(rig.step({face}, 0.05 * k).is_ok());
+    ASSERT_EQ(rig.frame.tracks.size(), 1u);
+    const std::uint64_t id = rig.frame.tracks[0].id;
+    ClusterFeatures car = face;
+    car.by_max_m = 14.5f;
+    car.py_m = 12.25f;
+    car.area_m2 = 2.0f * 4.5f;
+    ASSERT_TRUE(rig.step({car}, 0.05 * k).is_ok());
+    ASSERT_GE(rig.frame.tracks.size(), 1u);
+    EXPECT_EQ(rig.frame.tracks[0].id, id);
+    if (m == 0) {
+      EXPECT_EQ(rig.frame.tracks[0].misses, 1) << "the paper's terms should not match";
+      EXPECT_EQ(rig.frame.tracks[0].cluster, -1);
+    } else {
+      EXPECT_EQ(rig.frame.tracks[0].misses, 0) << "contained view should match";
+      EXPECT_EQ(rig.frame.tracks[0].cluster, 0);
+      EXPECT_EQ(rig.frame.tracks.size(), 1u);
+    }
+  }
 }
 
 }  // namespace

@@ -179,6 +179,9 @@ def test_bad_weights_are_rejected_with_values_named():
         TrackParams(xi=2.0)
     with pytest.raises(FmcwtrackError, match="confirm_window"):
         TrackParams(confirm_hits=5, confirm_window=3)
+    with pytest.raises(FmcwtrackError, match=r"containment_weight = 1\.5"):
+        TrackParams(containment_weight=1.5)
+    assert TrackParams().containment_weight == 0.0  # off by default: the paper's eqs. (5)-(6)
     # The core checks on its own too (for C++ users), naming the field.
     core = _core.TrackerParams()
     core.w_velocity = 0.9

@@ -21,6 +21,18 @@ float box_iou(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
   return uni > 0.0f ? clip01(inter / uni) : 0.0f;
 }
 
+float box_containment(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
+  const float ix = std::min(a.bx_max_m, b.bx_max_m) - std::max(a.bx_min_m, b.bx_min_m);
+  const float iy = std::min(a.by_max_m, b.by_max_m) - std::max(a.by_min_m, b.by_min_m);
+  const float inter = (ix > 0.0f && iy > 0.0f) ? ix * iy : 0.0f;
+  const float area_a =
+      std::max(0.0f, a.bx_max_m - a.bx_min_m) * std::max(0.0f, a.by_max_m - a.by_min_m);
+  const float area_b =
+      std::max(0.0f, b.bx_max_m - b.bx_min_m) * std::max(0.0f, b.by_max_m - b.by_min_m);
+  const float small = std::min(area_a, area_b);
+  return small > 0.0f ? clip01(inter / small) : 0.0f;
+}
+
 SimilarityTerms similarity(const ClusterFeatures& predicted, const ClusterFeatures& cluster,
                            const SimilarityParams& p) noexcept {
   SimilarityTerms t;
@@ -30,6 +42,12 @@ SimilarityTerms similarity(const ClusterFeatures& predicted, const ClusterFeatur
   t.velocity = clip01(1.0f - std::fabs(predicted.vr_mps - cluster.vr_mps) / p.v_thres_mps);  // (4)
   t.area = clip01(1.0f - std::fabs(predicted.area_m2 - cluster.area_m2) / p.area_thres_m2);  // (5)
   t.overlap = box_iou(predicted, cluster);                                                   // (6)
+  if (p.containment_weight > 0.0f) {  // contained views (similarity.hpp)
+    const float cw = p.containment_weight;
+    const float cont = box_containment(predicted, cluster);
+    t.area = (1.0f - cw) * t.area + cw * cont;
+    t.overlap = (1.0f - cw) * t.overlap + cw * cont;
+  }
   const float amax = std::max(predicted.amplitude_db, cluster.amplitude_db);
   const float damp = std::fabs(predicted.amplitude_db - cluster.amplitude_db);
   if (amax > 0.0f) {

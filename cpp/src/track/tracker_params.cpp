@@ -86,6 +86,8 @@ Status TrackerParams::validate() const noexcept {
     return Status::invalid("static_merge_speed_mps", "must be >= 0");
   if (!finite(extent_memory_s) || extent_memory_s < 0.0f)
     return Status::invalid("extent_memory_s", "must be >= 0");
+  if (!finite(containment_weight) || containment_weight < 0.0f || containment_weight > 1.0f)
+    return Status::invalid("containment_weight", "must be in [0, 1]");
   return Status::ok();
 }
 

@@ -4,6 +4,11 @@
 // S_vel     = 1 - |Vr1 - Vr2| / V_thres                               (4)
 // S_area    = 1 - |S1 - S2| / Area_thres                              (5)
 // S_overlap = IoU of the two bounding boxes                           (6)
+// Contained views (containment_weight c in [0, 1], 0 = the paper): with C = |A n B| / min(|A|,|B|)
+// (1 when the smaller box lies inside the larger), S_area <- (1-c) S_area + c C and
+// S_overlap <- (1-c) IoU + c C. An extended object seen from one side shows a part of itself
+// (a car's front face) that lies inside the box of a fuller view; IoU and the area difference
+// score that pair as dissimilar although both views agree.
 // S_amp     = 1 - |A1 - A2| / max(A1, A2)                             (7)
 // Every term is clipped to [0, 1], so Sim is in [0, 1] even when a difference exceeds its
 // threshold (the paper states the range but not the clipping). Eq. (7) divides by an amplitude in
@@ -23,6 +28,7 @@ struct SimilarityParams {
   float d_thres_m = 2.5f;
   float v_thres_mps = 1.5f;
   float area_thres_m2 = 8.0f;
+  float containment_weight = 0.0f;  // c, in [0, 1]
 };
 
 struct SimilarityTerms {
@@ -36,6 +42,9 @@ struct SimilarityTerms {
 
 // IoU of two axis-aligned boxes; 0 when the union is empty.
 float box_iou(const ClusterFeatures& a, const ClusterFeatures& b) noexcept;
+
+// Containment |A n B| / min(|A|, |B|) of two axis-aligned boxes; 0 when either box is empty.
+float box_containment(const ClusterFeatures& a, const ClusterFeatures& b) noexcept;
 
 // Eqs. (2)-(7) between `predicted` (a track's predicted feature vector) and `cluster`.
 SimilarityTerms similarity(const ClusterFeatures& predicted, const ClusterFeatures& cluster,

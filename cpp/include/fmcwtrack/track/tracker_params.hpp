@@ -104,6 +104,11 @@ struct TrackerParams {
   // from the radar (the hidden side), keeping the edge nearest the radar. The prior: the visible
   // edge nearest the radar is the object's edge, the hidden part lies behind it. 0 = off.
   float extent_memory_s = 0.5f;
+  // Contained views (docs/tuning.md, similarity.hpp): weight c in [0, 1] that moves S_area and
+  // S_overlap from the area difference and IoU towards the containment |A n B| / min(|A|, |B|),
+  // so a track that saw one face of an object still matches the cluster of the whole object (and
+  // the reverse). 0 = off (the paper's eqs. 5-6).
+  float containment_weight = 0.0f;
   // Validates every field; the Status names the first bad one.
   Status validate() const noexcept;
 };
