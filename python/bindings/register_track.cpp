@@ -332,6 +332,7 @@ void register_track(py::module_& m) {
       .def_readwrite("static_merge_speed_mps", &TrackerParams::static_merge_speed_mps)
       .def_readwrite("extent_memory_s", &TrackerParams::extent_memory_s)
       .def_readwrite("containment_weight", &TrackerParams::containment_weight)
+      .def_readwrite("containment_min_area_m2", &TrackerParams::containment_min_area_m2)
       .def(
           "validate", [](const TrackerParams& t) { check(t.validate(), "TrackerParams"); },
           "Raises StatusError naming the first invalid field.");

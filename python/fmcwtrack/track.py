@@ -112,6 +112,7 @@ class TrackParams:
     static_merge_speed_mps: float = _d("static_merge_speed_mps")
     extent_memory_s: float = _d("extent_memory_s")
     containment_weight: float = _d("containment_weight")
+    containment_min_area_m2: float = _d("containment_min_area_m2")
     # Capacity (sizes fixed when the tracker is built).
     max_tracks: int = _CAP.max_tracks
     max_clusters: int = _CAP.max_clusters

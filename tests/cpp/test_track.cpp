@@ -384,6 +384,13 @@ TEST(Similarity, ContainedViewsScoreTheContainmentRatio) {
   ClusterFeatures empty = small;
   empty.bx_max_m = empty.bx_min_m;
   EXPECT_EQ(box_containment(empty, big), 0.0f);
+  // Only for extended objects: below containment_min_area_m2 (larger box 8 m2) the paper's terms.
+  p.containment_min_area_m2 = 8.5f;
+  const SimilarityTerms small_objects = similarity(small, big, p);
+  EXPECT_EQ(small_objects.overlap, off.overlap);
+  EXPECT_EQ(small_objects.area, off.area);
+  p.containment_min_area_m2 = 8.0f;
+  EXPECT_EQ(similarity(small, big, p).overlap, half.overlap);
 }
 
 TEST(TrackerParams, RejectsBadWeightsAndFields) {
@@ -412,6 +419,9 @@ TEST(TrackerParams, RejectsBadWeightsAndFields) {
   EXPECT_STREQ(p.validate().field(), "containment_weight");
   p.containment_weight = -0.1f;
   EXPECT_STREQ(p.validate().field(), "containment_weight");
+  p = TrackerParams{};
+  p.containment_min_area_m2 = -1.0f;
+  EXPECT_STREQ(p.validate().field(), "containment_min_area_m2");
   p = TrackerParams();
   p.static_merge_margin_m = -1.0f;
   EXPECT_STREQ(p.validate().field(), "static_merge_margin_m");

@@ -42,7 +42,8 @@ SimilarityTerms similarity(const ClusterFeatures& predicted, const ClusterFeatur
   t.velocity = clip01(1.0f - std::fabs(predicted.vr_mps - cluster.vr_mps) / p.v_thres_mps);  // (4)
   t.area = clip01(1.0f - std::fabs(predicted.area_m2 - cluster.area_m2) / p.area_thres_m2);  // (5)
   t.overlap = box_iou(predicted, cluster);                                                   // (6)
-  if (p.containment_weight > 0.0f) {  // contained views (similarity.hpp)
+  if (p.containment_weight > 0.0f && std::max(predicted.area_m2, cluster.area_m2) >=
+                                         p.containment_min_area_m2) {  // similarity.hpp
     const float cw = p.containment_weight;
     const float cont = box_containment(predicted, cluster);
     t.area = (1.0f - cw) * t.area + cw * cont;

@@ -150,6 +150,7 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   sim_.v_thres_mps = params.v_thres_mps;
   sim_.area_thres_m2 = params.area_thres_m2;
   sim_.containment_weight = params.containment_weight;
+  sim_.containment_min_area_m2 = params.containment_min_area_m2;
   noise_.pos_sigma_m = params.meas_pos_sigma_m;
   noise_.vr_sigma_mps = params.meas_vr_sigma_mps;
   noise_.box_sigma_m = params.meas_box_sigma_m;

@@ -88,6 +88,8 @@ Status TrackerParams::validate() const noexcept {
     return Status::invalid("extent_memory_s", "must be >= 0");
   if (!finite(containment_weight) || containment_weight < 0.0f || containment_weight > 1.0f)
     return Status::invalid("containment_weight", "must be in [0, 1]");
+  if (!finite(containment_min_area_m2) || containment_min_area_m2 < 0.0f)
+    return Status::invalid("containment_min_area_m2", "must be >= 0");
   return Status::ok();
 }
 

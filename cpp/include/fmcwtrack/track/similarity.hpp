@@ -8,7 +8,8 @@
 // (1 when the smaller box lies inside the larger), S_area <- (1-c) S_area + c C and
 // S_overlap <- (1-c) IoU + c C. An extended object seen from one side shows a part of itself
 // (a car's front face) that lies inside the box of a fuller view; IoU and the area difference
-// score that pair as dissimilar although both views agree.
+// score that pair as dissimilar although both views agree. Only when the larger of the two boxes
+// has an area >= containment_min_area_m2 (extended objects; small ones keep the paper's terms).
 // S_amp     = 1 - |A1 - A2| / max(A1, A2)                             (7)
 // Every term is clipped to [0, 1], so Sim is in [0, 1] even when a difference exceeds its
 // threshold (the paper states the range but not the clipping). Eq. (7) divides by an amplitude in
@@ -28,7 +29,8 @@ struct SimilarityParams {
   float d_thres_m = 2.5f;
   float v_thres_mps = 1.5f;
   float area_thres_m2 = 8.0f;
-  float containment_weight = 0.0f;  // c, in [0, 1]
+  float containment_weight = 0.0f;       // c, in [0, 1]
+  float containment_min_area_m2 = 0.0f;  // ... only when the larger box is at least this big
 };
 
 struct SimilarityTerms {
