@@ -333,6 +333,7 @@ void register_track(py::module_& m) {
       .def_readwrite("extent_memory_s", &TrackerParams::extent_memory_s)
       .def_readwrite("containment_weight", &TrackerParams::containment_weight)
       .def_readwrite("containment_min_area_m2", &TrackerParams::containment_min_area_m2)
+      .def_readwrite("containment_moving_only", &TrackerParams::containment_moving_only)
       .def(
           "validate", [](const TrackerParams& t) { check(t.validate(), "TrackerParams"); },
           "Raises StatusError naming the first invalid field.");

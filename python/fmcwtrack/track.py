@@ -113,6 +113,7 @@ class TrackParams:
     extent_memory_s: float = _d("extent_memory_s")
     containment_weight: float = _d("containment_weight")
     containment_min_area_m2: float = _d("containment_min_area_m2")
+    containment_moving_only: bool = _d("containment_moving_only")
     # Capacity (sizes fixed when the tracker is built).
     max_tracks: int = _CAP.max_tracks
     max_clusters: int = _CAP.max_clusters

@@ -802,6 +802,25 @@ TEST(Tracker, ContainedViewsMatchAFaceTrackToTheWholeObject) {
       EXPECT_EQ(rig.frame.tracks.size(), 1u);
     }
   }
+  // containment_moving_only: the face track is static (vr 0, not moving): the paper's terms.
+  TrackerParams p;
+  p.containment_weight = 1.0f;
+  p.containment_moving_only = true;
+  p.extent_memory_s = 0.0f;
+  Rig rig(p);
+  ClusterFeatures face = make_cluster(0.0f, 10.3f, 0.0f, 20.0f, 1.0f);
+  face.by_min_m = 10.0f;
+  face.by_max_m = 10.6f;
+  face.area_m2 = 2.0f * 0.6f;
+  int k = 0;
+  for (; k < 10; ++k) ASSERT_TRUE(rig.step({face}, 0.05 * k).is_ok());
+  ASSERT_FALSE(rig.frame.tracks[0].moving);
+  ClusterFeatures car = face;
+  car.by_max_m = 14.5f;
+  car.py_m = 12.25f;
+  car.area_m2 = 2.0f * 4.5f;
+  ASSERT_TRUE(rig.step({car}, 0.05 * k).is_ok());
+  EXPECT_EQ(rig.frame.tracks[0].misses, 1);
 }
 
 }  // namespace

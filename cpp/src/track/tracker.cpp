@@ -230,13 +230,21 @@ ClusterFeatures Tracker::predicted_features(const Track& t) const noexcept {
   return f;
 }
 
+SimilarityParams Tracker::track_sim(std::size_t t) const noexcept {
+  // containment_moving_only: no contained views for a static track (a rail would match any
+  // section of itself inside its box and its centroid would jump; docs/tuning.md).
+  SimilarityParams p = sim_;
+  if (params_.containment_moving_only && !tracks_[t].moving) p.containment_weight = 0.0f;
+  return p;
+}
+
 float Tracker::pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) const noexcept {
   const ClusterFeatures& p = predicted_[t];
   const float dx = c.px_m - p.px_m, dy = c.py_m - p.py_m;
   *gated = false;
   if (params_.associator == Associator::kWeightedSimilarity) {
     if (dx * dx + dy * dy > params_.d_thres_m * params_.d_thres_m) return 0.0f;
-    const float s = similarity(p, c, sim_).total;
+    const float s = similarity(p, c, track_sim(t)).total;
     *gated = s >= params_.acceptance_gate && s > 0.0f;
     return s;
   }
@@ -458,7 +466,7 @@ void Tracker::fill_diagnostics(std::size_t nt, std::size_t nc, TrackFrame* out) 
     d.row_ids[t] = tracks_[t].id;
     for (std::size_t c = 0; c < nc; ++c) {
       const std::size_t k = t * nc + c;
-      const SimilarityTerms s = similarity(predicted_[t], clusters_[c], sim_);
+      const SimilarityTerms s = similarity(predicted_[t], clusters_[c], track_sim(t));
       d.distance[k] = s.distance;
       d.velocity[k] = s.velocity;
       d.area[k] = s.area;

@@ -82,6 +82,7 @@ class Tracker {
   // First position in order_ whose cluster has px >= x (equal to std::lower_bound on sorted_px_).
   std::ptrdiff_t first_cluster_at(float x, std::size_t nc) const noexcept;
   std::size_t bucket_of(float x) const noexcept;  // bucket index of a px, in [0, n_buckets_]
+  SimilarityParams track_sim(std::size_t t) const noexcept;  // sim_ for track t
   float pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) const noexcept;
   std::int32_t find_root(std::int32_t v) noexcept;
 

@@ -109,6 +109,7 @@ struct TrackerParams {
   // so a track that saw one face of an object still matches the cluster of the whole object (and
   // the reverse). 0 = off (the paper's eqs. 5-6).
   float containment_weight = 0.0f;
+  bool containment_moving_only = false;  // ... only for tracks flagged moving
   float containment_min_area_m2 = 0.0f;  // ... only if the larger box has this area (0 = all)
   // Validates every field; the Status names the first bad one.
   Status validate() const noexcept;
