@@ -104,6 +104,13 @@ struct TrackerParams {
   // from the radar (the hidden side), keeping the edge nearest the radar. The prior: the visible
   // edge nearest the radar is the object's edge, the hidden part lies behind it. 0 = off.
   float extent_memory_s = 0.5f;
+  // Contained views (docs/tuning.md, similarity.hpp): weight c in [0, 1] that moves S_area and
+  // S_overlap from the area difference and IoU towards the containment |A n B| / min(|A|, |B|),
+  // so a track that saw one face of an object still matches the cluster of the whole object (and
+  // the reverse). 0 = off (the paper's eqs. 5-6).
+  float containment_weight = 0.0f;
+  bool containment_moving_only = false;  // ... only for tracks flagged moving
+  float containment_min_area_m2 = 0.0f;  // ... only if the larger box has this area (0 = all)
   // Validates every field; the Status names the first bad one.
   Status validate() const noexcept;
 };
