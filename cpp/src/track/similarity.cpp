@@ -9,28 +9,29 @@ namespace {
 float clip01(float v) noexcept { return v < 0.0f ? 0.0f : (v > 1.0f ? 1.0f : v); }
 }  // namespace
 
-float box_iou(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
+namespace {
+struct BoxOverlap {
+  float inter, area_a, area_b;
+};
+BoxOverlap box_overlap(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
   const float ix = std::min(a.bx_max_m, b.bx_max_m) - std::max(a.bx_min_m, b.bx_min_m);
   const float iy = std::min(a.by_max_m, b.by_max_m) - std::max(a.by_min_m, b.by_min_m);
-  const float inter = (ix > 0.0f && iy > 0.0f) ? ix * iy : 0.0f;
-  const float area_a =
-      std::max(0.0f, a.bx_max_m - a.bx_min_m) * std::max(0.0f, a.by_max_m - a.by_min_m);
-  const float area_b =
-      std::max(0.0f, b.bx_max_m - b.bx_min_m) * std::max(0.0f, b.by_max_m - b.by_min_m);
-  const float uni = area_a + area_b - inter;
-  return uni > 0.0f ? clip01(inter / uni) : 0.0f;
+  return {(ix > 0.0f && iy > 0.0f) ? ix * iy : 0.0f,
+          std::max(0.0f, a.bx_max_m - a.bx_min_m) * std::max(0.0f, a.by_max_m - a.by_min_m),
+          std::max(0.0f, b.bx_max_m - b.bx_min_m) * std::max(0.0f, b.by_max_m - b.by_min_m)};
+}
+}  // namespace
+
+float box_iou(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
+  const BoxOverlap o = box_overlap(a, b);
+  const float uni = o.area_a + o.area_b - o.inter;
+  return uni > 0.0f ? clip01(o.inter / uni) : 0.0f;
 }
 
 float box_containment(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
-  const float ix = std::min(a.bx_max_m, b.bx_max_m) - std::max(a.bx_min_m, b.bx_min_m);
-  const float iy = std::min(a.by_max_m, b.by_max_m) - std::max(a.by_min_m, b.by_min_m);
-  const float inter = (ix > 0.0f && iy > 0.0f) ? ix * iy : 0.0f;
-  const float area_a =
-      std::max(0.0f, a.bx_max_m - a.bx_min_m) * std::max(0.0f, a.by_max_m - a.by_min_m);
-  const float area_b =
-      std::max(0.0f, b.bx_max_m - b.bx_min_m) * std::max(0.0f, b.by_max_m - b.by_min_m);
-  const float small = std::min(area_a, area_b);
-  return small > 0.0f ? clip01(inter / small) : 0.0f;
+  const BoxOverlap o = box_overlap(a, b);
+  const float small = std::min(o.area_a, o.area_b);
+  return small > 0.0f ? clip01(o.inter / small) : 0.0f;
 }
 
 SimilarityTerms similarity(const ClusterFeatures& predicted, const ClusterFeatures& cluster,
