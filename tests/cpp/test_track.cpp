@@ -704,19 +704,41 @@ TEST(TrackManager, MovingNeedsASignificantSpeedAndHasHysteresis) {
   m.configure(p);
   Track t;
   t.moving = false;
-  m.update_moving(&t, 0.7f, 0.3f * 0.3f);  // 0.7 m/s but sigma 0.3: 2.3 sigma, not significant
+  // Velocity covariance: sigma_x, sigma_y and their correlation rho.
+  auto set_sigma = [&t](float sx, float sy, float rho) {
+    TrackFilter::StateCov P = TrackFilter::StateCov::Identity();
+    P(kVx, kVx) = sx * sx;
+    P(kVy, kVy) = sy * sy;
+    P(kVx, kVy) = P(kVy, kVx) = rho * sx * sy;
+    ASSERT_TRUE(t.kf.init(TrackFilter::State::Zero(), P).is_ok());
+  };
+  set_sigma(0.3f, 0.01f, 0.0f);
+  m.update_moving(&t, 0.7f, 0.0f);  // 0.7 m/s but sigma 0.3 along it: 2.3 sigma
   EXPECT_FALSE(t.moving);
-  m.update_moving(&t, 0.7f, 0.2f * 0.2f);  // 3.5 sigma
+  m.update_moving(&t, 0.0f, 0.7f);  // the same speed along y, where sigma is 0.01
   EXPECT_TRUE(t.moving);
-  m.update_moving(&t, 0.35f, 1.0f);  // above 0.5 - 0.2: stays moving, whatever its variance
+  t.moving = false;
+  // Along the diagonal the projected variance is (sx^2 + sy^2)/2 + rho sx sy: with rho 0.9,
+  // 0.09 + 0.081 -> sigma 0.41, so speed 0.707 is 1.7 sigma; with rho -0.9, 0.09 - 0.081 ->
+  // sigma 0.095, 7.4 sigma.
+  set_sigma(0.3f, 0.3f, 0.9f);
+  m.update_moving(&t, 0.5f, 0.5f);
+  EXPECT_FALSE(t.moving);
+  set_sigma(0.3f, 0.3f, -0.9f);
+  m.update_moving(&t, 0.5f, 0.5f);
+  EXPECT_TRUE(t.moving);
+  set_sigma(1.0f, 1.0f, 0.0f);
+  m.update_moving(&t, 0.35f, 0.0f);  // above 0.5 - 0.2: stays moving, whatever its variance
   EXPECT_TRUE(t.moving);
   m.update_moving(&t, 0.29f, 0.0f);
   EXPECT_FALSE(t.moving);
+  set_sigma(0.001f, 0.001f, 0.0f);
   m.update_moving(&t, 0.45f, 0.0f);  // below the threshold, however certain
   EXPECT_FALSE(t.moving);
   p.moving_significance = 0.0f;  // off: the speed alone decides
   m.configure(p);
-  m.update_moving(&t, 0.7f, 100.0f);
+  set_sigma(10.0f, 10.0f, 0.0f);
+  m.update_moving(&t, 0.7f, 0.0f);
   EXPECT_TRUE(t.moving);
   TrackerParams bad;
   bad.moving_significance = -1.0f;

@@ -52,14 +52,24 @@ bool TrackManager::in_fov(float x_m, float y_m) const noexcept {
   return y_m >= std::sqrt(r2) * cos_max_azimuth_;
 }
 
-void TrackManager::update_moving(Track* t, float ground_speed_mps, float var_speed) const noexcept {
+void TrackManager::update_moving(Track* t, float vx_mps, float vy_mps) const noexcept {
+  const float speed = std::sqrt(vx_mps * vx_mps + vy_mps * vy_mps);
   if (t->moving) {
-    if (ground_speed_mps < p_.moving_speed_mps - p_.moving_hysteresis_mps) t->moving = false;
-  } else if (ground_speed_mps > p_.moving_speed_mps) {
-    const float k = p_.moving_significance;
-    // speed > k * sigma, compared squared (no sqrt of a possibly tiny variance).
-    if (k <= 0.0f || ground_speed_mps * ground_speed_mps > k * k * var_speed) t->moving = true;
+    if (speed < p_.moving_speed_mps - p_.moving_hysteresis_mps) t->moving = false;
+    return;
   }
+  if (!(speed > p_.moving_speed_mps)) return;
+  const float k = p_.moving_significance;
+  if (k > 0.0f) {
+    // Variance of the speed estimate: the velocity covariance projected on the velocity
+    // direction. speed > k * sigma, compared squared (no sqrt of a possibly tiny variance).
+    using namespace state_index;
+    const auto& P = t->kf.covariance();
+    const float ux = vx_mps / speed, uy = vy_mps / speed;
+    const float var = ux * ux * P(kVx, kVx) + 2.0f * ux * uy * P(kVx, kVy) + uy * uy * P(kVy, kVy);
+    if (!(speed * speed > k * k * var)) return;
+  }
+  t->moving = true;
 }
 
 }  // namespace fmcwtrack

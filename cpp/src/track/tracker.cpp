@@ -20,14 +20,6 @@ bool finite_features(const ClusterFeatures& c) noexcept {
          std::isfinite(c.range_m) && std::isfinite(c.azimuth_rad);
 }
 
-// Variance of the speed estimate: the velocity covariance projected on the velocity direction
-// (vx, vy)/speed. At speed ~0 the direction is undefined and the test is moot (speed <= k sigma).
-float speed_variance(const TrackFilter::StateCov& P, float vx, float vy, float speed) noexcept {
-  if (!(speed > 1e-6f)) return 0.0f;
-  const float ux = vx / speed, uy = vy / speed;
-  return ux * ux * P(kVx, kVx) + 2.0f * ux * uy * P(kVx, kVy) + uy * uy * P(kVy, kVy);
-}
-
 // A total order on cluster contents, so that births do not depend on the input order.
 bool feature_less(const ClusterFeatures& a, const ClusterFeatures& b) noexcept {
   if (a.px_m != b.px_m) return a.px_m < b.px_m;
@@ -691,8 +683,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       vx += ego->vx_mps - ego->yaw_rate_rad_per_s * x(kPy);
       vy += ego->vy_mps + ego->yaw_rate_rad_per_s * x(kPx);
     }
-    const float speed = std::sqrt(vx * vx + vy * vy);
-    manager_.update_moving(&tr, speed, speed_variance(tr.kf.covariance(), vx, vy, speed));
+    manager_.update_moving(&tr, vx, vy);
   }
 
   // Hidden tracks (merged_coast_s > 0): an unmatched confirmed track whose predicted centroid
@@ -828,8 +819,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     tr.id = next_id_++;
     tr.cluster = births_[k];
     const auto& x = tr.kf.state();
-    const float speed = std::sqrt(x(kVx) * x(kVx) + x(kVy) * x(kVy));
-    manager_.update_moving(&tr, speed, speed_variance(tr.kf.covariance(), x(kVx), x(kVy), speed));
+    manager_.update_moving(&tr, x(kVx), x(kVy));
     tracks_.push_back(tr);
     out->stats.born++;
   }

@@ -29,9 +29,9 @@ class TrackManager {
 
   bool in_fov(float x_m, float y_m) const noexcept;
 
-  // Ground speed with hysteresis: updates t->moving.
-  // var_speed: variance of the speed estimate along the velocity direction [m^2/s^2].
-  void update_moving(Track* t, float ground_speed_mps, float var_speed = 0.0f) const noexcept;
+  // Ground speed |(vx, vy)| with hysteresis and the significance test against t->kf's velocity
+  // covariance (tracker_params.hpp): updates t->moving. (vx, vy): ground velocity [m/s].
+  void update_moving(Track* t, float vx_mps, float vy_mps) const noexcept;
 
  private:
   int window_hits(const Track& t) const noexcept;
