@@ -23,6 +23,14 @@ namespace {
 
 using namespace state_index;
 
+// An 8 x 8 matrix of independent N(0, 1) entries (M M^T + c I is then a random SPD matrix).
+TrackCov gaussian_matrix(std::mt19937& rng) {
+  std::normal_distribution<float> n01(0.0f, 1.0f);
+  TrackCov M;
+  for (int i = 0; i < M.size(); ++i) M.data()[i] = n01(rng);
+  return M;
+}
+
 // Brute-force optimum over all injective row->column maps (small matrices).
 double brute_force(const std::vector<double>& c, int nr, int nc) {
   const bool wide = nr <= nc;
@@ -137,13 +145,8 @@ TEST(Kalman, CovarianceStaysSymmetricPositiveDefiniteOver100kSteps) {
 
 TEST(Kalman, FixedLdltSolvesLikeEigenAndRejectsIndefinite) {
   std::mt19937 rng(8);
-  std::normal_distribution<float> n01(0.0f, 1.0f);
   for (int trial = 0; trial < 200; ++trial) {
-    TrackCov M, B;
-    for (int i = 0; i < 64; ++i) {
-      M.data()[i] = n01(rng);
-      B.data()[i] = n01(rng);
-    }
+    const TrackCov M = gaussian_matrix(rng), B = gaussian_matrix(rng);
     const TrackCov S = M * M.transpose() + 0.1f * TrackCov::Identity();
     FixedLdlt<8> f;
     ASSERT_TRUE(f.factor(S));
@@ -232,11 +235,7 @@ TEST(Kalman, IdentityUpdateEqualsGeneralUpdate) {
   std::mt19937 rng(4);
   std::normal_distribution<float> n01(0.0f, 1.0f);
   for (int trial = 0; trial < 50; ++trial) {
-    TrackCov M, N;
-    for (int i = 0; i < 64; ++i) {
-      M.data()[i] = n01(rng);
-      N.data()[i] = n01(rng);
-    }
+    const TrackCov M = gaussian_matrix(rng), N = gaussian_matrix(rng);
     const TrackCov P = M * M.transpose() + TrackCov::Identity();
     const TrackCov R = 0.1f * (N * N.transpose()) + 0.1f * TrackCov::Identity();
     TrackState x, z;
