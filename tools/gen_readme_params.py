@@ -16,13 +16,29 @@ REPO = pathlib.Path(__file__).resolve().parents[1]
 START, END = "<!-- params:start -->", "<!-- params:end -->"
 
 
+def _cells(line: str) -> list[str]:
+    """The cells of a markdown table row: split on the pipes outside `code` and not escaped."""
+    cells, cur, code, prev = [], [], False, ""
+    for ch in line.strip().strip("|"):
+        if ch == "`":
+            code = not code
+        if ch == "|" and not code and prev != "\\":
+            cells.append("".join(cur))
+            cur = []
+        else:
+            cur.append(ch)
+        prev = ch
+    cells.append("".join(cur))
+    return cells
+
+
 def _meanings(doc: pathlib.Path) -> dict[str, str]:
     """{key: meaning} from markdown table rows whose first cell names `key`."""
     out = {}
     for line in doc.read_text().splitlines():
         if not line.startswith("| `"):
             continue
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        cells = [c.strip() for c in _cells(line)]
         if len(cells) < 2:
             continue
         for key in re.findall(r"`([a-z_0-9]+)`", cells[0]):

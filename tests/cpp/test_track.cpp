@@ -425,6 +425,18 @@ TEST(TrackerParams, RejectsBadWeightsAndFields) {
   p.static_merge_margin_m = -1.0f;
   EXPECT_STREQ(p.validate().field(), "static_merge_margin_m");
   p = TrackerParams();
+  p.moving_merge_margin_m = -1.0f;
+  EXPECT_STREQ(p.validate().field(), "moving_merge_margin_m");
+  p = TrackerParams();
+  p.moving_merge_speed_mps = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_STREQ(p.validate().field(), "moving_merge_speed_mps");
+  p = TrackerParams();
+  p.moving_duplicate_max_hits = -1;
+  EXPECT_STREQ(p.validate().field(), "moving_duplicate_max_hits");
+  p = TrackerParams();
+  p.extent_match_min_area_m2 = -1.0f;
+  EXPECT_STREQ(p.validate().field(), "extent_match_min_area_m2");
+  p = TrackerParams();
   p.confirm_window = 2;
   Tracker tr;
   EXPECT_FALSE(tr.configure(TrackerCapacity{}, p).is_ok());
@@ -637,6 +649,9 @@ TEST(Tracker, MergedCoastKeepsATrackHiddenInAnotherTracksCluster) {
   for (const float merged_coast_s : {0.0f, 1.0f}) {
     TrackerParams p;
     p.merged_coast_s = merged_coast_s;
+    // Off here: 1.2 m apart with radial velocities 0.6 m/s apart, the two young tracks would be
+    // one rigid object for the rigid-body duplicate rule (see RigidBody* below).
+    p.moving_merge_margin_m = 0.0f;
     Rig rig(p);
     std::vector<std::uint64_t> ids_before, ids_after;
     for (int k = 0; k < 36; ++k) {
@@ -842,6 +857,140 @@ TEST(Tracker, ContainedViewsMatchAFaceTrackToTheWholeObject) {
   car.area_m2 = 2.0f * 4.5f;
   ASSERT_TRUE(rig.step({car}, 0.05 * k).is_ok());
   EXPECT_EQ(rig.frame.tracks[0].misses, 1);
+}
+
+// Two pieces of one car crossing at y = 18 m from x = -14 m, +x at 5 m/s (2 s: never at
+// broadside, so the pieces show Doppler): the rear (1.5 m wide) and, 2.6 m
+// ahead, the front (1 m wide), with a 1.35 m gap between their boxes. Each piece's radial
+// velocity is the car's velocity on its own line of sight, so the two differ by ~0.6 m/s.
+ClusterFeatures car_piece(double t, float offset_m, float half_m, float vr_bias = 0.0f) {
+  const float x = -14.0f + 5.0f * static_cast<float>(t) + offset_m, y = 18.0f;
+  ClusterFeatures c =
+      make_cluster(x, y, 5.0f * std::sin(std::atan2(x, y)) + vr_bias, 20.0f, half_m);
+  c.by_min_m = y - 0.3f;
+  c.by_max_m = y + 0.3f;
+  c.area_m2 = 2.0f * half_m * 0.6f;
+  return c;
+}
+
+std::size_t confirmed_tracks(const TrackFrame& f) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < f.tracks.size(); ++i)
+    n += f.tracks[i].status != TrackStatus::kTentative ? 1u : 0u;
+  return n;
+}
+
+TEST(Tracker, RigidBodyFragmentsJoinAMovingTrack) {
+  // The front piece appears at frame 15, when the rear's track is confirmed and moving. With the
+  // rule it is a fragment of that track (no new track; the box spans both pieces); with its
+  // radial velocity 1.5 m/s off the car's, or with the rule off, it seeds a track of its own.
+  for (int m = 0; m < 3; ++m) {
+    TrackerParams p;
+    if (m == 2) p.moving_merge_margin_m = 0.0f;
+    TrackerCapacity cap;
+    cap.diagnostics = true;
+    Rig rig(p, cap);
+    for (int k = 0; k < 40; ++k) {
+      const double t = 0.05 * k;
+      std::vector<ClusterFeatures> c = {car_piece(t, 0.0f, 0.75f)};
+      if (k >= 15) c.push_back(car_piece(t, 2.6f, 0.5f, m == 1 ? 1.5f : 0.0f));
+      ASSERT_TRUE(rig.step(c, t).is_ok());
+      if (k == 14) {
+        ASSERT_TRUE(rig.frame.tracks.size() == 1 && rig.frame.tracks[0].moving);
+      }
+      if (m == 0 && k >= 15) {  // one piece matched, the other merged into the same track
+        const MatchReason r0 = rig.frame.diagnostics.cluster_reason[0],
+                          r1 = rig.frame.diagnostics.cluster_reason[1];
+        EXPECT_TRUE((r0 == MatchReason::kMatched && r1 == MatchReason::kMergedFragment) ||
+                    (r1 == MatchReason::kMatched && r0 == MatchReason::kMergedFragment))
+            << k;
+      }
+    }
+    if (m == 0) {
+      ASSERT_EQ(rig.frame.tracks.size(), 1u);
+      const float* x = rig.frame.tracks[0].state;
+      const float front = -14.0f + 5.0f * 0.05f * 39 + 2.6f + 0.5f;
+      EXPECT_NEAR(x[state_index::kBxMax], front, 0.3f) << "the box reaches the front piece";
+      // The centroid jumped forward when the front piece joined; the filter has absorbed most of
+      // that step 25 frames later.
+      EXPECT_NEAR(x[state_index::kVx], 5.0f, 0.75f);
+    } else {
+      EXPECT_EQ(confirmed_tracks(rig.frame), 2u) << m;
+    }
+  }
+}
+
+TEST(Tracker, RigidBodyDuplicatesAreRemovedWhileYoung) {
+  // Both pieces from the first frame, the front one 3.2 m ahead (a 1.95 m gap: beyond the plain
+  // duplicate rule's 2 x fragment_margin_m): two tracks are born together. While the younger has
+  // fewer than moving_duplicate_max_hits hits, each one's velocity gives the other's radial
+  // velocity, so it goes; with the limit at 0 both stay.
+  for (int m = 0; m < 2; ++m) {
+    TrackerParams p;
+    if (m == 1) p.moving_duplicate_max_hits = 0;
+    Rig rig(p);
+    std::size_t most = 0;
+    for (int k = 0; k < 40; ++k) {
+      const double t = 0.05 * k;
+      ASSERT_TRUE(rig.step({car_piece(t, 0.0f, 0.75f), car_piece(t, 3.2f, 0.5f)}, t).is_ok());
+      if (k >= 10) most = std::max(most, confirmed_tracks(rig.frame));
+    }
+    EXPECT_EQ(most, m == 0 ? 1u : 2u);
+  }
+}
+
+TEST(Tracker, RigidBodyRuleKeepsTwoMaturePedestriansCrossing) {
+  // Two pedestrians cross at broadside, 0.6 m apart in y, at 1.4 m/s in opposite directions:
+  // near x = 0 both radial velocities are ~0 and the rigid-body test passes. Two guards keep
+  // them apart, each enough on its own: both tracks are mature (> moving_duplicate_max_hits
+  // hits), and neither shows Doppler of its own (< moving_merge_min_doppler_mps). With both
+  // guards off the younger track goes as a duplicate.
+  for (int m = 0; m < 4; ++m) {
+    TrackerParams p;
+    if (m & 1) p.moving_duplicate_max_hits = 1000;
+    if (m & 2) p.moving_merge_min_doppler_mps = 0.0f;
+    Rig rig(p);
+    std::size_t fewest = 99;
+    for (int k = 0; k < 90; ++k) {
+      const double t = 0.05 * k;
+      const float xa = -3.0f + 1.4f * static_cast<float>(t), ya = 10.0f;
+      const float xb = 3.0f - 1.4f * static_cast<float>(t), yb = 10.6f;
+      ClusterFeatures a = make_cluster(xa, ya, 1.4f * std::sin(std::atan2(xa, ya)), 20.0f, 0.25f);
+      ClusterFeatures b = make_cluster(xb, yb, -1.4f * std::sin(std::atan2(xb, yb)), 20.0f, 0.25f);
+      ASSERT_TRUE(rig.step({a, b}, t).is_ok());
+      if (k >= 20) fewest = std::min(fewest, confirmed_tracks(rig.frame));
+    }
+    if (m < 3) {
+      EXPECT_EQ(fewest, 2u) << m;
+    } else {
+      EXPECT_LT(fewest, 2u);
+    }
+  }
+}
+
+TEST(Tracker, ExtentMatchKeepsAFaceOnTheWholeCarTrack) {
+  // A track of a whole car (2 x 4.5 m, y 10 .. 14.5, 9 m2) gets the front face alone (y 10 ..
+  // 10.6): centres 1.95 m apart, IoU 0.13; the paper's similarity is below the gate. Completed
+  // with the remembered extent, the face reads as the car and matches.
+  for (int m = 0; m < 2; ++m) {
+    TrackerParams p;
+    if (m == 1) p.extent_match_min_area_m2 = 0.0f;
+    Rig rig(p);
+    ClusterFeatures car = make_cluster(0.0f, 12.25f, 0.0f, 20.0f, 1.0f);
+    car.by_min_m = 10.0f;
+    car.by_max_m = 14.5f;
+    car.area_m2 = 2.0f * 4.5f;
+    int k = 0;
+    for (; k < 10; ++k) ASSERT_TRUE(rig.step({car}, 0.05 * k).is_ok());
+    ASSERT_EQ(rig.frame.tracks.size(), 1u);
+    ClusterFeatures face = car;
+    face.by_max_m = 10.6f;
+    face.py_m = 10.3f;
+    face.area_m2 = 2.0f * 0.6f;
+    ASSERT_TRUE(rig.step({face}, 0.05 * k).is_ok());
+    ASSERT_GE(rig.frame.tracks.size(), 1u);
+    EXPECT_EQ(rig.frame.tracks[0].cluster, m == 0 ? 0 : -1) << m;
+  }
 }
 
 }  // namespace

@@ -34,12 +34,15 @@ FLOORS = {
     "B-pedestrian-tangential": GOAL,
     "B-bicycle-radial": GOAL,
     "B-bicycle-tangential": GOAL,
-    # Seed 1 measured 0.825 / 0.914 (5 seeds pooled: 0.886 / 0.942): MOTA floor 0.805.
-    "B-sedan-radial": (0.805, GOAL[1]),
+    # Seed 1 measured 0.825 / 0.914 before the rigid-body rules and the extent match of
+    # session 3, 0.931 / 0.965 with them.
+    "B-sedan-radial": GOAL,
     "B-sedan-tangential": GOAL,
 }
 #: Reported scenes (not in the goal): floors at what seed 1 measured minus 0.02.
-REPORTED = {"default": (0.945, 0.91), "dense": (0.70, 0.754)}
+#: dense: 0.722 / 0.774 before session 3, 0.673 / 0.797 after (the rigid-body rules merge some
+#: pedestrians walking beside a car into its track; docs/tuning.md).
+REPORTED = {"default": (0.945, 0.91), "dense": (0.653, 0.777)}
 
 
 @pytest.mark.parametrize("scene", list(FLOORS) + list(REPORTED))
@@ -85,6 +88,11 @@ def test_overrides_change_the_result():
         ("static_merge_margin_m", -1.0),
         ("static_merge_speed_mps", float("nan")),
         ("extent_memory_s", -0.5),
+        ("moving_merge_margin_m", -1.0),
+        ("moving_merge_speed_mps", float("inf")),
+        ("moving_duplicate_max_hits", -1),
+        ("moving_merge_min_doppler_mps", -0.1),
+        ("extent_match_min_area_m2", -4.0),
     ],
 )
 def test_new_tracker_parameters_are_validated(field, value):

@@ -82,6 +82,17 @@ class StageLaps {
   std::uint64_t last_;
 };
 
+// Radial velocity, relative to the radar, of a static point at (x, y): -(v_ego + omega x p) . u_r
+// (0 for a static radar).
+float static_radial_velocity(const EgoMotion* ego, float x, float y) noexcept {
+  if (ego == nullptr) return 0.0f;
+  const float r = std::sqrt(x * x + y * y);
+  if (!(r > 0.0f)) return 0.0f;
+  const float vx = ego->vx_mps - ego->yaw_rate_rad_per_s * y;
+  const float vy = ego->vy_mps + ego->yaw_rate_rad_per_s * x;
+  return -(vx * x + vy * y) / r;
+}
+
 }  // namespace
 
 // Extent memory (extent_memory_s): a measured box smaller along an axis than `keep` times the
@@ -232,14 +243,27 @@ SimilarityParams Tracker::track_sim(std::size_t t) const noexcept {
 
 float Tracker::pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) const noexcept {
   const ClusterFeatures& p = predicted_[t];
-  const float dx = c.px_m - p.px_m, dy = c.py_m - p.py_m;
   *gated = false;
   if (params_.associator == Associator::kWeightedSimilarity) {
-    if (dx * dx + dy * dy > params_.d_thres_m * params_.d_thres_m) return 0.0f;
-    const float s = similarity(p, c, track_sim(t)).total;
+    const float d2max = params_.d_thres_m * params_.d_thres_m;
+    const auto score = [&](const ClusterFeatures& q) {
+      const float dx = q.px_m - p.px_m, dy = q.py_m - p.py_m;
+      return dx * dx + dy * dy > d2max ? 0.0f : similarity(p, q, track_sim(t)).total;
+    };
+    float s = score(c);
+    // Extent match: the cluster may also be a partial view of the track's object. Compared with
+    // its hidden side completed from the track's remembered extent (as the update completes it),
+    // a car's front face matches the track of the whole car; the better reading counts.
+    const float pa = (p.bx_max_m - p.bx_min_m) * (p.by_max_m - p.by_min_m);
+    if (params_.extent_match_min_area_m2 > 0.0f && pa >= params_.extent_match_min_area_m2) {
+      ClusterFeatures cc = c;
+      apply_extent_memory(p, extent_keep_, &cc);
+      s = std::max(s, score(cc));
+    }
     *gated = s >= params_.acceptance_gate && s > 0.0f;
     return s;
   }
+  const float dx = c.px_m - p.px_m, dy = c.py_m - p.py_m;
   const float* si = &gnn_s_[3 * t];
   const float d2 = dx * dx * si[0] + 2.0f * dx * dy * si[1] + dy * dy * si[2];
   const float score = params_.gnn_gate_chi2 - d2;
@@ -510,6 +534,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   clusters_ = clusters;
   const double dt = have_time_ ? time_s - last_time_s_ : 0.0;
   const float dtf = static_cast<float>(dt);
+  extent_keep_ = params_.extent_memory_s > 0.0f ? std::exp(-dtf / params_.extent_memory_s) : 0.0f;
 
   // Radar pose in the world frame (the radar frame at the first frame).
   if (ego != nullptr && dt > 0.0) {
@@ -584,13 +609,16 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     fragment_of_[c] = -1;
     fragment_d2_[c] = 0.0f;
   }
-  if (params_.fragment_margin_m > 0.0f || params_.static_merge_margin_m > 0.0f) {
+  if (params_.fragment_margin_m > 0.0f || params_.static_merge_margin_m > 0.0f ||
+      params_.moving_merge_margin_m > 0.0f) {
     const float mf = params_.fragment_margin_m;
     for (std::size_t t = 0; t < nt; ++t) {
       has_fragment_[t] = 0;
       if (track_match_[t] < 0) continue;
       const bool st = track_static_[t] != 0;
-      const float m = st ? std::max(mf, params_.static_merge_margin_m) : mf;
+      const float m = st                  ? std::max(mf, params_.static_merge_margin_m)
+                      : tracks_[t].moving ? std::max(mf, params_.moving_merge_margin_m)
+                                          : mf;
       if (m <= 0.0f) continue;
       const ClusterFeatures& p = predicted_[t];
       const auto& xs = tracks_[t].kf.state();
@@ -605,10 +633,17 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
         const bool near = mf > 0.0f && f.px_m >= p.bx_min_m - mf && f.px_m <= p.bx_max_m + mf &&
                           f.py_m >= p.by_min_m - mf && f.py_m <= p.by_max_m + mf;
         if (!near) {
-          // Beyond fragment_margin_m (static tracks only): the radial velocities must agree.
+          // Beyond fragment_margin_m (static or moving tracks): the cluster's radial velocity
+          // must be the one the track's velocity gives at its position.
           const float r = std::sqrt(f.px_m * f.px_m + f.py_m * f.py_m);
           const float vr = r > 0.0f ? (xs(kVx) * f.px_m + xs(kVy) * f.py_m) / r : 0.0f;
-          if (!(std::fabs(f.vr_mps - vr) < params_.duplicate_speed_mps)) continue;
+          const float tol = st ? params_.duplicate_speed_mps : params_.moving_merge_speed_mps;
+          if (!(std::fabs(f.vr_mps - vr) < tol)) continue;
+          // A moving track takes only clusters whose own Doppler says they move: at broadside,
+          // where v . u_r ~ 0, the test above cannot tell a post from a piece of the object.
+          if (!st && !(std::fabs(f.vr_mps - static_radial_velocity(ego, f.px_m, f.py_m)) >=
+                       params_.moving_merge_min_doppler_mps))
+            continue;
         }
         const float dx = f.px_m - p.px_m, dy = f.py_m - p.py_m;
         const float d2 = dx * dx + dy * dy;
@@ -725,7 +760,9 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   // confirmed track moving alike (|dV| < duplicate_speed_mps) is the same object (two fragments
   // that seeded two tracks); the younger one goes.
   for (std::size_t t = 0; t < nt; ++t) duplicate_[t] = 0;
-  if ((params_.fragment_margin_m > 0.0f || params_.static_merge_margin_m > 0.0f) && nt > 1) {
+  if ((params_.fragment_margin_m > 0.0f || params_.static_merge_margin_m > 0.0f ||
+       params_.moving_merge_margin_m > 0.0f) &&
+      nt > 1) {
     for (std::size_t t = 0; t < nt; ++t)
       track_keys_[t] = KeyIndex{tracks_[t].kf.state()(kPx), static_cast<std::int32_t>(t)};
     std::sort(track_keys_.begin(), track_keys_.begin() + static_cast<std::ptrdiff_t>(nt),
@@ -742,8 +779,10 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
     // static_merge_margin_m (boxes within static_merge_margin_m of each other), if larger.
     const float mf = params_.fragment_margin_m;
     const float ms = std::max(mf, 0.5f * params_.static_merge_margin_m);
-    const float m = std::max(mf, ms);  // bounds the sweep
-    float reach = 0.0f;                // widest box half-extent in x: bounds the sweep
+    const float mm = std::max(mf, 0.5f * params_.moving_merge_margin_m);
+    const float m = std::max(ms, mm);  // bounds the sweep
+    const float tol = params_.moving_merge_speed_mps;
+    float reach = 0.0f;  // widest box half-extent in x: bounds the sweep
     for (std::size_t t = 0; t < nt; ++t) {
       const auto& x = tracks_[t].kf.state();
       reach = std::max(reach, std::max(x(kBxMax) - x(kPx), x(kPx) - x(kBxMin)));
@@ -763,12 +802,36 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
         if (xb(kPx) > xa(kBxMax) + 2.0f * m + reach) break;
         if (j == i || tracks_[j].id < a.id || duplicate_[j]) continue;
         // The two boxes, each grown by the margin, overlap.
-        const float g = track_static_[i] && track_static_[j] ? ms : mf;
+        // Rigid-body duplicates: both moving, the younger one still young (two mature tracks
+        // moving apart at the same radial velocity, e.g. two pedestrians crossing, stay two).
+        const bool rigid = params_.moving_merge_margin_m > 0.0f && a.moving && tracks_[j].moving &&
+                           tracks_[j].hits < params_.moving_duplicate_max_hits;
+        const float g = track_static_[i] && track_static_[j] ? ms : rigid ? mm : mf;
         if (g <= 0.0f) continue;
         if (xb(kBxMin) - g > xa(kBxMax) + g || xb(kBxMax) + g < xa(kBxMin) - g) continue;
         if (xb(kByMin) - g > xa(kByMax) + g || xb(kByMax) + g < xa(kByMin) - g) continue;
         const float dvx = xb(kVx) - xa(kVx), dvy = xb(kVy) - xa(kVy);
-        if (dvx * dvx + dvy * dvy < v2) duplicate_[j] = 1;
+        if (dvx * dvx + dvy * dvy < v2) {
+          duplicate_[j] = 1;
+        } else if (rigid) {
+          // Two moving pieces of one rigid object: each track's velocity gives the other's
+          // radial velocity (the radial part is measured; the tangential part of a young
+          // track is not yet).
+          const float ra = std::hypot(xa(kPx), xa(kPy)), rb = std::hypot(xb(kPx), xb(kPy));
+          if (ra > 0.0f && rb > 0.0f) {
+            const float at_b = (dvx * xb(kPx) + dvy * xb(kPy)) / rb;
+            const float at_a = (dvx * xa(kPx) + dvy * xa(kPy)) / ra;
+            // ... and both show Doppler of their own (a static rail's jittery pieces do not).
+            const float dmin = params_.moving_merge_min_doppler_mps;
+            const auto doppler = [ego](const TrackState& x, float r) {
+              const float vr = (x(kVx) * x(kPx) + x(kVy) * x(kPy)) / r;
+              return std::fabs(vr - static_radial_velocity(ego, x(kPx), x(kPy)));
+            };
+            if (std::fabs(at_b) < tol && std::fabs(at_a) < tol && doppler(xa, ra) >= dmin &&
+                doppler(xb, rb) >= dmin)
+              duplicate_[j] = 1;
+          }
+        }
       }
     }
   }

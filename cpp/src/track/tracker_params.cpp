@@ -82,6 +82,16 @@ Status TrackerParams::validate() const noexcept {
     return Status::invalid("box_centre_weight", "must be in [0, 1]");
   if (!finite(static_merge_margin_m) || static_merge_margin_m < 0.0f)
     return Status::invalid("static_merge_margin_m", "must be >= 0");
+  if (!finite(moving_merge_margin_m) || moving_merge_margin_m < 0.0f)
+    return Status::invalid("moving_merge_margin_m", "must be >= 0");
+  if (!finite(moving_merge_speed_mps) || moving_merge_speed_mps < 0.0f)
+    return Status::invalid("moving_merge_speed_mps", "must be >= 0");
+  if (!finite(moving_merge_min_doppler_mps) || moving_merge_min_doppler_mps < 0.0f)
+    return Status::invalid("moving_merge_min_doppler_mps", "must be >= 0");
+  if (moving_duplicate_max_hits < 0)
+    return Status::invalid("moving_duplicate_max_hits", "must be >= 0");
+  if (!finite(extent_match_min_area_m2) || extent_match_min_area_m2 < 0.0f)
+    return Status::invalid("extent_match_min_area_m2", "must be >= 0");
   if (!finite(static_merge_speed_mps) || static_merge_speed_mps < 0.0f)
     return Status::invalid("static_merge_speed_mps", "must be >= 0");
   if (!finite(extent_memory_s) || extent_memory_s < 0.0f)

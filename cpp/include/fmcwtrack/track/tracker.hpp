@@ -84,6 +84,7 @@ class Tracker {
   std::size_t bucket_of(float x) const noexcept;  // bucket index of a px, in [0, n_buckets_]
   SimilarityParams track_sim(std::size_t t) const noexcept;  // sim_ for track t
   float pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) const noexcept;
+  float extent_keep_ = 0.0f;  // exp(-dt / extent_memory_s) of the current frame
   std::int32_t find_root(std::int32_t v) noexcept;
 
   TrackerCapacity capacity_;

@@ -98,6 +98,28 @@ struct TrackerParams {
   // duplicates. 0 = off (then fragment_margin_m applies to static tracks too).
   float static_merge_margin_m = 0.0f;
   float static_merge_speed_mps = 0.5f;
+  // A moving extended object splits too: a car's visible side has gaps wider than the clustering
+  // epsilon, and across a crossing car the radial velocity varies (~0.25 m/s per metre at 20 m),
+  // so it often arrives as two or three clusters. For a track flagged moving, an unassigned
+  // cluster within its predicted box grown by moving_merge_margin_m whose radial velocity is the
+  // one the track's velocity gives at that cluster's position (rigid-body Doppler, v . u_r, within
+  // moving_merge_speed_mps) is a fragment, and seeds no track. Two moving tracks whose boxes come
+  // within moving_merge_margin_m, each of whose velocities gives the other's radial velocity
+  // within moving_merge_speed_mps, are one object while the younger has fewer than
+  // moving_duplicate_max_hits hits (the younger goes). 0 = off.
+  float moving_merge_margin_m = 3.0f;
+  float moving_merge_speed_mps = 1.0f;
+  int moving_duplicate_max_hits = 10;
+  // Both rules use only clusters and tracks whose radial velocity differs from a static point's
+  // by at least this: Doppler evidence that they move. A crossing object at broadside shows none
+  // (v . u_r ~ 0), and there the Doppler test cannot tell a post beside a pedestrian, or a piece
+  // of a guard rail, from a piece of the object.
+  float moving_merge_min_doppler_mps = 0.25f;
+  // Extent match: for a track whose predicted box has at least this area, the similarity compares
+  // a cluster after completing its hidden side with the track's remembered extent, as the update
+  // does (extent_memory_s). A car tracked as a whole and then seen by its front face alone still
+  // matches. Small objects keep the paper's comparison. 0 = off.
+  float extent_match_min_area_m2 = 4.0f;
   // Extent memory: an object seen from one side shows only part of its extent, and which part
   // varies from frame to frame. When a measured box is smaller along an axis than the track's
   // predicted box times exp(-dt / extent_memory_s), it is extended to that size on its far side
