@@ -993,5 +993,36 @@ TEST(Tracker, ExtentMatchKeepsAFaceOnTheWholeCarTrack) {
   }
 }
 
+TEST(Tracker, ExtentMatchAnchorsAFastTracksPieceOnThePrediction) {
+  // A car (4.5 x 1.8 m) crossing +x at 5 m/s, tracked whole, reaches broadside (centre x = 0);
+  // then only the rear 1.75 m of its near side is seen. Completed away from the radar (x < 0:
+  // toward -x) the piece reads as a car centred 2.5 m behind the prediction and does not match;
+  // completed toward the predicted box it reads as the car, and matches (anchor speed 2.5 m/s).
+  for (int m = 0; m < 2; ++m) {
+    TrackerParams p;
+    if (m == 1) p.extent_match_anchor_speed_mps = 0.0f;
+    Rig rig(p);
+    const auto car = [](double t, float x0, float x1, float y1) {
+      const float xc = -2.5f + 5.0f * static_cast<float>(t);
+      ClusterFeatures c = make_cluster(xc + 0.5f * (x0 + x1), 17.0f + 0.5f * y1, 0.0f, 20.0f);
+      c.vr_mps = 5.0f * std::sin(std::atan2(c.px_m, c.py_m));
+      c.bx_min_m = xc + x0;
+      c.bx_max_m = xc + x1;
+      c.by_min_m = 17.0f;
+      c.by_max_m = 17.0f + y1;
+      c.area_m2 = (x1 - x0) * y1;
+      return c;
+    };
+    int k = 0;
+    for (; k < 10; ++k)
+      ASSERT_TRUE(rig.step({car(0.05 * k, -2.25f, 2.25f, 1.8f)}, 0.05 * k).is_ok());
+    ASSERT_EQ(rig.frame.tracks.size(), 1u);
+    ASSERT_TRUE(rig.frame.tracks[0].moving);
+    ASSERT_TRUE(rig.step({car(0.05 * k, -2.25f, -0.5f, 0.6f)}, 0.05 * k).is_ok());
+    ASSERT_GE(rig.frame.tracks.size(), 1u);
+    EXPECT_EQ(rig.frame.tracks[0].cluster, m == 0 ? 0 : -1) << m;
+  }
+}
+
 }  // namespace
 }  // namespace fmcwtrack

@@ -97,10 +97,16 @@ float static_radial_velocity(const EgoMotion* ego, float x, float y) noexcept {
 
 // Extent memory (extent_memory_s): a measured box smaller along an axis than `keep` times the
 // predicted one is extended to that size on its far side from the radar (the hidden side).
-void Tracker::apply_extent_memory(const ClusterFeatures& p, float keep,
-                                  ClusterFeatures* m) const noexcept {
+void Tracker::apply_extent_memory(const ClusterFeatures& p, float keep, ClusterFeatures* m,
+                                  bool toward_prediction) const noexcept {
   const float ex = keep * (p.bx_max_m - p.bx_min_m), ey = keep * (p.by_max_m - p.by_min_m);
-  if (m->bx_max_m - m->bx_min_m < ex) {
+  if (toward_prediction && m->bx_max_m - m->bx_min_m < ex) {
+    // Along x toward the predicted box: the extended box keeps the measured one inside it and
+    // lies as near the predicted box as it can.
+    const float lo = std::min(std::max(p.bx_min_m, m->bx_max_m - ex), m->bx_min_m);
+    m->bx_min_m = lo;
+    m->bx_max_m = lo + ex;
+  } else if (m->bx_max_m - m->bx_min_m < ex) {
     if (m->bx_max_m + m->bx_min_m >= 0.0f) {
       m->bx_max_m = m->bx_min_m + ex;
     } else {
@@ -259,6 +265,15 @@ float Tracker::pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) 
       ClusterFeatures cc = c;
       apply_extent_memory(p, extent_keep_, &cc);
       s = std::max(s, score(cc));
+      // A fast track (a vehicle) locates its hidden part better than the radar-side prior does
+      // along x: crossing at broadside, a piece of a car's side may be any part of it.
+      const auto& x = tracks_[t].kf.state();
+      const float va = params_.extent_match_anchor_speed_mps;
+      if (va > 0.0f && x(kVx) * x(kVx) + x(kVy) * x(kVy) >= va * va) {
+        cc = c;
+        apply_extent_memory(p, extent_keep_, &cc, true);
+        s = std::max(s, score(cc));
+      }
     }
     *gated = s >= params_.acceptance_gate && s > 0.0f;
     return s;

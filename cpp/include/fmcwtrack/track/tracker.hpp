@@ -72,8 +72,8 @@ class Tracker {
   };
 
   ClusterFeatures predicted_features(const Track& t) const noexcept;
-  void apply_extent_memory(const ClusterFeatures& predicted, float keep,
-                           ClusterFeatures* measured) const noexcept;
+  void apply_extent_memory(const ClusterFeatures& predicted, float keep, ClusterFeatures* measured,
+                           bool toward_prediction = false) const noexcept;
   void find_candidates(std::size_t nc, TrackFrame* out) noexcept;
   void assign_optimal(std::size_t nt, std::size_t nc, TrackFrame* out) noexcept;
   void assign_greedy() noexcept;

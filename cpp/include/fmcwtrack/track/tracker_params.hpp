@@ -120,6 +120,10 @@ struct TrackerParams {
   // does (extent_memory_s). A car tracked as a whole and then seen by its front face alone still
   // matches. Small objects keep the paper's comparison. 0 = off.
   float extent_match_min_area_m2 = 4.0f;
+  // ... and for a track faster than this, a third reading: completed along x toward the
+  // predicted box instead of away from the radar (a piece of a crossing car's side may be any
+  // part of it). 0 = off.
+  float extent_match_anchor_speed_mps = 2.5f;
   // Extent memory: an object seen from one side shows only part of its extent, and which part
   // varies from frame to frame. When a measured box is smaller along an axis than the track's
   // predicted box times exp(-dt / extent_memory_s), it is extended to that size on its far side
