@@ -122,6 +122,28 @@ def test_shifted_track_raises_cme_by_the_shift(shift, angle):
     assert m["gospa"] == pytest.approx(math.sqrt(2) * shift)
 
 
+def test_per_object_breakdown_adds_up_to_the_pooled_metrics():
+    # Object 1 matched 0.3 m off in every frame; object 2 matched only in its first 4 frames,
+    # 0.5 m off, then 2.5 m off (outside the gate).
+    truth = make_truth(10, {1: (0.0, 10.0, 0, 0, 1, 1, 1), 2: (5.0, 10.0, 0, 0, 1, 1, 0)})
+    tr = tracks_from_truth(truth)
+    one = tr["track_id"] == 101
+    shift = np.where(one, 0.3, np.where(tr["frame"] < 4, 0.5, 2.5))
+    for f in ("x", "xmin", "xmax"):
+        tr[f] += shift
+    ev = evaluate_detailed(tr, truth)
+    per = {o["id"]: o for o in ev.per_object}
+    assert per[1]["rows"] == 10 and per[1]["tp"] == 10 and per[1]["cme"] == pytest.approx(0.3)
+    assert per[2]["tp"] == 4 and per[2]["cme"] == pytest.approx(0.5)
+    # 1 x 1 m boxes shifted by d: IoU (1 - d) / (1 + d).
+    assert per[1]["bbor"] == pytest.approx(0.7 / 1.3)
+    assert per[2]["bbor"] == pytest.approx(0.5 / 1.5)
+    tp = sum(o["tp"] for o in ev.per_object)
+    assert tp == ev.counts["tp"]
+    assert ev.metrics["cme"] == pytest.approx(sum(o["tp"] * o["cme"] for o in ev.per_object) / tp)
+    assert ev.metrics["bbor"] == pytest.approx(sum(o["tp"] * o["bbor"] for o in ev.per_object) / tp)
+
+
 def test_hand_computed_counts_gate_and_status():
     truth = make_truth(10, {1: (0.0, 10.0, 0, 0, 1, 1, 1), 2: (5.0, 10.0, 0, 0, 1, 1, 0)})
     tr = tracks_from_truth(truth)

@@ -29,6 +29,9 @@ def test_report_writes_tables_figures_and_json(tmp_path):
     for v in ("weighted similarity (default)", "Mahalanobis GNN baseline", "without velocity"):
         assert v in md, v
     assert "first 12 frames" in md
+    # Experiment A per object: all six objects, the posts among them.
+    assert "## Experiment A per object" in md
+    assert md.count("| post | 0.15 x 0.15 |") == 2 and "| sedan | 1.80 x 4.50 |" in md
     for fig in ("metrics.png", "ablation.png", "bev_crossing.png", "range_doppler.png"):
         assert (out / fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", fig
         assert f"]({fig})" in md

@@ -91,6 +91,47 @@ def _md_table(header, rows) -> str:
     return "\n".join(lines)
 
 
+def _per_object_table(a_runs) -> str:
+    """Markdown table of experiment A per truth object (CME, BBOR, frames matched), pooled over
+    the runs (matches weighted equally); empty when there is no A run."""
+    from ..metrics import evaluate_detailed
+
+    pooled: dict[int, dict] = {}
+    for r in a_runs:
+        truth = r["truth"]
+        for o in evaluate_detailed(r["tracks"], truth).per_object:
+            p = pooled.setdefault(
+                o["id"], {"class": o.get("class", ""), "rows": 0, "tp": 0, "d": 0.0, "iou": 0.0}
+            )
+            if "size" not in p:
+                t = truth[truth["id"] == o["id"]][0]
+                p["size"] = f"{t['xmax'] - t['xmin']:.2f} x {t['ymax'] - t['ymin']:.2f}"
+            p["rows"] += o["rows"]
+            p["tp"] += o["tp"]
+            if o["tp"]:
+                p["d"] += o["tp"] * o["cme"]
+                p["iou"] += o["tp"] * o["bbor"]
+    rows = []
+    for oid in sorted(pooled):
+        p = pooled[oid]
+        n = p["tp"]
+        rows.append(
+            [
+                str(oid),
+                p["class"],
+                p["size"],
+                f"{n} / {p['rows']}",
+                f"{p['d'] / n:.3f}" if n else "n/a",
+                f"{p['iou'] / n:.3f}" if n else "n/a",
+            ]
+        )
+    if not rows:
+        return ""
+    return _md_table(
+        ["id", "class", "truth box x by y (m)", "matched frames", "CME (m)", "BBOR"], rows
+    )
+
+
 def run(args) -> int:
     import numpy as np
     from tqdm import tqdm
@@ -130,6 +171,9 @@ def run(args) -> int:
     # The paper's table.
     table = experiments.paper_table(runs)
     paper_md = experiments.format_paper_table(table)
+
+    # Experiment A per object: what limits its BBOR.
+    a_md = _per_object_table([r for r in runs if r["scenario"] == "A"])
 
     # Ablation on the same detections.
     variants = _variants()
@@ -246,6 +290,22 @@ def run(args) -> int:
         "",
         "![metrics](metrics.png)",
         "",
+        *(
+            [
+                "## Experiment A per object",
+                "",
+                "CME and BBOR of each object over its F1 matches, pooled over the seeds. The truth "
+                "box is the object's full footprint; a box estimated from plots is limited by "
+                "the range bin (0.12 m) and, across the line of sight, by the azimuth accuracy "
+                "(about r x 0.03 rad, 0.6 m at 20 m), which is why a 0.15 m post cannot score a "
+                "high IoU.",
+                "",
+                a_md,
+                "",
+            ]
+            if a_md
+            else []
+        ),
         "## Ablation: the association",
         "",
         "The same detections re-tracked; only the association changes.",
@@ -268,6 +328,7 @@ def run(args) -> int:
         f.write("\n".join(md))
     summary = {
         "paper_table": table,
+        "experiment_a_per_object": a_md,
         "ablation": ablation,
         "runs": [
             {

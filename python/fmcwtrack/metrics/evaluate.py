@@ -54,6 +54,11 @@ COUNTED_STATUSES = ("confirmed", "coasting")
 class Evaluation:
     metrics: dict
     counts: dict = field(default_factory=dict)
+    #: One dict per truth object (by id): ``id``, ``class`` (if the truth has it), ``rows``
+    #: (frames it is present), ``tp`` (frames it is matched in the F1 matching), ``cme`` and
+    #: ``bbor`` over those matches (None when never matched). CME and BBOR above are the
+    #: tp-weighted means of these.
+    per_object: list = field(default_factory=list)
 
 
 def _boxes(a, world: bool) -> np.ndarray:
@@ -242,7 +247,21 @@ def evaluate_detailed(
         "gospa_p": float(gospa_p),
         "gospa_alpha": float(gospa_alpha),
     }
-    return Evaluation(metrics=metrics, counts=counts)
+    per_object = []
+    tp_obj = gt_idx[tp_gt]
+    iou = box_iou(gt_box[tp_gt], tr_box[tp_tr]) if n_tp else np.zeros(0)
+    dist = np.hypot(*(gt_xy[tp_gt] - tr_xy[tp_tr]).T) if n_tp else np.zeros(0)
+    rows_per_obj = np.bincount(gt_idx, minlength=len(u_gt))
+    for o, oid in enumerate(u_gt):
+        sel = tp_obj == o
+        n = int(sel.sum())
+        entry = {"id": int(oid), "rows": int(rows_per_obj[o]), "tp": n}
+        if "class" in (gt.dtype.names or ()):
+            entry["class"] = str(gt["class"][np.flatnonzero(gt_idx == o)[0]])
+        entry["cme"] = float(dist[sel].mean()) if n else None
+        entry["bbor"] = float(iou[sel].mean()) if n else None
+        per_object.append(entry)
+    return Evaluation(metrics=metrics, counts=counts, per_object=per_object)
 
 
 def evaluate(
