@@ -115,6 +115,7 @@ class TrackParams:
     moving_duplicate_max_hits: int = _d("moving_duplicate_max_hits")
     moving_merge_min_doppler_mps: float = _d("moving_merge_min_doppler_mps")
     extent_match_min_area_m2: float = _d("extent_match_min_area_m2")
+    extent_match_min_speed_mps: float = _d("extent_match_min_speed_mps")
     extent_match_anchor_speed_mps: float = _d("extent_match_anchor_speed_mps")
     extent_memory_s: float = _d("extent_memory_s")
     containment_weight: float = _d("containment_weight")

@@ -1024,5 +1024,31 @@ TEST(Tracker, ExtentMatchAnchorsAFastTracksPieceOnThePrediction) {
   }
 }
 
+TEST(Tracker, ExtentMatchSkipsSlowMovers) {
+  // The face-after-whole-object case of ExtentMatchKeepsAFaceOnTheWholeCarTrack, the object now
+  // moving away at 1 m/s (flagged moving, slower than extent_match_min_speed_mps = 2): the
+  // paper's comparison, no match; with the speed limit at 0 the extent match applies.
+  for (int m = 0; m < 2; ++m) {
+    TrackerParams p;
+    if (m == 1) p.extent_match_min_speed_mps = 0.0f;
+    Rig rig(p);
+    const auto object = [](double t, float y1) {
+      const float y0 = 10.0f + 1.0f * static_cast<float>(t);
+      ClusterFeatures c = make_cluster(0.0f, y0 + 0.5f * y1, 1.0f, 20.0f, 1.0f);
+      c.by_min_m = y0;
+      c.by_max_m = y0 + y1;
+      c.area_m2 = 2.0f * y1;
+      return c;
+    };
+    int k = 0;
+    for (; k < 20; ++k) ASSERT_TRUE(rig.step({object(0.05 * k, 4.5f)}, 0.05 * k).is_ok());
+    ASSERT_EQ(rig.frame.tracks.size(), 1u);
+    ASSERT_TRUE(rig.frame.tracks[0].moving);
+    ASSERT_TRUE(rig.step({object(0.05 * k, 0.6f)}, 0.05 * k).is_ok());
+    ASSERT_GE(rig.frame.tracks.size(), 1u);
+    EXPECT_EQ(rig.frame.tracks[0].cluster, m == 0 ? -1 : 0) << m;
+  }
+}
+
 }  // namespace
 }  // namespace fmcwtrack

@@ -94,6 +94,7 @@ def test_overrides_change_the_result():
         ("moving_merge_min_doppler_mps", -0.1),
         ("extent_match_min_area_m2", -4.0),
         ("extent_match_anchor_speed_mps", float("nan")),
+        ("extent_match_min_speed_mps", -2.0),
     ],
 )
 def test_new_tracker_parameters_are_validated(field, value):

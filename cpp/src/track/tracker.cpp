@@ -261,15 +261,21 @@ float Tracker::pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) 
     // its hidden side completed from the track's remembered extent (as the update completes it),
     // a car's front face matches the track of the whole car; the better reading counts.
     const float pa = (p.bx_max_m - p.bx_min_m) * (p.by_max_m - p.by_min_m);
-    if (params_.extent_match_min_area_m2 > 0.0f && pa >= params_.extent_match_min_area_m2) {
+    // Not for slow movers (pedestrians): a track that spans a pedestrian and a post next to it
+    // would keep matching both.
+    const auto& x = tracks_[t].kf.state();
+    const float speed2 = x(kVx) * x(kVx) + x(kVy) * x(kVy);
+    const float vmin = params_.extent_match_min_speed_mps;
+    const bool slow_mover = tracks_[t].moving && speed2 < vmin * vmin;
+    if (!slow_mover && params_.extent_match_min_area_m2 > 0.0f &&
+        pa >= params_.extent_match_min_area_m2) {
       ClusterFeatures cc = c;
       apply_extent_memory(p, extent_keep_, &cc);
       s = std::max(s, score(cc));
       // A fast track (a vehicle) locates its hidden part better than the radar-side prior does
       // along x: crossing at broadside, a piece of a car's side may be any part of it.
-      const auto& x = tracks_[t].kf.state();
       const float va = params_.extent_match_anchor_speed_mps;
-      if (va > 0.0f && x(kVx) * x(kVx) + x(kVy) * x(kVy) >= va * va) {
+      if (va > 0.0f && speed2 >= va * va) {
         cc = c;
         apply_extent_memory(p, extent_keep_, &cc, true);
         s = std::max(s, score(cc));

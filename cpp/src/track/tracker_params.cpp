@@ -92,6 +92,8 @@ Status TrackerParams::validate() const noexcept {
     return Status::invalid("moving_duplicate_max_hits", "must be >= 0");
   if (!finite(extent_match_min_area_m2) || extent_match_min_area_m2 < 0.0f)
     return Status::invalid("extent_match_min_area_m2", "must be >= 0");
+  if (!finite(extent_match_min_speed_mps) || extent_match_min_speed_mps < 0.0f)
+    return Status::invalid("extent_match_min_speed_mps", "must be >= 0");
   if (!finite(extent_match_anchor_speed_mps) || extent_match_anchor_speed_mps < 0.0f)
     return Status::invalid("extent_match_anchor_speed_mps", "must be >= 0");
   if (!finite(static_merge_speed_mps) || static_merge_speed_mps < 0.0f)

@@ -120,6 +120,9 @@ struct TrackerParams {
   // does (extent_memory_s). A car tracked as a whole and then seen by its front face alone still
   // matches. Small objects keep the paper's comparison. 0 = off.
   float extent_match_min_area_m2 = 4.0f;
+  // ... but not for a track flagged moving slower than this (pedestrians): a track that spans a
+  // pedestrian and a post beside it would keep matching both. 0 = every track.
+  float extent_match_min_speed_mps = 2.0f;
   // ... and for a track faster than this, a third reading: completed along x toward the
   // predicted box instead of away from the radar (a piece of a crossing car's side may be any
   // part of it). 0 = off.
