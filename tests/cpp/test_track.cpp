@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -968,29 +969,44 @@ TEST(Tracker, RigidBodyRuleKeepsTwoMaturePedestriansCrossing) {
   }
 }
 
+// A cluster with the box [x0, x1] x [y0, y1], its point at the box centre.
+ClusterFeatures box_cluster(float x0, float x1, float y0, float y1, float vr) {
+  ClusterFeatures c = make_cluster(0.5f * (x0 + x1), 0.5f * (y0 + y1), vr, 20.0f);
+  c.bx_min_m = x0;
+  c.bx_max_m = x1;
+  c.by_min_m = y0;
+  c.by_max_m = y1;
+  c.area_m2 = (x1 - x0) * (y1 - y0);
+  return c;
+}
+
+// Tracks `view(t, false)` (the whole object) for `frames` frames, then gives `view(t, true)`
+// (a partial view) and returns the cluster the track matched then (-1: none). The track must be
+// alone and, if `moving`, flagged moving before the partial view.
+int matched_after_partial_view(const TrackerParams& p,
+                               const std::function<ClusterFeatures(double, bool)>& view, int frames,
+                               bool moving) {
+  Rig rig(p);
+  int k = 0;
+  for (; k < frames; ++k) EXPECT_TRUE(rig.step({view(0.05 * k, false)}, 0.05 * k).is_ok());
+  EXPECT_EQ(rig.frame.tracks.size(), 1u);
+  if (rig.frame.tracks.size() != 1) return -2;
+  EXPECT_EQ(rig.frame.tracks[0].moving, moving);
+  EXPECT_TRUE(rig.step({view(0.05 * k, true)}, 0.05 * k).is_ok());
+  return rig.frame.tracks.size() >= 1 ? rig.frame.tracks[0].cluster : -2;
+}
+
 TEST(Tracker, ExtentMatchKeepsAFaceOnTheWholeCarTrack) {
-  // A track of a whole car (2 x 4.5 m, y 10 .. 14.5, 9 m2) gets the front face alone (y 10 ..
+  // A track of a static car (2 x 4.5 m, y 10 .. 14.5, 9 m2) gets the front face alone (y 10 ..
   // 10.6): centres 1.95 m apart, IoU 0.13; the paper's similarity is below the gate. Completed
   // with the remembered extent, the face reads as the car and matches.
-  for (int m = 0; m < 2; ++m) {
-    TrackerParams p;
-    if (m == 1) p.extent_match_min_area_m2 = 0.0f;
-    Rig rig(p);
-    ClusterFeatures car = make_cluster(0.0f, 12.25f, 0.0f, 20.0f, 1.0f);
-    car.by_min_m = 10.0f;
-    car.by_max_m = 14.5f;
-    car.area_m2 = 2.0f * 4.5f;
-    int k = 0;
-    for (; k < 10; ++k) ASSERT_TRUE(rig.step({car}, 0.05 * k).is_ok());
-    ASSERT_EQ(rig.frame.tracks.size(), 1u);
-    ClusterFeatures face = car;
-    face.by_max_m = 10.6f;
-    face.py_m = 10.3f;
-    face.area_m2 = 2.0f * 0.6f;
-    ASSERT_TRUE(rig.step({face}, 0.05 * k).is_ok());
-    ASSERT_GE(rig.frame.tracks.size(), 1u);
-    EXPECT_EQ(rig.frame.tracks[0].cluster, m == 0 ? 0 : -1) << m;
-  }
+  const auto view = [](double, bool part) {
+    return box_cluster(-1.0f, 1.0f, 10.0f, part ? 10.6f : 14.5f, 0.0f);
+  };
+  TrackerParams p;
+  EXPECT_EQ(matched_after_partial_view(p, view, 10, false), 0);
+  p.extent_match_min_area_m2 = 0.0f;
+  EXPECT_EQ(matched_after_partial_view(p, view, 10, false), -1);
 }
 
 TEST(Tracker, ExtentMatchAnchorsAFastTracksPieceOnThePrediction) {
@@ -998,56 +1014,31 @@ TEST(Tracker, ExtentMatchAnchorsAFastTracksPieceOnThePrediction) {
   // then only the rear 1.75 m of its near side is seen. Completed away from the radar (x < 0:
   // toward -x) the piece reads as a car centred 2.5 m behind the prediction and does not match;
   // completed toward the predicted box it reads as the car, and matches (anchor speed 2.5 m/s).
-  for (int m = 0; m < 2; ++m) {
-    TrackerParams p;
-    if (m == 1) p.extent_match_anchor_speed_mps = 0.0f;
-    Rig rig(p);
-    const auto car = [](double t, float x0, float x1, float y1) {
-      const float xc = -2.5f + 5.0f * static_cast<float>(t);
-      ClusterFeatures c = make_cluster(xc + 0.5f * (x0 + x1), 17.0f + 0.5f * y1, 0.0f, 20.0f);
-      c.vr_mps = 5.0f * std::sin(std::atan2(c.px_m, c.py_m));
-      c.bx_min_m = xc + x0;
-      c.bx_max_m = xc + x1;
-      c.by_min_m = 17.0f;
-      c.by_max_m = 17.0f + y1;
-      c.area_m2 = (x1 - x0) * y1;
-      return c;
-    };
-    int k = 0;
-    for (; k < 10; ++k)
-      ASSERT_TRUE(rig.step({car(0.05 * k, -2.25f, 2.25f, 1.8f)}, 0.05 * k).is_ok());
-    ASSERT_EQ(rig.frame.tracks.size(), 1u);
-    ASSERT_TRUE(rig.frame.tracks[0].moving);
-    ASSERT_TRUE(rig.step({car(0.05 * k, -2.25f, -0.5f, 0.6f)}, 0.05 * k).is_ok());
-    ASSERT_GE(rig.frame.tracks.size(), 1u);
-    EXPECT_EQ(rig.frame.tracks[0].cluster, m == 0 ? 0 : -1) << m;
-  }
+  const auto view = [](double t, bool part) {
+    const float xc = -2.5f + 5.0f * static_cast<float>(t);
+    ClusterFeatures c = part ? box_cluster(xc - 2.25f, xc - 0.5f, 17.0f, 17.6f, 0.0f)
+                             : box_cluster(xc - 2.25f, xc + 2.25f, 17.0f, 18.8f, 0.0f);
+    c.vr_mps = 5.0f * std::sin(std::atan2(c.px_m, c.py_m));
+    return c;
+  };
+  TrackerParams p;
+  EXPECT_EQ(matched_after_partial_view(p, view, 10, true), 0);
+  p.extent_match_anchor_speed_mps = 0.0f;
+  EXPECT_EQ(matched_after_partial_view(p, view, 10, true), -1);
 }
 
 TEST(Tracker, ExtentMatchSkipsSlowMovers) {
-  // The face-after-whole-object case of ExtentMatchKeepsAFaceOnTheWholeCarTrack, the object now
-  // moving away at 1 m/s (flagged moving, slower than extent_match_min_speed_mps = 2): the
-  // paper's comparison, no match; with the speed limit at 0 the extent match applies.
-  for (int m = 0; m < 2; ++m) {
-    TrackerParams p;
-    if (m == 1) p.extent_match_min_speed_mps = 0.0f;
-    Rig rig(p);
-    const auto object = [](double t, float y1) {
-      const float y0 = 10.0f + 1.0f * static_cast<float>(t);
-      ClusterFeatures c = make_cluster(0.0f, y0 + 0.5f * y1, 1.0f, 20.0f, 1.0f);
-      c.by_min_m = y0;
-      c.by_max_m = y0 + y1;
-      c.area_m2 = 2.0f * y1;
-      return c;
-    };
-    int k = 0;
-    for (; k < 20; ++k) ASSERT_TRUE(rig.step({object(0.05 * k, 4.5f)}, 0.05 * k).is_ok());
-    ASSERT_EQ(rig.frame.tracks.size(), 1u);
-    ASSERT_TRUE(rig.frame.tracks[0].moving);
-    ASSERT_TRUE(rig.step({object(0.05 * k, 0.6f)}, 0.05 * k).is_ok());
-    ASSERT_GE(rig.frame.tracks.size(), 1u);
-    EXPECT_EQ(rig.frame.tracks[0].cluster, m == 0 ? -1 : 0) << m;
-  }
+  // The case of ExtentMatchKeepsAFaceOnTheWholeCarTrack with the object moving away at 1 m/s
+  // (flagged moving, slower than extent_match_min_speed_mps = 2): the paper's comparison, no
+  // match; with the speed limit at 0 the extent match applies.
+  const auto view = [](double t, bool part) {
+    const float y0 = 10.0f + 1.0f * static_cast<float>(t);
+    return box_cluster(-1.0f, 1.0f, y0, y0 + (part ? 0.6f : 4.5f), 1.0f);
+  };
+  TrackerParams p;
+  EXPECT_EQ(matched_after_partial_view(p, view, 20, true), -1);
+  p.extent_match_min_speed_mps = 0.0f;
+  EXPECT_EQ(matched_after_partial_view(p, view, 20, true), 0);
 }
 
 }  // namespace
