@@ -1041,5 +1041,40 @@ TEST(Tracker, ExtentMatchSkipsSlowMovers) {
   EXPECT_EQ(matched_after_partial_view(p, view, 20, true), 0);
 }
 
+TEST(Tracker, MovingTrackHoldsOutAStaticLookingNeighbour) {
+  // A pedestrian walks +x at 1.4 m/s along y = 10 m; from frame 20 a post (vr 0) stands 0.6 m
+  // beside it at (-2.5, 10.6), inside its box grown by fragment_margin_m. There the pedestrian's
+  // velocity gives a radial velocity of -0.33 m/s, so the post is no piece of it: held out (no
+  // merge, no birth) while it is near, and a track of its own once the pedestrian has passed.
+  // With the rigid-body rules off it is merged as a fragment.
+  for (int m = 0; m < 2; ++m) {
+    TrackerParams p;
+    if (m == 1) p.moving_merge_margin_m = 0.0f;
+    TrackerCapacity cap;
+    cap.diagnostics = true;
+    Rig rig(p, cap);
+    int merged = 0, held = 0;
+    for (int k = 0; k < 60; ++k) {
+      const double t = 0.05 * k;
+      const float x = -4.0f + 1.4f * static_cast<float>(t);
+      std::vector<ClusterFeatures> c = {
+          make_cluster(x, 10.0f, 1.4f * std::sin(std::atan2(x, 10.0f)), 20.0f, 0.25f)};
+      if (k >= 20) c.push_back(make_cluster(-2.5f, 10.6f, 0.0f, 25.0f, 0.2f));
+      ASSERT_TRUE(rig.step(c, t).is_ok());
+      if (k >= 20 && k < 24) {
+        const MatchReason r = rig.frame.diagnostics.cluster_reason[1];
+        merged += r == MatchReason::kMergedFragment ? 1 : 0;
+        held += r == MatchReason::kBirthSuppressed ? 1 : 0;
+      }
+    }
+    if (m == 0) {
+      EXPECT_EQ(held, 4);
+      EXPECT_EQ(confirmed_tracks(rig.frame), 2u) << "the post has a track of its own";
+    } else {
+      EXPECT_EQ(merged, 4);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace fmcwtrack

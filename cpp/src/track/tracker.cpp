@@ -82,6 +82,9 @@ class StageLaps {
   std::uint64_t last_;
 };
 
+// fragment_of_ of a cluster a moving track held out (not merged, seeds no track).
+constexpr std::int32_t kHeldOut = -2;
+
 // Radial velocity, relative to the radar, of a static point at (x, y): -(v_ego + omega x p) . u_r
 // (0 for a static radar).
 float static_radial_velocity(const EgoMotion* ego, float x, float y) noexcept {
@@ -653,6 +656,19 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
         const ClusterFeatures& f = clusters[c];
         const bool near = mf > 0.0f && f.px_m >= p.bx_min_m - mf && f.px_m <= p.bx_max_m + mf &&
                           f.py_m >= p.by_min_m - mf && f.py_m <= p.by_max_m + mf;
+        // A moving track does not take a near cluster that looks static while its own velocity
+        // says a piece of it there would show Doppler (a post beside a pedestrian, a pedestrian's
+        // planted foot); the cluster seeds no track either (kHeldOut).
+        if (near && tracks_[t].moving && !st && params_.moving_merge_margin_m > 0.0f) {
+          const float dmin = params_.moving_merge_min_doppler_mps;
+          const float r = std::sqrt(f.px_m * f.px_m + f.py_m * f.py_m);
+          const float vr = r > 0.0f ? (xs(kVx) * f.px_m + xs(kVy) * f.py_m) / r : 0.0f;
+          if (std::fabs(f.vr_mps - static_radial_velocity(ego, f.px_m, f.py_m)) < dmin &&
+              std::fabs(f.vr_mps - vr) >= dmin) {
+            if (fragment_of_[c] < 0) fragment_of_[c] = kHeldOut;
+            continue;
+          }
+        }
         if (!near) {
           // Beyond fragment_margin_m (static or moving tracks): the cluster's radial velocity
           // must be the one the track's velocity gives at its position.
@@ -879,7 +895,9 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   // the track coasts instead of being duplicated).
   std::size_t nb = 0;
   for (std::size_t c = 0; c < nc; ++c) {
-    if (cluster_match_[c] >= 0 || cluster_suppressed_[c] || fragment_of_[c] >= 0) continue;
+    if (cluster_match_[c] >= 0 || cluster_suppressed_[c] || fragment_of_[c] >= 0 ||
+        fragment_of_[c] == kHeldOut)
+      continue;
     if (!manager_.in_fov(clusters[c].px_m, clusters[c].py_m)) continue;
     births_[nb++] = static_cast<std::int32_t>(c);
   }
@@ -910,11 +928,12 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   if (capacity_.diagnostics) {
     TrackDiagnostics& d = out->diagnostics;
     for (std::size_t c = 0; c < nc; ++c) {
-      d.cluster_reason[c] = cluster_match_[c] >= 0   ? MatchReason::kMatched
-                            : fragment_of_[c] >= 0   ? MatchReason::kMergedFragment
-                            : cluster_suppressed_[c] ? MatchReason::kBirthSuppressed
-                            : cluster_gated_[c]      ? MatchReason::kLostConflict
-                                                     : MatchReason::kNoCandidate;
+      d.cluster_reason[c] = cluster_match_[c] >= 0 ? MatchReason::kMatched
+                            : fragment_of_[c] >= 0 ? MatchReason::kMergedFragment
+                            : cluster_suppressed_[c] || fragment_of_[c] == kHeldOut
+                                ? MatchReason::kBirthSuppressed
+                            : cluster_gated_[c] ? MatchReason::kLostConflict
+                                                : MatchReason::kNoCandidate;
     }
     for (std::size_t k = 0; k < nb; ++k) {
       bool born = false;
