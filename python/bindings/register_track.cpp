@@ -334,6 +334,7 @@ void register_track(py::module_& m) {
       .def_readwrite("moving_merge_speed_mps", &TrackerParams::moving_merge_speed_mps)
       .def_readwrite("moving_duplicate_max_hits", &TrackerParams::moving_duplicate_max_hits)
       .def_readwrite("moving_merge_min_doppler_mps", &TrackerParams::moving_merge_min_doppler_mps)
+      .def_readwrite("hold_out_max_speed_mps", &TrackerParams::hold_out_max_speed_mps)
       .def_readwrite("extent_match_min_area_m2", &TrackerParams::extent_match_min_area_m2)
       .def_readwrite("extent_match_min_speed_mps", &TrackerParams::extent_match_min_speed_mps)
       .def_readwrite("extent_match_anchor_speed_mps", &TrackerParams::extent_match_anchor_speed_mps)

@@ -114,6 +114,7 @@ class TrackParams:
     moving_merge_speed_mps: float = _d("moving_merge_speed_mps")
     moving_duplicate_max_hits: int = _d("moving_duplicate_max_hits")
     moving_merge_min_doppler_mps: float = _d("moving_merge_min_doppler_mps")
+    hold_out_max_speed_mps: float = _d("hold_out_max_speed_mps")
     extent_match_min_area_m2: float = _d("extent_match_min_area_m2")
     extent_match_min_speed_mps: float = _d("extent_match_min_speed_mps")
     extent_match_anchor_speed_mps: float = _d("extent_match_anchor_speed_mps")

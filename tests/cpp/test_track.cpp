@@ -1044,12 +1044,13 @@ TEST(Tracker, ExtentMatchSkipsSlowMovers) {
 TEST(Tracker, MovingTrackHoldsOutAStaticLookingNeighbour) {
   // A pedestrian walks +x at 1.4 m/s along y = 10 m; from frame 20 a post (vr 0) stands 0.6 m
   // beside it at (-2.5, 10.6), inside its box grown by fragment_margin_m. There the pedestrian's
-  // velocity gives a radial velocity of -0.33 m/s, so the post is no piece of it: held out (no
-  // merge, no birth) while it is near, and a track of its own once the pedestrian has passed.
-  // With the rigid-body rules off it is merged as a fragment.
+  // velocity gives a radial velocity of -0.33 m/s, so the post is no piece of it: with
+  // hold_out_max_speed_mps = 2 it is held out (no merge, no birth) while it is near, and gets a
+  // track of its own once the pedestrian has passed.
+  // With the rule off (the default) it is merged as a fragment.
   for (int m = 0; m < 2; ++m) {
     TrackerParams p;
-    if (m == 1) p.moving_merge_margin_m = 0.0f;
+    if (m == 0) p.hold_out_max_speed_mps = 2.0f;
     TrackerCapacity cap;
     cap.diagnostics = true;
     Rig rig(p, cap);

@@ -92,6 +92,7 @@ def test_overrides_change_the_result():
         ("moving_merge_speed_mps", float("inf")),
         ("moving_duplicate_max_hits", -1),
         ("moving_merge_min_doppler_mps", -0.1),
+        ("hold_out_max_speed_mps", -1.0),
         ("extent_match_min_area_m2", -4.0),
         ("extent_match_anchor_speed_mps", float("nan")),
         ("extent_match_min_speed_mps", -2.0),

@@ -656,10 +656,14 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
         const ClusterFeatures& f = clusters[c];
         const bool near = mf > 0.0f && f.px_m >= p.bx_min_m - mf && f.px_m <= p.bx_max_m + mf &&
                           f.py_m >= p.by_min_m - mf && f.py_m <= p.by_max_m + mf;
-        // A moving track does not take a near cluster that looks static while its own velocity
-        // says a piece of it there would show Doppler (a post beside a pedestrian, a pedestrian's
-        // planted foot); the cluster seeds no track either (kHeldOut).
-        if (near && tracks_[t].moving && !st && params_.moving_merge_margin_m > 0.0f) {
+        // A slow moving track (a pedestrian) does not take a near cluster that looks static while
+        // its own velocity says a piece of it there would show Doppler (a post beside it, a
+        // planted foot); the cluster seeds no track either (kHeldOut). Not for fast tracks: near
+        // broadside a car's own pieces look static, and a small error in its velocity would hold
+        // them out.
+        const float vh = params_.hold_out_max_speed_mps;
+        if (vh > 0.0f && near && tracks_[t].moving && !st && params_.moving_merge_margin_m > 0.0f &&
+            xs(kVx) * xs(kVx) + xs(kVy) * xs(kVy) < vh * vh) {
           const float dmin = params_.moving_merge_min_doppler_mps;
           const float r = std::sqrt(f.px_m * f.px_m + f.py_m * f.py_m);
           const float vr = r > 0.0f ? (xs(kVx) * f.px_m + xs(kVy) * f.py_m) / r : 0.0f;

@@ -88,6 +88,8 @@ Status TrackerParams::validate() const noexcept {
     return Status::invalid("moving_merge_speed_mps", "must be >= 0");
   if (!finite(moving_merge_min_doppler_mps) || moving_merge_min_doppler_mps < 0.0f)
     return Status::invalid("moving_merge_min_doppler_mps", "must be >= 0");
+  if (!finite(hold_out_max_speed_mps) || hold_out_max_speed_mps < 0.0f)
+    return Status::invalid("hold_out_max_speed_mps", "must be >= 0");
   if (moving_duplicate_max_hits < 0)
     return Status::invalid("moving_duplicate_max_hits", "must be >= 0");
   if (!finite(extent_match_min_area_m2) || extent_match_min_area_m2 < 0.0f)

@@ -115,6 +115,13 @@ struct TrackerParams {
   // (v . u_r ~ 0), and there the Doppler test cannot tell a post beside a pedestrian, or a piece
   // of a guard rail, from a piece of the object.
   float moving_merge_min_doppler_mps = 0.25f;
+  // A moving track slower than this (a pedestrian) holds out a cluster within fragment_margin_m
+  // that looks static (within moving_merge_min_doppler_mps of a static point's radial velocity)
+  // while the track's velocity predicts a radial velocity there that differs from the cluster's
+  // by at least as much: a post beside a pedestrian. It is not merged and seeds no track while
+  // it is near. 0 = off (the default: it helps the pedestrian next to a post but costs the demo
+  // scene, docs/tuning.md); also off with moving_merge_margin_m = 0.
+  float hold_out_max_speed_mps = 0.0f;
   // Extent match: for a track whose predicted box has at least this area, the similarity compares
   // a cluster after completing its hidden side with the track's remembered extent, as the update
   // does (extent_memory_s). A car tracked as a whole and then seen by its front face alone still
