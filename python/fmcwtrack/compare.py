@@ -45,7 +45,7 @@ import math
 import numpy as np
 
 from .errors import FmcwtrackError
-from .metrics.matching import gated_assignment, pairwise_distance
+from .metrics.matching import clear_mot_step, frame_slices, pairwise_distance
 
 #: Statuses that count as tracks (tentative tracks are never compared).
 COUNTED_STATUSES = ("confirmed", "coasting")
@@ -147,10 +147,8 @@ def compare_tracks(
     r_xy = np.stack([ref[px], ref[py]], axis=1).astype(float)
     o_ids = ours["track_id"].astype(np.int64)
     r_ids = ref["track_id"].astype(np.int64)
-    o_lo = np.searchsorted(ours["frame"], frames, "left")
-    o_hi = np.searchsorted(ours["frame"], frames, "right")
-    r_lo = np.searchsorted(ref["frame"], frames, "left")
-    r_hi = np.searchsorted(ref["frame"], frames, "right")
+    o_lo, o_hi = frame_slices(ours["frame"], frames)
+    r_lo, r_hi = frame_slices(ref["frame"], frames)
 
     last_match: dict[int, int] = {}  # reference id -> our id it was last matched to
     matched_seq: dict[int, list[bool]] = {}  # reference id -> matched?, per frame it exists
@@ -164,28 +162,11 @@ def compare_tracks(
         n_our_frames += len(os_) > 0
         n_both += len(rs) > 0 and len(os_) > 0
         D = pairwise_distance(r_xy[rs], o_xy[os_])
-        within = D <= gate_m
-        r_done = np.zeros(len(rs), bool)
-        o_done = np.zeros(len(os_), bool)
         here = o_ids[os_]
-        pairs = []
-        for i in range(len(rs)):  # continue last frame's correspondences
-            prev = last_match.get(int(r_ids[rs[i]]))
-            if prev is None:
-                continue
-            j = np.flatnonzero(~o_done & (here == prev))
-            if len(j) and within[i, j[0]]:
-                r_done[i] = o_done[j[0]] = True
-                pairs.append((i, int(j[0])))
-        valid = within & ~r_done[:, None] & ~o_done[None, :]
-        r, k = gated_assignment(D, gate_m, valid)
-        for i, j in zip(r.tolist(), k.tolist(), strict=True):
-            rid, oid = int(r_ids[rs[i]]), int(here[j])
-            if rid in last_match and last_match[rid] != oid:
-                idsw += 1
-            last_match[rid] = oid
-            r_done[i] = True
-            pairs.append((i, j))
+        pairs, switches = clear_mot_step(D, gate_m, r_ids[rs], here, last_match)
+        idsw += switches
+        r_done = np.zeros(len(rs), bool)
+        r_done[[i for i, _ in pairs]] = True
         n_matched_frames += len(pairs) > 0
         for i, j in pairs:
             rows.append((int(frame), int(r_ids[rs[i]]), int(here[j]), float(D[i, j])))

@@ -32,7 +32,13 @@ import numpy as np
 
 from ..errors import FmcwtrackError
 from .gospa import gospa_frame
-from .matching import frame_slices, gated_assignment, linear_sum_assignment, pairwise_distance
+from .matching import (
+    clear_mot_step,
+    frame_slices,
+    gated_assignment,
+    linear_sum_assignment,
+    pairwise_distance,
+)
 
 #: The metric keys, in table and JSON order.
 METRIC_KEYS = (
@@ -166,29 +172,11 @@ def evaluate_detailed(
         tp_gt.append(gs[r])
         tp_tr.append(ts[k])
         # CLEAR-MOT: continue last frame's correspondences, then assign the rest.
-        g_mask = np.zeros(len(gs), bool)
-        t_mask = np.zeros(len(ts), bool)
-        ids_here = tr_ids[ts]
-        for i in range(len(gs)):
-            prev = last_match.get(int(gt_ids[gs[i]]))
-            if prev is None:
-                continue
-            j = np.flatnonzero(~t_mask & (ids_here == prev))
-            if len(j) and within[i, j[0]]:
-                g_mask[i] = t_mask[j[0]] = True
-                clear_dist.append(D[i, j[0]])
-        valid = within & ~g_mask[:, None] & ~t_mask[None, :]
-        r, k = gated_assignment(D, gate, valid)
-        for i, j in zip(r, k, strict=True):
-            o, h = int(gt_ids[gs[i]]), int(ids_here[j])
-            if o in last_match and last_match[o] != h:
-                idsw += 1
-            last_match[o] = h
-            clear_dist.append(D[i, j])
-        g_mask[r] = True
-        t_mask[k] = True
-        fn_mot += int((~g_mask).sum())
-        fp_mot += int((~t_mask).sum())
+        pairs, switches = clear_mot_step(D, gate, gt_ids[gs], tr_ids[ts], last_match)
+        idsw += switches
+        clear_dist.extend(D[i, j] for i, j in pairs)
+        fn_mot += len(gs) - len(pairs)
+        fp_mot += len(ts) - len(pairs)
         gospa_sum += gospa_frame(gt_xy[gs], tr_xy[ts], c, gospa_p, gospa_alpha)
 
     tp_gt = np.concatenate(tp_gt) if tp_gt else np.zeros(0, np.int64)

@@ -39,6 +39,37 @@ def gated_assignment(dist: np.ndarray, gate: float, valid: np.ndarray | None = N
     return r[keep].astype(np.int64), k[keep].astype(np.int64)
 
 
+def clear_mot_step(dist, gate, row_ids, col_ids, last_match: dict):
+    """One frame of the CLEAR-MOT correspondence rule (py-motmetrics'): a row (truth object or
+    reference track) keeps the column (track) it was last matched to if that column is present
+    and within ``gate``; the remaining rows and columns are matched by :func:`gated_assignment`.
+    ``row_ids`` / ``col_ids`` are this frame's ids; ``last_match`` (row id -> column id) is
+    updated in place. Returns (pairs as a list of (row, col) indices, continued ones first;
+    ID switches: rows matched to a different column than their last one)."""
+    within = dist <= gate
+    row_done = np.zeros(len(row_ids), bool)
+    col_done = np.zeros(len(col_ids), bool)
+    pairs = []
+    for i in range(len(row_ids)):
+        prev = last_match.get(int(row_ids[i]))
+        if prev is None:
+            continue
+        j = np.flatnonzero(~col_done & (col_ids == prev))
+        if len(j) and within[i, j[0]]:
+            row_done[i] = col_done[j[0]] = True
+            pairs.append((i, int(j[0])))
+    valid = within & ~row_done[:, None] & ~col_done[None, :]
+    r, k = gated_assignment(dist, gate, valid)
+    switches = 0
+    for i, j in zip(r.tolist(), k.tolist(), strict=True):
+        o, h = int(row_ids[i]), int(col_ids[j])
+        if o in last_match and last_match[o] != h:
+            switches += 1
+        last_match[o] = h
+        pairs.append((i, j))
+    return pairs, switches
+
+
 def frame_slices(frames_sorted: np.ndarray, wanted: np.ndarray):
     """For each frame in ``wanted``: (lo, hi) into the sorted ``frames_sorted``."""
     lo = np.searchsorted(frames_sorted, wanted, "left")
