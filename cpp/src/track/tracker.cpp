@@ -85,15 +85,18 @@ class StageLaps {
 // fragment_of_ of a cluster a moving track held out (not merged, seeds no track).
 constexpr std::int32_t kHeldOut = -2;
 
+// Radial velocity (v . u_r) of a point at (x, y) moving at (vx, vy); 0 at the origin.
+float radial_velocity(float vx, float vy, float x, float y) noexcept {
+  const float r = std::sqrt(x * x + y * y);
+  return r > 0.0f ? (vx * x + vy * y) / r : 0.0f;
+}
+
 // Radial velocity, relative to the radar, of a static point at (x, y): -(v_ego + omega x p) . u_r
 // (0 for a static radar).
 float static_radial_velocity(const EgoMotion* ego, float x, float y) noexcept {
   if (ego == nullptr) return 0.0f;
-  const float r = std::sqrt(x * x + y * y);
-  if (!(r > 0.0f)) return 0.0f;
-  const float vx = ego->vx_mps - ego->yaw_rate_rad_per_s * y;
-  const float vy = ego->vy_mps + ego->yaw_rate_rad_per_s * x;
-  return -(vx * x + vy * y) / r;
+  return radial_velocity(-(ego->vx_mps - ego->yaw_rate_rad_per_s * y),
+                         -(ego->vy_mps + ego->yaw_rate_rad_per_s * x), x, y);
 }
 
 }  // namespace
@@ -200,6 +203,7 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   hidden_.assign(nt, 0);
   adjusted_.assign(nc, ClusterFeatures());
   track_static_.assign(nt, 0);
+  extent_reads_.assign(nt, 0);
   has_fragment_.assign(nt, 0);
   track_order_.assign(nt, 0);
   track_keys_.assign(nt, KeyIndex{0.0f, 0});
@@ -260,29 +264,16 @@ float Tracker::pair_score(std::size_t t, const ClusterFeatures& c, bool* gated) 
       return dx * dx + dy * dy > d2max ? 0.0f : similarity(p, q, track_sim(t)).total;
     };
     float s = score(c);
-    // Extent match: the cluster may also be a partial view of the track's object. Compared with
-    // its hidden side completed from the track's remembered extent (as the update completes it),
-    // a car's front face matches the track of the whole car; the better reading counts.
-    const float pa = (p.bx_max_m - p.bx_min_m) * (p.by_max_m - p.by_min_m);
-    // Not for slow movers (pedestrians): a track that spans a pedestrian and a post next to it
-    // would keep matching both.
-    const auto& x = tracks_[t].kf.state();
-    const float speed2 = x(kVx) * x(kVx) + x(kVy) * x(kVy);
-    const float vmin = params_.extent_match_min_speed_mps;
-    const bool slow_mover = tracks_[t].moving && speed2 < vmin * vmin;
-    if (!slow_mover && params_.extent_match_min_area_m2 > 0.0f &&
-        pa >= params_.extent_match_min_area_m2) {
+    // Extent match (extent_reads_, set per track in step()): the cluster may also be a partial
+    // view of the track's object. Compared with its hidden side completed from the track's
+    // remembered extent (as the update completes it), a car's front face matches the track of
+    // the whole car; the better reading counts. A fast track (a vehicle) also tries the
+    // completion toward its predicted box along x: crossing at broadside, a piece of a car's side
+    // may be any part of it.
+    for (std::uint8_t k = 0; k < extent_reads_[t]; ++k) {
       ClusterFeatures cc = c;
-      apply_extent_memory(p, extent_keep_, &cc);
+      apply_extent_memory(p, extent_keep_, &cc, k == 1);
       s = std::max(s, score(cc));
-      // A fast track (a vehicle) locates its hidden part better than the radar-side prior does
-      // along x: crossing at broadside, a piece of a car's side may be any part of it.
-      const float va = params_.extent_match_anchor_speed_mps;
-      if (va > 0.0f && speed2 >= va * va) {
-        cc = c;
-        apply_extent_memory(p, extent_keep_, &cc, true);
-        s = std::max(s, score(cc));
-      }
     }
     *gated = s >= params_.acceptance_gate && s > 0.0f;
     return s;
@@ -594,6 +585,23 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
       const float vs = params_.static_merge_speed_mps;
       track_static_[t] = params_.static_merge_margin_m > 0.0f && vx * vx + vy * vy < vs * vs;
     }
+    {
+      // Extent-match readings for this track's pairs: none for a small box or a slow mover (a
+      // track that spans a pedestrian and a post beside it would keep matching both); the
+      // radar-side completion; and for a fast track also the one toward the prediction.
+      const ClusterFeatures& p = predicted_[t];
+      const auto& x = tracks_[t].kf.state();
+      const float area = (p.bx_max_m - p.bx_min_m) * (p.by_max_m - p.by_min_m);
+      const float speed2 = x(kVx) * x(kVx) + x(kVy) * x(kVy);
+      const float vmin = params_.extent_match_min_speed_mps;
+      const float va = params_.extent_match_anchor_speed_mps;
+      const bool slow_mover = tracks_[t].moving && speed2 < vmin * vmin;
+      std::uint8_t reads = 0;
+      if (!slow_mover && params_.extent_match_min_area_m2 > 0.0f &&
+          area >= params_.extent_match_min_area_m2)
+        reads = va > 0.0f && speed2 >= va * va ? 2 : 1;
+      extent_reads_[t] = reads;
+    }
     if (params_.associator == Associator::kMahalanobisGnn) {
       const TrackCov& P = tracks_[t].kf.covariance();
       const float r2 = params_.meas_pos_sigma_m * params_.meas_pos_sigma_m;
@@ -661,30 +669,27 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
         // planted foot); the cluster seeds no track either (kHeldOut). Not for fast tracks: near
         // broadside a car's own pieces look static, and a small error in its velocity would hold
         // them out.
+        // The radial velocity the track's velocity gives at the cluster (rigid body), and a
+        // static point's there.
+        const float vr = radial_velocity(xs(kVx), xs(kVy), f.px_m, f.py_m);
+        const float vr_static = static_radial_velocity(ego, f.px_m, f.py_m);
+        const float dmin = params_.moving_merge_min_doppler_mps;
+        const bool looks_static = std::fabs(f.vr_mps - vr_static) < dmin;
         const float vh = params_.hold_out_max_speed_mps;
         if (vh > 0.0f && near && tracks_[t].moving && !st && params_.moving_merge_margin_m > 0.0f &&
-            xs(kVx) * xs(kVx) + xs(kVy) * xs(kVy) < vh * vh) {
-          const float dmin = params_.moving_merge_min_doppler_mps;
-          const float r = std::sqrt(f.px_m * f.px_m + f.py_m * f.py_m);
-          const float vr = r > 0.0f ? (xs(kVx) * f.px_m + xs(kVy) * f.py_m) / r : 0.0f;
-          if (std::fabs(f.vr_mps - static_radial_velocity(ego, f.px_m, f.py_m)) < dmin &&
-              std::fabs(f.vr_mps - vr) >= dmin) {
-            if (fragment_of_[c] < 0) fragment_of_[c] = kHeldOut;
-            continue;
-          }
+            xs(kVx) * xs(kVx) + xs(kVy) * xs(kVy) < vh * vh && looks_static &&
+            std::fabs(f.vr_mps - vr) >= dmin) {
+          if (fragment_of_[c] < 0) fragment_of_[c] = kHeldOut;
+          continue;
         }
         if (!near) {
           // Beyond fragment_margin_m (static or moving tracks): the cluster's radial velocity
           // must be the one the track's velocity gives at its position.
-          const float r = std::sqrt(f.px_m * f.px_m + f.py_m * f.py_m);
-          const float vr = r > 0.0f ? (xs(kVx) * f.px_m + xs(kVy) * f.py_m) / r : 0.0f;
           const float tol = st ? params_.duplicate_speed_mps : params_.moving_merge_speed_mps;
           if (!(std::fabs(f.vr_mps - vr) < tol)) continue;
           // A moving track takes only clusters whose own Doppler says they move: at broadside,
           // where v . u_r ~ 0, the test above cannot tell a post from a piece of the object.
-          if (!st && !(std::fabs(f.vr_mps - static_radial_velocity(ego, f.px_m, f.py_m)) >=
-                       params_.moving_merge_min_doppler_mps))
-            continue;
+          if (!st && looks_static) continue;
         }
         const float dx = f.px_m - p.px_m, dy = f.py_m - p.py_m;
         const float d2 = dx * dx + dy * dy;
@@ -864,12 +869,12 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
             const float at_a = (dvx * xa(kPx) + dvy * xa(kPy)) / ra;
             // ... and both show Doppler of their own (a static rail's jittery pieces do not).
             const float dmin = params_.moving_merge_min_doppler_mps;
-            const auto doppler = [ego](const TrackState& x, float r) {
-              const float vr = (x(kVx) * x(kPx) + x(kVy) * x(kPy)) / r;
-              return std::fabs(vr - static_radial_velocity(ego, x(kPx), x(kPy)));
+            const auto doppler = [ego](const TrackState& x) {
+              return std::fabs(radial_velocity(x(kVx), x(kVy), x(kPx), x(kPy)) -
+                               static_radial_velocity(ego, x(kPx), x(kPy)));
             };
-            if (std::fabs(at_b) < tol && std::fabs(at_a) < tol && doppler(xa, ra) >= dmin &&
-                doppler(xb, rb) >= dmin)
+            if (std::fabs(at_b) < tol && std::fabs(at_a) < tol && doppler(xa) >= dmin &&
+                doppler(xb) >= dmin)
               duplicate_[j] = 1;
           }
         }

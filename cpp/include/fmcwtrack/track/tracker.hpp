@@ -125,6 +125,7 @@ class Tracker {
   std::vector<std::uint8_t> hidden_;       // per track: unmatched inside another track's cluster
   std::vector<ClusterFeatures> adjusted_;  // per cluster: measurement point (box_centre_weight)
   std::vector<std::uint8_t> track_static_, has_fragment_;  // per track
+  std::vector<std::uint8_t> extent_reads_;  // per track: extent-match readings (0, 1 or 2)
   std::vector<std::int32_t> track_order_;
   std::vector<KeyIndex> track_keys_;        // per track: (px, index), sorted
   std::vector<float> sorted_track_px_;      // track px in track_order_
