@@ -1,0 +1,282 @@
+"""Parameter tuning with Optuna on training recordings, reported on held-out ones.
+
+The study (TPE sampler, seeded) lives in ``OUT/study.db`` (SQLite), so an interrupted ``tune``
+resumes where it stopped. Its first trial is the base parameters (the defaults, or
+``--params``/``--preset``), so the best trial is never worse than the base on the training
+recordings. A trial's value is the mean of the objective metric (IDF1 or MOTA) over every
+training recording; a recording that fails counts 0. Each trial's runs go through the same Dask
+units and part files as ``batch``, so a repeated configuration is not run twice. The test
+recordings are run only after the search, with the base and the best parameters.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+
+from ..errors import FmcwtrackError
+from ..io.atomic import atomic_write
+from . import engine
+from .space import Space, to_toml, with_overrides
+
+OBJECTIVES = ("idf1", "mota")
+
+
+def _mean(vals):
+    vals = [v for v in vals if v is not None]
+    return sum(vals) / len(vals) if vals else None
+
+
+def _value(rows, objective):
+    return sum((r.get(objective) or 0.0) if r.get("error") is None else 0.0 for r in rows) / len(
+        rows
+    )
+
+
+def _enqueue_base(study, space: Space, base: dict) -> None:
+    start = {}
+    for name, v in space.current(base).items():
+        d = next(x for x in space.dims if x.name == name)
+        ok = v in d.values if d.values is not None else (d.low <= v <= d.high)
+        if ok:
+            start[name] = v
+    study.enqueue_trial(start, user_attrs={"base": True}, skip_if_exists=True)
+
+
+def run_tune(
+    client,
+    space: Space,
+    base: dict,
+    train: list,
+    test: list,
+    out: str,
+    trials: int,
+    objective: str = "idf1",
+    seed: int = 0,
+    gate: float = 2.0,
+    progress: bool = True,
+) -> dict:
+    """Runs (or resumes) the study; returns a summary dict (also written to OUT)."""
+    try:
+        import optuna
+    except ImportError:  # pragma: no cover - an extra
+        raise FmcwtrackError("tune needs optuna: pip install 'fmcwtrack[scale]'") from None
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    storage = f"sqlite:///{os.path.abspath(os.path.join(out, 'study.db'))}"
+    study = optuna.create_study(
+        study_name="fmcwtrack-tune",
+        storage=storage,
+        direction="maximize",
+        sampler=optuna.samplers.TPESampler(seed=seed),
+        load_if_exists=True,
+    )
+    if not study.trials:
+        _enqueue_base(study, space, base)
+    parts = os.path.join(out, "parts")
+    complete = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    remaining = max(0, trials - len(complete))
+    if complete:
+        print(f"resuming the study in {out}: {len(complete)} of {trials} trials done")
+
+    def objective_fn(trial):
+        point = space.suggest(trial)
+        table = with_overrides(base, point)
+        units = engine.make_units(train, [(f"trial{trial.number}", table, point)], gate)
+        rows, _ = engine.run_units(client, units, parts, progress=False)
+        trial.set_user_attr("per_recording", {r["recording"]: r.get(objective) for r in rows})
+        trial.set_user_attr("failed", sum(1 for r in rows if r.get("error")))
+        return _value(rows, objective)
+
+    from tqdm import tqdm
+
+    bar = tqdm(
+        total=remaining,
+        desc="trials",
+        unit="trial",
+        file=sys.stderr,
+        disable=not (progress and sys.stderr.isatty()),
+    )
+
+    def tick(study_, trial_):
+        bar.update(1)
+        if study_.best_value is not None:
+            bar.set_postfix_str(f"best {objective.upper()} {study_.best_value:.4f}")
+
+    try:
+        if remaining:
+            study.optimize(objective_fn, n_trials=remaining, callbacks=[tick], catch=())
+    finally:
+        bar.close()
+    return finish(client, study, space, base, train, test, out, objective, gate, progress)
+
+
+def finish(client, study, space, base, train, test, out, objective, gate, progress) -> dict:
+    best = study.best_trial
+    best_table = with_overrides(base, best.params)
+    with atomic_write(os.path.join(out, "best.toml")) as f:
+        f.write(
+            to_toml(
+                best_table,
+                f"fmcwtrack tune: best of {len(study.trials)} trials, trial {best.number}, "
+                f"train {objective.upper()} {best.value:.4f}\nuse with: fmcwtrack track --params best.toml",
+            )
+        )
+    configs = [("base", base, {}), ("best", best_table, dict(best.params))]
+    units = engine.make_units(train + test, configs, gate)
+    rows, _ = engine.run_units(
+        client, units, os.path.join(out, "parts"), progress=progress, desc="train+test"
+    )
+    train_names = {r.name for r in train}
+    for r in rows:
+        r["split"] = "train" if r["recording"] in train_names else "test"
+    engine.write_table(rows, os.path.join(out, "tune"))
+    trial_rows = [
+        {
+            "trial": t.number,
+            "state": t.state.name,
+            "value": t.value,
+            **{f"param.{k}": v for k, v in t.params.items()},
+        }
+        for t in study.trials
+    ]
+    engine.write_table_rows(trial_rows, os.path.join(out, "trials"))
+    summary = _summary(rows, objective, best, study)
+    _plots(study, out, objective, summary)
+    _report(out, summary, space, base, best_table, train, test)
+    return summary
+
+
+def _summary(rows, objective, best, study) -> dict:
+    out = {
+        "objective": objective,
+        "trials": len(study.trials),
+        "best_trial": best.number,
+        "best_params": dict(best.params),
+        "by_split": {},
+    }
+    for split in ("train", "test"):
+        per = {}
+        for r in rows:
+            if r["split"] != split:
+                continue
+            per.setdefault(r["recording"], {})[r["config"]] = r
+        out["by_split"][split] = per
+        for cfg in ("base", "best"):
+            for key in OBJECTIVES:
+                out[f"{split}_{cfg}_{key}"] = _mean(
+                    [v[cfg].get(key) for v in per.values() if cfg in v]
+                )
+    base_trial = next((t for t in study.trials if t.user_attrs.get("base")), None)
+    out["base_train_value"] = base_trial.value if base_trial is not None else None
+    return out
+
+
+def _plots(study, out, objective, summary) -> None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:  # pragma: no cover - plot extra
+        return
+    done = [t for t in study.trials if t.value is not None]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    xs = [t.number for t in done]
+    ys = [t.value for t in done]
+    best_so_far = [max(ys[: i + 1]) for i in range(len(ys))]
+    ax.plot(xs, ys, "o", ms=3, alpha=0.6, label="trial")
+    ax.plot(xs, best_so_far, "-", lw=2, label="best so far")
+    if summary.get("base_train_value") is not None:
+        ax.axhline(summary["base_train_value"], color="grey", ls="--", label="base parameters")
+    ax.set_xlabel("trial")
+    ax.set_ylabel(f"mean {objective.upper()} over training recordings")
+    ax.set_title("fmcwtrack tune: optimisation history")
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    with atomic_write(os.path.join(out, "history.png"), "wb") as f:
+        fig.savefig(f, format="png", dpi=110)
+    plt.close(fig)
+    try:
+        import optuna
+
+        imp = optuna.importance.get_param_importances(study)
+    except Exception:  # noqa: BLE001 - too few trials or one parameter: no importance plot
+        imp = {}
+    summary["importance"] = dict(imp)
+    if imp:
+        fig, ax = plt.subplots(figsize=(7, max(2.5, 1.2 + 0.4 * len(imp))))
+        names = list(imp)[::-1]
+        vals = [imp[n] for n in names]
+        ax.barh(names, vals)
+        for y, v in enumerate(vals):
+            ax.text(v, y, f" {v:.2f}", va="center")
+        ax.set_xlabel("importance (fANOVA)")
+        ax.set_title("fmcwtrack tune: parameter importance")
+        fig.tight_layout()
+        with atomic_write(os.path.join(out, "importance.png"), "wb") as f:
+            fig.savefig(f, format="png", dpi=110)
+        plt.close(fig)
+
+
+def _f(v):
+    return "–" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.3f}"
+
+
+def _report(out, s, space, base, best_table, train, test) -> None:
+    obj = s["objective"].upper()
+    lines = [
+        "# fmcwtrack tune",
+        "",
+        f"Objective: mean {obj} over the training recordings; {s['trials']} trials (TPE); "
+        f"best: trial {s['best_trial']}.",
+        f"Training recordings ({len(train)}): {', '.join(r.name for r in train)}.",
+        f"Test recordings ({len(test)}, never seen by the tuner): {', '.join(r.name for r in test) or 'none'}.",
+        "",
+        "| parameter | base | best |",
+        "|---|---|---|",
+    ]
+    cur = space.current(base)
+    for d in space.dims:
+        lines.append(
+            f"| `{d.name}` | {cur[d.name]} | {s['best_params'].get(d.name, cur[d.name])} |"
+        )
+    lines += [
+        "",
+        "| split | base IDF1 | best IDF1 | base MOTA | best MOTA |",
+        "|---|---|---|---|---|",
+    ]
+    for split in ("train", "test"):
+        lines.append(
+            f"| {split} | {_f(s[f'{split}_base_idf1'])} | {_f(s[f'{split}_best_idf1'])} | "
+            f"{_f(s[f'{split}_base_mota'])} | {_f(s[f'{split}_best_mota'])} |"
+        )
+    for split in ("train", "test"):
+        per = s["by_split"][split]
+        if not per:
+            continue
+        lines += [
+            "",
+            f"## {split} recordings",
+            "",
+            "| recording | base IDF1 | best IDF1 | base MOTA | best MOTA |",
+            "|---|---|---|---|---|",
+        ]
+        for name, v in per.items():
+            b, t = v.get("base", {}), v.get("best", {})
+            lines.append(
+                f"| {name} | {_f(b.get('idf1'))} | {_f(t.get('idf1'))} | "
+                f"{_f(b.get('mota'))} | {_f(t.get('mota'))} |"
+            )
+    if s.get("importance"):
+        lines += ["", "## Parameter importance (fANOVA)", ""]
+        lines += [f"- `{k}`: {v:.3f}" for k, v in s["importance"].items()]
+    lines += ["", "![history](history.png)", ""]
+    if s.get("importance"):
+        lines += ["![importance](importance.png)", ""]
+    lines += [
+        "Parameters: `best.toml` (use with `--params`). Rows: `tune.parquet`, `trials.parquet`.",
+        "",
+    ]
+    with atomic_write(os.path.join(out, "report.md")) as f:
+        f.write("\n".join(lines))
