@@ -344,3 +344,20 @@ def test_parts_written_atomically_are_reused_only_for_the_same_params(recordings
         == recs[0].name
     )
     assert np.isfinite(rows[0]["idf1"])
+
+
+def test_report_batch_lists_every_recording_with_a_plot(recordings, serial, tmp_path):
+    rows = serial[0]
+    pq_path, _ = engine.write_table(rows, str(tmp_path / "results"))
+    assert _cli("report", "--batch", pq_path, "-o", str(tmp_path / "rep")) == 0
+    text = (tmp_path / "rep" / "report.md").read_text()
+    for r in rows:
+        assert f"| {r['recording']} | default |" in text
+    assert (
+        "## Summary by configuration" in text
+        and (tmp_path / "rep" / "batch.png").stat().st_size > 0
+    )
+    assert (
+        _cli("report", "--batch", str(tmp_path / "missing.parquet"), "-o", str(tmp_path / "r2"))
+        == 2
+    )

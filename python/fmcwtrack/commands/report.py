@@ -26,6 +26,12 @@ ABLATION_SCENES = ("crossing", "default", "B-pedestrian-tangential", "dense")
 def add_arguments(p):
     p.add_argument("-o", "--out", default="report", help="output folder (default: report)")
     p.add_argument(
+        "--batch",
+        metavar="RESULTS",
+        help="instead of the experiments: a report across the recordings of a batch, sweep or "
+        "tune results table (.parquet or .csv)",
+    )
+    p.add_argument(
         "--quick",
         action="store_true",
         help="one seed per scene and 40 frames (a smoke run, minutes -> seconds)",
@@ -133,6 +139,11 @@ def _per_object_table(a_runs) -> str:
 
 
 def run(args) -> int:
+    if args.batch:
+        from ..scale.report import write_batch_report
+
+        print(f"wrote {write_batch_report(args.batch, args.out)}")
+        return 0
     import numpy as np
     from tqdm import tqdm
 
