@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import math
 import pkgutil
 import sys
 
@@ -19,6 +20,49 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # argparse's usage errors: one line, exit 2
         sys.stderr.write(f"fmcwtrack: error: {message}\n")
         raise SystemExit(2)
+
+
+#: Largest magnitude of an integer option: exact in a float64 and far from int64 overflow.
+INT_LIMIT = 2**53
+#: Largest magnitude of a float option: no option is meaningful beyond it (metres, seconds,
+#: hertz), and squares and products of it stay finite.
+FLOAT_LIMIT = 1e15
+
+
+def finite_float(text: str) -> float:
+    """argparse type of every float option: a finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    if abs(value) > FLOAT_LIMIT:
+        raise argparse.ArgumentTypeError(f"out of range (|value| <= 1e15), got {text!r}")
+    return value
+
+
+def bounded_int(text: str) -> int:
+    """argparse type of every integer option: an integer of magnitude <= 2**53."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text[:40]!r}") from None
+    if abs(value) > INT_LIMIT:
+        raise argparse.ArgumentTypeError(f"out of range (|value| <= 2**53), got {text[:40]}")
+    return value
+
+
+def _check_numbers(parser: argparse.ArgumentParser) -> None:
+    """Every int / float option of ``parser`` and its sub-parsers gets the checked type."""
+    for action in parser._actions:
+        if action.type is float:
+            action.type = finite_float
+        elif action.type is int:
+            action.type = bounded_int
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                _check_numbers(sub)
 
 
 def _load_commands():
@@ -45,7 +89,14 @@ def build_parser() -> argparse.ArgumentParser:
             mod.NAME, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP)
         )
         mod.add_arguments(p)
-        p.set_defaults(_run=mod.run)
+        _check_numbers(p)
+        p.set_defaults(
+            _run=mod.run,
+            _validate=getattr(mod, "validate", None),
+            _outputs=getattr(mod, "OUTPUTS", ("output",)),
+            _output_dirs=getattr(mod, "OUTPUT_DIRS", ()),
+            _output_names=getattr(mod, "OUTPUT_NAMES", ()),
+        )
     return parser
 
 
@@ -55,8 +106,13 @@ def main(argv: list[str] | None = None) -> int:
     if getattr(args, "_run", None) is None:
         parser.print_help()
         return 2
+    from .commands._paths import checked_paths
+
     try:
-        return int(args._run(args) or 0)
+        if args._validate is not None:
+            args._validate(args)
+        with checked_paths(args, args._outputs, args._output_dirs, args._output_names):
+            return int(args._run(args) or 0)
     except USER_ERRORS as e:
         msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
         if isinstance(e, OSError) and e.filename and str(e.filename) not in msg:

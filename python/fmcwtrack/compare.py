@@ -131,6 +131,14 @@ def compare_tracks(
     if len(reference) == 0:
         raise FmcwtrackError("reference has no rows: nothing to compare against")
     ref = ref.copy()
+    if len(ref):
+        lo = int(ref["frame"].min()) - int(reference_lag)
+        hi = int(ref["frame"].max()) - int(reference_lag)
+        if lo < -(2**63) or hi >= 2**63:
+            raise FmcwtrackError(
+                f"reference_lag {reference_lag} shifts the reference's frames beyond the "
+                "64-bit frame numbers"
+            )
     ref["frame"] = ref["frame"] - int(reference_lag)
     if frames is None:
         frames = np.union1d(np.unique(ours["frame"]), np.unique(ref["frame"]))

@@ -9,6 +9,7 @@ name the file, the table and the key.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import tomllib
 from typing import Any
@@ -36,7 +37,58 @@ def load_params_file(path: str | os.PathLike | None) -> dict[str, dict[str, Any]
             raise FmcwtrackError(f"{path}: unknown table [{key}] (known: {', '.join(SECTIONS)})")
         if not isinstance(value, dict):
             raise FmcwtrackError(f"{path}: '{key}' must be a table [{key}]")
+    # Every table is checked, whichever command reads the file: a typo in [detect] is an error
+    # for `track` as well.
+    known = section_keys()
+    for section, table in data.items():
+        for key in table:
+            if key not in known[section]:
+                raise FmcwtrackError(f"{path}: [{section}]: {unknown_key_message(section, key)}")
     return data
+
+
+#: The dataclass that holds each table's keys: (module, class name), imported when needed.
+_SECTION_CLASSES = {
+    "detect": ("fmcwtrack.detect", "DetectParams"),
+    "cluster": ("fmcwtrack.cluster", "ClusterParams"),
+    "track": ("fmcwtrack.track", "TrackParams"),
+    "ego": ("fmcwtrack.ego", "EgoParams"),
+}
+
+
+def section_keys() -> dict[str, frozenset[str]]:
+    """The keys each table of a parameter file accepts."""
+    import importlib
+
+    out = {}
+    for section, (module, name) in _SECTION_CLASSES.items():
+        cls = getattr(importlib.import_module(module), name)
+        out[section] = frozenset(f.name for f in dataclasses.fields(cls))
+    return out
+
+
+def unknown_key_message(section: str | None, key: str, known: dict | None = None) -> str:
+    """One line for an unknown ``key`` in table ``section``: the table it belongs in, a close
+    match, or where the keys are listed."""
+    import difflib
+
+    known = section_keys() if known is None else known
+    owners = [s for s, keys in known.items() if key in keys and s != section]
+    if owners:
+        return f"unknown key '{key}': `{key}` belongs in [{owners[0]}]"
+    pool = known.get(section, frozenset()) if section else frozenset().union(*known.values())
+    close = difflib.get_close_matches(key, sorted(pool), n=1, cutoff=0.6)
+    if close:
+        return f"unknown key '{key}': did you mean '{close[0]}'?"
+    close_any = [
+        (s, m[0])
+        for s, keys in known.items()
+        if s != section and (m := difflib.get_close_matches(key, sorted(keys), n=1, cutoff=0.75))
+    ]
+    if close_any:
+        s, m = close_any[0]
+        return f"unknown key '{key}': did you mean '{m}' in [{s}]?"
+    return f"unknown key '{key}' ({len(pool)} keys are known; docs/parameters.md lists them)"
 
 
 def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "parameters"):
@@ -45,15 +97,23 @@ def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "parameters")
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(mapping) - set(fields))
     if unknown:
-        raise FmcwtrackError(
-            f"{where}: unknown key '{unknown[0]}' (known: {', '.join(sorted(fields))})"
-        )
+        section = next((s for s, (_, n) in _SECTION_CLASSES.items() if n == cls.__name__), None)
+        if section is None:
+            raise FmcwtrackError(
+                f"{where}: unknown key '{unknown[0]}' (known: {', '.join(sorted(fields))})"
+            )
+        raise FmcwtrackError(f"{where}: {unknown_key_message(section, unknown[0])}")
     defaults = cls()
     kwargs = {}
     for key, value in mapping.items():
         default = getattr(defaults, key)
         kwargs[key] = _coerce(value, default, f"{where}: {key}")
-    return cls(**kwargs)
+    try:
+        return cls(**kwargs)
+    except FmcwtrackError as e:
+        if str(e).startswith(str(where)):
+            raise
+        raise FmcwtrackError(f"{where}: {e}") from None
 
 
 def _coerce(value, default, where):
@@ -68,7 +128,13 @@ def _coerce(value, default, where):
     if isinstance(default, float):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise FmcwtrackError(f"{where}: expected a number, got {value!r}")
-        return float(value)
+        try:
+            value = float(value)
+        except OverflowError:
+            raise FmcwtrackError(f"{where}: must be finite, got {value}") from None
+        if not math.isfinite(value) and math.isfinite(default):
+            raise FmcwtrackError(f"{where}: must be finite, got {value}")
+        return value
     if isinstance(default, str):
         if not isinstance(value, str):
             raise FmcwtrackError(f"{where}: expected a string, got {value!r}")
@@ -97,5 +163,9 @@ def to_core(dc, core_type):
     obj = core_type()
     for f in dataclasses.fields(dc):
         if hasattr(obj, f.name):
-            setattr(obj, f.name, getattr(dc, f.name))
+            value = getattr(dc, f.name)
+            try:
+                setattr(obj, f.name, value)
+            except (TypeError, OverflowError):
+                raise FmcwtrackError(f"{f.name}: {value!r} is out of range") from None
     return obj

@@ -115,6 +115,61 @@ TEST(TiCfg, BadConfigsNameLineAndField) {
   }
 }
 
+TEST(TiCfg, ConfigsNoDeviceRunsNameLineAndField) {
+  const std::string channel = "channelCfg 15 3 0\n";
+  const std::string adc = "adcCfg 2 1\n";
+  const std::string adcbuf = "adcbufCfg -1 0 0 1 1\n";
+  const std::string profile = "profileCfg 0 77 7 6 48 0 0 30 1 256 6250 0 0 30\n";
+  const std::string chirps = "chirpCfg 0 0 0 0 0 0 0 1\nchirpCfg 1 1 0 0 0 0 0 2\n";
+  const std::string frame = "frameCfg 0 1 128 0 50 1 0\n";
+  RadarConfig ok;
+  ASSERT_TRUE(parse(channel + adc + adcbuf + profile + chirps + frame, &ok).is_ok());
+  const BadCase cases[] = {
+      {"chirp of a missing profile",
+       channel + adc + adcbuf + profile + "chirpCfg 0 0 0 0 0 0 0 1\nchirpCfg 1 1 2 0 0 0 0 2\n" +
+           frame,
+       "chirpCfg.profileId", 6},
+      // 2 chirps x 128 loops x (7 + 48) us = 14.08 ms > 10 ms.
+      {"frame shorter than its chirps",
+       channel + adc + adcbuf + profile + chirps + "frameCfg 0 1 128 0 10 1 0\n",
+       "frameCfg.framePeriodicity", 7},
+      // 77 GHz + 100 MHz/us x 48 us = 81.8 GHz.
+      {"chirp beyond the 77 GHz band",
+       channel + adc + adcbuf + "profileCfg 0 77 7 6 48 0 0 100 1 256 6250 0 0 30\n" + chirps +
+           frame,
+       "profileCfg.freqSlopeConst", 4},
+      // 61 GHz + 100 MHz/us x 48 us = 65.8 GHz.
+      {"chirp beyond the 60 GHz band",
+       channel + adc + adcbuf + "profileCfg 0 61 7 6 48 0 0 100 1 256 6250 0 0 30\n" + chirps +
+           frame,
+       "profileCfg.freqSlopeConst", 4},
+      {"start outside every band",
+       channel + adc + adcbuf + "profileCfg 0 70 7 6 48 0 0 30 1 256 6250 0 0 30\n" + chirps +
+           frame,
+       "profileCfg.startFreq", 4},
+      {"real ADC output", channel + adc + "adcbufCfg -1 1 0 1 1\n" + profile + chirps + frame,
+       "adcbufCfg.adcOutputFmt", 3},
+      {"interleaved channels", channel + adc + "adcbufCfg -1 0 0 0 1\n" + profile + chirps + frame,
+       "adcbufCfg.ChanInterleave", 3},
+  };
+  for (const BadCase& c : cases) {
+    RadarConfig cfg;
+    const Status s = parse(c.text, &cfg);
+    EXPECT_FALSE(s.is_ok()) << c.name;
+    EXPECT_STREQ(s.field(), c.field) << c.name;
+    EXPECT_EQ(s.line(), c.line) << c.name;
+  }
+  // A 60 GHz device within its band, and a frame period equal to its chirps, are accepted.
+  RadarConfig cfg;
+  EXPECT_TRUE(parse(channel + adc + adcbuf + "profileCfg 0 60 7 6 48 0 0 80 1 256 6250 0 0 30\n" +
+                        chirps + frame,
+                    &cfg)
+                  .is_ok());
+  EXPECT_TRUE(
+      parse(channel + adc + adcbuf + profile + chirps + "frameCfg 0 1 128 0 14.08 1 0\n", &cfg)
+          .is_ok());
+}
+
 TEST(RadarConfig, ValidateNamesTheField) {
   RadarConfig cfg;
   EXPECT_TRUE(cfg.validate().is_ok());

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "ti_cfg_device.hpp"
+
 namespace fmcwtrack {
 
 namespace {
@@ -85,6 +87,7 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
   std::array<ChirpCfg, kMaxChirpCfg> chirps{};
   std::array<int, kMaxChirpCfg> chirp_lines{};
   int num_chirps = 0;
+  ti_cfg_detail::DeviceFacts facts;  // for check_ti_cfg_device, after the syntax
 
   const char* p = text;
   const char* end = text + length;
@@ -130,6 +133,9 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
         return err("adcbufCfg.sampleSwap", "missing or not an integer", line_no);
       if (swap != 0 && swap != 1) return err("adcbufCfg.sampleSwap", "must be 0 or 1", line_no);
       cfg.iq_swap = swap == 1;
+      if (!integer(line, 2, &facts.adcbuf_format)) facts.adcbuf_format = -1;
+      if (!integer(line, 4, &facts.adcbuf_interleave)) facts.adcbuf_interleave = -1;
+      facts.adcbuf_line = line_no;
     } else if (token_is(line, 0, "profileCfg")) {
       double v[15];
       static const char* const kFields[15] = {"",
@@ -166,6 +172,12 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
         return err(kFields[10], "must be an integer in [2, 8192]", line_no);
       cfg.samples_per_chirp = static_cast<int>(v[10]);  // only once in range: no UB on 1e300
       if (v[11] <= 0) return err(kFields[11], "must be positive", line_no);
+      if (facts.num_profiles >= ti_cfg_detail::kMaxProfiles)
+        return err("profileCfg", "too many profileCfg commands (at most 4)", line_no);
+      if (v[1] != std::floor(v[1]) || std::fabs(v[1]) > 2147483647.0)
+        return err(kFields[1], "must be an integer", line_no);
+      facts.profiles[static_cast<std::size_t>(facts.num_profiles++)] = {
+          static_cast<long>(v[1]), v[2], v[3], v[5], v[8], line_no};
       have_profile = true;
       profile_line = line_no;
     } else if (token_is(line, 0, "chirpCfg")) {
@@ -175,12 +187,17 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
         return err("chirpCfg.startIdx", "missing or not an integer", line_no);
       if (!integer(line, 2, &c.end))
         return err("chirpCfg.endIdx", "missing or not an integer", line_no);
+      long profile_id = 0;
+      if (!integer(line, 3, &profile_id))
+        return err("chirpCfg.profileId", "missing or not an integer", line_no);
       if (!integer(line, 8, &c.tx_mask))
         return err("chirpCfg.txEnable", "missing or not an integer", line_no);
       if (c.start < 0 || c.end < c.start || c.end >= 512)
         return err("chirpCfg.endIdx", "need 0 <= startIdx <= endIdx < 512", line_no);
       if (c.tx_mask <= 0 || c.tx_mask > 15 || popcount(c.tx_mask) != 1)
         return err("chirpCfg.txEnable", "must enable exactly one TX (TDM)", line_no);
+      facts.chirps[static_cast<std::size_t>(num_chirps)] = {c.start, c.end, profile_id, line_no};
+      facts.num_chirps = num_chirps + 1;
       chirp_lines[static_cast<std::size_t>(num_chirps)] = line_no;
       chirps[static_cast<std::size_t>(num_chirps++)] = c;
     } else if (token_is(line, 0, "frameCfg")) {
@@ -235,6 +252,13 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
     cfg.tx_order[static_cast<std::size_t>(idx - frame_chirp_start)] = tx;
   }
   (void)channel_line;
+
+  facts.frame_start = frame_chirp_start;
+  facts.frame_end = frame_chirp_end;
+  facts.loops = frame_loops;
+  facts.period_ms = cfg.frame_period_s * 1e3;
+  facts.frame_line = frame_line;
+  FMCWTRACK_RETURN_IF_ERROR(ti_cfg_detail::check_ti_cfg_device(facts));
 
   const Status valid = cfg.validate();
   if (!valid.is_ok())

@@ -17,6 +17,8 @@ DESCRIPTION = (
     "on each side, id switches and fragmentations (docs/real_data.md)."
 )
 ORDER = 65
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ("json",)
 
 
 def add_arguments(p):

@@ -16,6 +16,9 @@ NAME = "demo"
 HELP = "run the whole chain on a built-in simulated scene (no user data needed)"
 DESCRIPTION = __doc__
 ORDER = 0
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ()
+OUTPUT_DIRS = ("out",)
 
 
 def add_arguments(p):
@@ -28,6 +31,16 @@ def add_arguments(p):
         "--seed", type=int, default=None, help="simulation seed (default: the scenario's)"
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG/GIF figures")
+
+
+def validate(args) -> None:
+    """The numeric options, checked before any work (fmcwtrack.cli)."""
+    from ..errors import FmcwtrackError
+
+    if args.frames is not None and not 1 <= args.frames <= 100_000:
+        raise FmcwtrackError(f"--frames must be in [1, 100000], got {args.frames}")
+    if args.seed is not None and args.seed < 0:
+        raise FmcwtrackError(f"--seed must be >= 0, got {args.seed}")
 
 
 def _bar(total, desc):
@@ -56,8 +69,6 @@ def run(args) -> int:
     from ..track import Tracker
     from .info import describe
 
-    if args.frames is not None and not 1 <= args.frames <= 100_000:
-        raise FmcwtrackError(f"--frames must be in [1, 100000], got {args.frames}")
     t_start = time.perf_counter()
     scenario = sim.load_scenario(args.scenario)
     if args.frames is not None:

@@ -15,6 +15,8 @@ DESCRIPTION = (
     "CLEAR-MOT; IDF1 the global identity matching; GOSPA uses c = gate, p = 2, alpha = 2."
 )
 ORDER = 60
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ("json",)
 
 
 def add_arguments(p):

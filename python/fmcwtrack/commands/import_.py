@@ -12,6 +12,10 @@ DESCRIPTION = (
     "detections.csv. The outputs feed `fmcwtrack track` directly."
 )
 ORDER = 40
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ()
+OUTPUT_DIRS = ("output",)
+OUTPUT_NAMES = ("detections.csv", "ti_tracks.csv")
 
 
 def add_arguments(p):

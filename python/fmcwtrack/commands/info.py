@@ -5,6 +5,8 @@ from __future__ import annotations
 NAME = "info"
 HELP = "print the radar parameters of a TI .cfg (or of the built-in default)"
 ORDER = 90
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ()
 
 
 def add_arguments(p):

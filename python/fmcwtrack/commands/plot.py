@@ -12,6 +12,8 @@ DESCRIPTION = (
     "and truth CSVs (one frame or all), optionally an animated GIF."
 )
 ORDER = 60
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ("output", "gif")
 
 
 def add_arguments(p):
@@ -71,7 +73,9 @@ def run(args) -> int:
 
     if args.kind == "rd":
         from ..detect import Detector, DetectParams
+        from ..plot.range_doppler import check_max_range
 
+        check_max_range(args.max_range)
         cube, config = _load_cube(args.capture, args.cfg, args.frame)
         params = DetectParams.from_toml(args.params) if args.params else DetectParams()
         det = Detector(config, params)
@@ -84,6 +88,8 @@ def run(args) -> int:
         return 0
     if not (args.detections or args.tracks or args.truth):
         raise FmcwtrackError("plot bev needs --detections, --tracks or --truth")
+    if args.gif and not args.detections:
+        raise FmcwtrackError("--gif needs --detections")
     d = fcsv.read_detections(args.detections) if args.detections else None
     t = fcsv.read_tracks(args.tracks) if args.tracks else None
     g = fcsv.read_truth(args.truth) if args.truth else None

@@ -19,6 +19,9 @@ NAME = "report"
 HELP = "run experiments A, B, C and the harder scenes (raw ADC) and write a Markdown report"
 DESCRIPTION = __doc__
 ORDER = 50
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ()
+OUTPUT_DIRS = ("out",)
 
 ABLATION_SCENES = ("crossing", "default", "B-pedestrian-tangential", "dense")
 
@@ -132,6 +135,16 @@ def _per_object_table(a_runs) -> str:
     )
 
 
+def validate(args) -> None:
+    """The numeric options, checked before any work (fmcwtrack.cli)."""
+    from ..errors import FmcwtrackError
+
+    if args.seeds is not None and not 1 <= args.seeds <= 50:
+        raise FmcwtrackError(f"--seeds must be in [1, 50], got {args.seeds}")
+    if args.frames is not None and not 1 <= args.frames <= 100_000:
+        raise FmcwtrackError(f"--frames must be in [1, 100000], got {args.frames}")
+
+
 def run(args) -> int:
     import numpy as np
     from tqdm import tqdm
@@ -140,15 +153,11 @@ def run(args) -> int:
     from ..errors import FmcwtrackError
     from ..io.atomic import atomic_write
 
-    if args.seeds is not None and not 1 <= args.seeds <= 50:
-        raise FmcwtrackError(f"--seeds must be in [1, 50], got {args.seeds}")
     out = args.out
     if os.path.exists(out) and not os.path.isdir(out):
         raise FmcwtrackError(f"{out}: exists and is not a folder")
     os.makedirs(out, exist_ok=True)
     t_start = time.perf_counter()
-    if args.frames is not None and not 1 <= args.frames <= 100_000:
-        raise FmcwtrackError(f"--frames must be in [1, 100000], got {args.frames}")
     frames = args.frames if args.frames is not None else (40 if args.quick else None)
 
     jobs = []  # (scenario name, seed)

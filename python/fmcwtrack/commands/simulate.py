@@ -15,6 +15,17 @@ DESCRIPTION = (
     "A group writes one sub-folder per member."
 )
 ORDER = 40
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ()
+OUTPUT_DIRS = ("out",)
+OUTPUT_NAMES = (
+    "detections.csv",
+    "capture.bin",
+    "radar.cfg",
+    "truth.csv",
+    "ego.csv",
+    "scenario.toml",
+)
 #: The point level is vectorised over frames: a bound keeps a typo from exhausting memory.
 MAX_FRAMES = 1_000_000
 
@@ -39,6 +50,16 @@ def add_arguments(p):
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
 
 
+def validate(args) -> None:
+    """The numeric options, checked before any work (fmcwtrack.cli)."""
+    from ..errors import FmcwtrackError
+
+    if args.frames is not None and not 1 <= args.frames <= MAX_FRAMES:
+        raise FmcwtrackError(f"--frames must be between 1 and {MAX_FRAMES}, got {args.frames}")
+    if args.seed is not None and args.seed < 0:
+        raise FmcwtrackError(f"--seed must be >= 0, got {args.seed}")
+
+
 def _progress(total, desc):
     from tqdm import tqdm
 
@@ -60,8 +81,6 @@ def run(args) -> int:
     from ..errors import FmcwtrackError
     from ..sim.output import write_run
 
-    if args.frames is not None and not 1 <= args.frames <= MAX_FRAMES:
-        raise FmcwtrackError(f"--frames must be between 1 and {MAX_FRAMES}, got {args.frames}")
     name = args.scenario
     is_file = name.endswith(".toml") or os.path.sep in name or os.path.isfile(name)
     members = [name] if is_file else sim.expand(name)

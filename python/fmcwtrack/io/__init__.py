@@ -11,6 +11,10 @@ def open_capture(path: str | os.PathLike, config, iq_swap: bool | None = None):
     """Opens a raw capture by its extension: ``.bin`` (DCA1000 file) or ``.pcap`` (DCA1000 UDP
     packets). Returns an object with ``len()`` and iteration over complex64 cubes
     ``(chirp, rx, sample)``."""
+    if os.path.isdir(path):
+        from ..errors import FmcwtrackError
+
+        raise FmcwtrackError(f"{os.fspath(path)}: is a directory, expected a capture file")
     if os.fspath(path).lower().endswith((".pcap", ".pcapng")):
         from .pcap import read_pcap_capture
 

@@ -46,7 +46,8 @@ def _read(path, columns, kind, dtype, skip_bad_rows=False):
     try:
         # Undecodable bytes become lone surrogates: the row and column holding them are then
         # reported (a number does not parse, a text field is rejected) instead of "line 1".
-        f = open(path, newline="", encoding="utf-8", errors="surrogateescape")
+        # utf-8-sig: a byte-order mark (Excel's "CSV UTF-8") is skipped.
+        f = open(path, newline="", encoding="utf-8-sig", errors="surrogateescape")
     except OSError as e:
         raise FmcwtrackError(f"{path}: cannot open: {e.strerror or e}") from None
     with f:
@@ -58,10 +59,17 @@ def _read(path, columns, kind, dtype, skip_bad_rows=False):
         except (csv.Error, UnicodeDecodeError) as e:
             raise FmcwtrackError(f"{path}: line 1: not a CSV file ({e})") from None
         header = [h.strip() for h in header]
-        index = {name: i for i, name in enumerate(header)}
+        index = {}
+        for i, name in enumerate(header):  # column names match case-insensitively
+            index.setdefault(name.lower(), i)
         optional = _OPTIONAL.get(kind, set())
         missing = [c for c in columns if c not in index and c not in optional]
         if missing:
+            if len(header) == 1 and header[0].count(";") >= 1:
+                raise FmcwtrackError(
+                    f"{path}: line 1: the file looks semicolon-separated; fmcwtrack reads "
+                    f"comma-separated CSV (header: {_printable(header)[:80]})"
+                )
             raise FmcwtrackError(
                 f"{path}: missing column '{missing[0]}' (header has: {_printable(header)})"
             )
@@ -123,6 +131,13 @@ def _parse(text, dt, path, line, column):
                 f"{', '.join(schema.TRACK_STATUSES)}"
             )
         return text
+    if dt.kind == "i":
+        try:
+            v = int(text)  # exact, beyond 2**53 as well
+        except ValueError:
+            v = None
+        if v is not None:
+            return _in_int64(v, text, path, line, column)
     try:
         v = float(text)
     except ValueError:
@@ -136,7 +151,24 @@ def _parse(text, dt, path, line, column):
             raise FmcwtrackError(
                 f"{path}: line {line}: column '{column}': not an integer: {text!r}"
             )
-        return int(v)
+        return _in_int64(int(v), text, path, line, column)
+    if abs(v) > _FLOAT32_MAX:
+        raise FmcwtrackError(
+            f"{path}: line {line}: column '{column}': non-finite value in float32 {text!r} "
+            f"(the pipeline computes in float32: |value| must be <= 3.4e38)"
+        )
+    return v
+
+
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+_INT64 = (-(2**63), 2**63 - 1)
+
+
+def _in_int64(v, text, path, line, column):
+    if not _INT64[0] <= v <= _INT64[1]:
+        raise FmcwtrackError(
+            f"{path}: line {line}: column '{column}': {text!r} is out of range for a 64-bit integer"
+        )
     return v
 
 
@@ -206,6 +238,17 @@ def _check_frames(out, path):
         raise FmcwtrackError(f"{path}: row {i + 1}: column 'frame': frames must not decrease")
     if out.size and (out["frame"] < 0).any():
         raise FmcwtrackError(f"{path}: column 'frame': negative frame number")
+    if out.size > 1:
+        same = out["frame"][1:] == out["frame"][:-1]
+        t = out["time"]
+        tol = 1e-9 * np.maximum(1.0, np.abs(t[:-1]))
+        bad = np.flatnonzero(same & (np.abs(t[1:] - t[:-1]) > tol))
+        if bad.size:
+            i = int(bad[0]) + 1
+            raise FmcwtrackError(
+                f"{path}: row {i + 1}: column 'time': {t[i]:.9g} conflicts with {t[i - 1]:.9g} "
+                f"of the rows before it in frame {int(out['frame'][i])} (one time per frame)"
+            )
 
 
 def _write(path, arr, columns):

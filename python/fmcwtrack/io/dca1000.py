@@ -14,6 +14,7 @@ import numpy as np
 from .. import _core
 from ..errors import FmcwtrackError
 from .atomic import atomic_write
+from .sniff import check_raw_capture
 
 
 class Dca1000Reader:
@@ -21,14 +22,22 @@ class Dca1000Reader:
 
     The file is memory-mapped, never loaded whole. ``tail_bytes`` counts the bytes after the last
     whole frame (a truncated capture); they are not read. A capture shorter than one frame is an
-    error. ``iq_swap`` overrides the config's adcbufCfg sample-swap setting when not None.
+    error, and so is a folder or a file that is clearly something else (a numpy array, a pcap, a
+    text file: ``fmcwtrack.io.sniff``; ``allow_numpy`` lets a ``.npy`` through). ``iq_swap`` overrides the config's adcbufCfg sample-swap setting when not None.
     """
 
-    def __init__(self, path: str | os.PathLike, config, iq_swap: bool | None = None):
+    def __init__(
+        self,
+        path: str | os.PathLike,
+        config,
+        iq_swap: bool | None = None,
+        allow_numpy: bool = False,
+    ):
         self.path = os.fspath(path)
         self.config = config
         self.iq_swap = bool(config.iq_swap if iq_swap is None else iq_swap)
         config.validate()
+        check_raw_capture(self.path, allow_numpy=allow_numpy)
         if config.samples_per_chirp % 2:
             raise FmcwtrackError(f"{self.path}: samples_per_chirp must be even for DCA1000 data")
         try:

@@ -21,7 +21,8 @@ def metric_bars(
     width = 0.8 / max(1, len(metrics))
     fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(cases) + 2), 4))
     for i, m in enumerate(metrics):
-        vals = [results[c].get(m, np.nan) for c in cases]
+        # None: a metric without a value (e.g. BBOR with no confirmed track): no bar.
+        vals = [np.nan if (v := results[c].get(m)) is None else v for c in cases]
         ax.bar(x + (i - (len(metrics) - 1) / 2) * width, vals, width, label=m)
     ax.set_xticks(x, cases, rotation=30, ha="right", fontsize=8)
     ax.set_ylim(0, 1.05)

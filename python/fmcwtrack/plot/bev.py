@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import tempfile
 
 import numpy as np
 
@@ -166,15 +168,16 @@ def animate_bev(
 
     anim = FuncAnimation(fig, draw, frames=len(frames))
     path = os.fspath(path)
-    tmp = os.path.join(
-        os.path.dirname(os.path.abspath(path)), f".{os.path.basename(path)}.part.gif"
-    )
+    # Pillow writes to a named file: render in the system temp folder, then copy atomically,
+    # so that an error names ``path`` and nothing is left beside it.
+    fd, tmp = tempfile.mkstemp(prefix="fmcwtrack-", suffix=".gif")
+    os.close(fd)
     try:
         anim.save(tmp, writer=PillowWriter(fps=fps), dpi=70)
         with open(tmp, "rb") as src, atomic_write(path, "wb") as dst:
             dst.write(src.read())
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
     return path

@@ -9,6 +9,25 @@ import numpy as np
 from ._mpl import pyplot, save
 
 
+def check_max_range(max_range_m) -> None:
+    """``max_range_m`` is None or a finite number > 0 (FmcwtrackError naming --max-range)."""
+    import math
+
+    from ..errors import FmcwtrackError
+
+    if max_range_m is not None and not (math.isfinite(max_range_m) and max_range_m > 0):
+        raise FmcwtrackError(f"--max-range must be a finite number > 0 m, got {max_range_m:g}")
+
+
+def _shown(shown: int, total: int) -> str:
+    """The legend's count: all detections, or how many of them the cropped map shows."""
+    return (
+        f"{total}"
+        if shown == total
+        else f"{shown} of {total} shown, {total - shown} beyond the range"
+    )
+
+
 def range_doppler_png(
     path: str | os.PathLike,
     rd_db: np.ndarray,
@@ -20,6 +39,7 @@ def range_doppler_png(
     """``rd_db``: (range bins, Doppler bins) power in dB, Doppler bin 0 = zero velocity at
     index 0 (unshifted) or centred (shifted): pass it as the detector returns it; the axis is
     labelled from the config. Detections (fields ``range``, ``velocity``) are circled."""
+    check_max_range(max_range_m)
     plt = pyplot()
     rd = np.asarray(rd_db, dtype=np.float64)
     n_range, n_doppler = rd.shape
@@ -48,7 +68,7 @@ def range_doppler_png(
             facecolors="none",
             edgecolors="cyan",
             linewidths=1.0,
-            label=f"detections ({len(d)})",
+            label=f"detections ({_shown(len(d), len(detections))})",
         )
         ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel("radial velocity [m/s] (+ receding)")
