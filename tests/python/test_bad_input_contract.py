@@ -50,7 +50,7 @@ CASES = [
     Case("detect", "truncated", ("detect", "{d}/trunc.bin", "-o", f"{OUT}/d.csv"), (), code=0,
          stderr_has="bytes after the last whole frame"),
     Case("detect", "not a capture", ("detect", "{d}/det.csv", "-o", f"{OUT}/d.csv"),
-         ("det.csv", "shorter than one frame")),
+         ("det.csv", "a text file, not a DCA1000 raw capture")),
     Case("detect", "wrong cube shape", ("detect", "{d}/capture.bin", "--cfg", "{d}/big.cfg",
          "-o", f"{OUT}/d.csv"), ("capture.bin", "shorter than one frame")),
     Case("detect", "bad config", ("detect", "{d}/capture.bin", "--cfg", "{d}/bad.cfg", "-o",
@@ -79,7 +79,7 @@ CASES = [
     Case("cluster", "NaN", ("cluster", "{d}/nan.csv", "-o", f"{OUT}/c.csv"),
          ("nan.csv", "line 4", "column 'y'", "non-finite")),
     Case("cluster", "bad parameters", ("cluster", "{d}/det.csv", "--params", "{d}/badp.toml",
-         "-o", f"{OUT}/c.csv"), ("badp.toml", "[cluster]", "bogus")),
+         "-o", f"{OUT}/c.csv"), ("badp.toml", "[detect]", "bogus")),
     Case("cluster", "unwritable output", ("cluster", "{d}/det.csv", "-o",
          f"{UNWRITABLE_DIR}/c.csv"), ("/sys/c.csv",)),
     Case("cluster", "disk full", ("cluster", "{d}/det.csv", "-o", "/dev/full"),
@@ -260,7 +260,7 @@ def _scratch(d: pathlib.Path) -> None:
     tracks = (d / "tracks.csv").read_text()
     (d / "tracks_trunc.csv").write_text(tracks[: len(tracks) // 2].rsplit(",", 3)[0])
     (d / "bad.cfg").write_text("channelCfg 15 3 0\nadcCfg 2 -1\n")
-    big = sim.radar_to_ti_cfg(cfg).replace("frameCfg 0 1 128", "frameCfg 0 1 512")
+    big = sim.radar_to_ti_cfg(cfg).replace("frameCfg 0 1 128 0 50", "frameCfg 0 1 512 0 100")
     (d / "big.cfg").write_text(big)
     (d / "badp.toml").write_text("[detect]\nbogus = 1\n[cluster]\nbogus = 1\n")
     (d / "badweights.toml").write_text("[track]\nw_distance = 0.9\n")

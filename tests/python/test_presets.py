@@ -120,7 +120,7 @@ def test_track_cli_preset_equals_python_and_params_override(tmp_path, capsys):
     assert cli.main(["track", str(det), "--preset", "indoor-people", "--params", str(bad), "-o",
                      str(tmp_path / "b.csv")]) == 2  # fmt: skip
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "preset indoor-people + " in err[0] and "bogus" in err[0]
+    assert len(err) == 1 and str(bad) in err[0] and "bogus" in err[0]
     assert not (tmp_path / "b.csv").exists()
 
 

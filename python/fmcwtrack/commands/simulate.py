@@ -78,7 +78,6 @@ def _progress(total, desc):
 
 def run(args) -> int:
     from .. import sim
-    from ..errors import FmcwtrackError
     from ..sim.output import write_run
 
     name = args.scenario

@@ -18,7 +18,6 @@ import os
 import stat
 import tempfile
 
-
 _PROTECTED: list[tuple[str, os.stat_result]] = []
 
 
