@@ -101,6 +101,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # anywhere, building the parser included
+        sys.stderr.write("fmcwtrack: interrupted\n")
+        return 130
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "_run", None) is None:
@@ -119,9 +127,6 @@ def main(argv: list[str] | None = None) -> int:
             msg = f"{e.filename}: {msg}"
         sys.stderr.write(f"fmcwtrack: error: {msg}\n")
         return 2
-    except KeyboardInterrupt:
-        sys.stderr.write("fmcwtrack: interrupted\n")
-        return 130
 
 
 if __name__ == "__main__":
