@@ -1,6 +1,6 @@
-"""Regenerates the README's parameter table from the parameter dataclasses (whose defaults come
-from the C++ structs) and the meanings in docs/<area>.md. `--check` exits 1 when the README is
-out of date (a test runs it).
+"""Regenerates the parameter table of docs/parameters.md from the parameter dataclasses (whose
+defaults come from the C++ structs) and the meanings in docs/<area>.md. `--check` exits 1 when
+docs/parameters.md is out of date (a test runs it).
 
     python3 tools/gen_readme_params.py [--check]
 """
@@ -79,10 +79,10 @@ def table() -> str:
 
 
 def main() -> int:
-    readme = REPO / "README.md"
-    body = readme.read_text()
+    target = REPO / "docs" / "parameters.md"
+    body = target.read_text()
     if START not in body or END not in body:
-        print("README.md has no parameter markers", file=sys.stderr)
+        print("docs/parameters.md has no parameter markers", file=sys.stderr)
         return 1
     new = (
         body[: body.index(START)]
@@ -91,10 +91,13 @@ def main() -> int:
     )
     if "--check" in sys.argv:
         if new != body:
-            print("README parameter table is out of date: run python3 tools/gen_readme_params.py")
+            print(
+                "docs/parameters.md is out of date: run python3 tools/gen_readme_params.py",
+                file=sys.stderr,
+            )
             return 1
         return 0
-    readme.write_text(new)
+    target.write_text(new)
     return 0
 
 

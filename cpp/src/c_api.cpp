@@ -1,7 +1,7 @@
 // The C API (c_api.h) over RadarPipeline. Every entry point is noexcept: a C++ exception can
 // only come from allocation in fmcw_create/fmcw_configure, and is turned into
 // FMCW_OUT_OF_MEMORY there when exceptions are enabled (with -fno-exceptions an allocation
-// failure ends in the integrator's std::__throw_bad_alloc / abort, as everywhere in the core).
+// failure ends in the application's std::__throw_bad_alloc / abort, as everywhere in the core).
 #include "fmcwtrack/c_api.h"
 
 #include <cstddef>

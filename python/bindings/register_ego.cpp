@@ -376,7 +376,7 @@ flags and the filter frame for a moving radar), as one flat struct. Defaults are
         if (time.ndim() != 1 || vx.size() != n || vy.size() != n || yaw_rate.size() != n)
           raise_status(Status::invalid("time, vx, vy, yaw_rate", "must be 1-D of one length"));
         py::array_t<double> px(n), py_(n), yaw(n);
-        PoseIntegrator integ;
+        DeadReckoner integ;
         for (py::ssize_t k = 0; k < n; ++k) {
           EgoMotion ego;
           ego.vx_mps = static_cast<float>(vx.data()[k]);

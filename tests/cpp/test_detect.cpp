@@ -28,7 +28,7 @@ struct Target {
   double range_m, velocity_mps, azimuth_deg, amplitude;
 };
 
-// The reference signal model (issue 3), in double, with seeded complex Gaussian noise.
+// The reference signal model (docs/sim.md), in double, with seeded complex Gaussian noise.
 std::vector<cfloat> synthesize(const RadarConfig& cfg, const std::vector<Target>& targets,
                                double noise_std, unsigned seed) {
   const int N = cfg.samples_per_chirp, M = cfg.chirps_per_frame(), R = cfg.num_rx;

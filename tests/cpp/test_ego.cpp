@@ -479,7 +479,7 @@ TEST(Pose, ConstantTwistMatchesNumericalIntegration) {
 
 TEST(Pose, FullCircleReturnsToTheStart) {
   // Speed 5 m/s, yaw rate 0.5 rad/s: a circle of radius 10 m, to the left (counter-clockwise).
-  PoseIntegrator integ;
+  DeadReckoner integ;
   const EgoMotion ego{0.0f, 5.0f, 0.5f};
   const double period = 2.0 * kPi / 0.5;
   Pose2 p;
@@ -496,7 +496,7 @@ TEST(Pose, FullCircleReturnsToTheStart) {
 }
 
 TEST(Pose, MeanTwistAndDroppedFrames) {
-  PoseIntegrator integ;
+  DeadReckoner integ;
   Pose2 p;
   ASSERT_TRUE(integ.step(10.0, {0.0f, 2.0f, 0.0f}, &p).is_ok());
   EXPECT_EQ(p.x_m, 0.0);
@@ -545,7 +545,7 @@ TEST(Pose, TransformsAreInverseAndStaticPointsHaveZeroWorldVelocity) {
 // A static point seen from a driving, turning radar: mapped to the world with the integrated
 // pose, it stays where it is.
 TEST(Pose, StaticPointStaysPutInTheWorld) {
-  PoseIntegrator integ;
+  DeadReckoner integ;
   const float px = 4.0f, py = 30.0f;  // world position of a post
   Pose2 p;
   for (int k = 0; k < 200; ++k) {

@@ -1,4 +1,4 @@
-"""The bad-input contract (issue 9, docs/reliability.md): every class of bad input, for every CLI
+"""The bad-input contract (docs/reliability.md): every class of bad input, for every CLI
 command, run as a real subprocess. A user error exits 2 with exactly one stderr line
 ``fmcwtrack: error: ...`` naming the file (and line/column/field where there is one), never a
 traceback, and leaves no output file and no temp file behind.

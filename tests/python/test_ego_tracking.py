@@ -36,7 +36,7 @@ def scenario_c():
 
 
 def check_scene(m, moving_min):
-    """The issue's numbers (issue 6) on one seed of scenario C, as far as they are reached."""
+    """The goals of docs/ego.md on one seed of scenario C, as far as they are reached."""
     assert m["static_plots_static"] >= 0.98, m
     assert m["pedestrian_world_error_m"] <= 0.5, m
     assert m["pedestrian_track_rows"] >= 25, m  # it is tracked at all (the tracker fragments it)

@@ -157,8 +157,8 @@ def test_paper_table_groups_runs_and_shows_the_papers_figures():
 
 @pytest.mark.slow
 def test_pedestrian_tangential_keeps_its_measured_f1_on_one_seed():
-    # The level reached with the library defaults (0.853 measured on seed 1 after the `tune`
-    # merge, docs/experiments.md; issue 7's goal of 0.85 is met on this seed, not on every seed):
+    # The level reached with the library defaults (0.853 measured on seed 1, docs/experiments.md;
+    # the goal of 0.85 is met on this seed, not on every seed):
     # a regression guard for the whole raw-ADC chain.
     r = E.run_adc_experiment("B-pedestrian-tangential", seed=1)
     m = r["metrics_moving"]
@@ -168,8 +168,8 @@ def test_pedestrian_tangential_keeps_its_measured_f1_on_one_seed():
 
 @pytest.mark.slow
 def test_static_scene_a_meets_the_centroid_goal_at_the_raw_adc_level():
-    # Issue 7's CME goal (<= 0.15 m) on experiment A, seed 1, the whole run (measured 0.125 m,
-    # F1 0.979, recall 0.965; before the adcqual changes 0.19 m with recall 0.2).
+    # The CME goal (<= 0.15 m) on experiment A, seed 1, the whole run (measured 0.125 m,
+    # F1 0.979, recall 0.965).
     r = E.run_adc_experiment("A", seed=1)
     m = r["metrics"]
     assert m["cme"] <= 0.15, m

@@ -1,5 +1,5 @@
-"""Property-based fuzzing (hypothesis) of the Python readers and the CLI argument handling
-(issue 9): arbitrary bytes or text give either a valid result or ``FmcwtrackError`` (for the
+"""Property-based fuzzing (hypothesis) of the Python readers and the CLI argument handling:
+arbitrary bytes or text give either a valid result or ``FmcwtrackError`` (for the
 CLI: exit code 0 or 2 with one ``fmcwtrack: error:`` line), never another exception type, never
 a hang. Regressions for the bugs this found are at the end.
 """

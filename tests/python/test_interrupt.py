@@ -1,4 +1,4 @@
-"""Interruption (issue 9): SIGINT during ``detect``, ``track`` or ``simulate`` leaves, in the
+"""Interruption: SIGINT during ``detect``, ``track`` or ``simulate`` leaves, in the
 output folder, only complete and valid files (each read back by its reader) or nothing, never
 a corrupt file and never a stray ``.*.tmp``; the exit code is 130 and there is no traceback.
 

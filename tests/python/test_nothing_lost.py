@@ -1,4 +1,4 @@
-"""Nothing lost (issue 9): a bad row in the middle of an input stops the run with the row named
+"""Nothing lost: a bad row in the middle of an input stops the run with the row named
 and nothing written; with ``--skip-bad-rows`` the rest is processed and the count skipped is
 reported on stderr. Readers: ``read_*(path, skip_bad_rows=True)`` -> ``(array, SkippedRows)``.
 """

@@ -34,13 +34,13 @@ FLOORS = {
     "B-pedestrian-tangential": GOAL,
     "B-bicycle-radial": GOAL,
     "B-bicycle-tangential": GOAL,
-    # Seed 1 measured 0.825 / 0.914 before the rigid-body rules and the extent match of
-    # session 3, 0.931 / 0.965 with them.
+    # Seed 1 measures 0.931 / 0.965 with the rigid-body rules and the extent match, 0.825 / 0.914
+    # without them.
     "B-sedan-radial": GOAL,
     "B-sedan-tangential": GOAL,
 }
 #: Reported scenes (not in the goal): floors at what seed 1 measured minus 0.02.
-#: dense: 0.722 / 0.774 before session 3, 0.673 / 0.797 after (the rigid-body rules merge some
+#: dense: 0.673 / 0.797 (0.722 / 0.774 without the rigid-body rules, which merge some
 #: pedestrians walking beside a car into its track; docs/tuning.md).
 REPORTED = {"default": (0.945, 0.91), "dense": (0.653, 0.777)}
 

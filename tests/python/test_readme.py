@@ -1,4 +1,4 @@
-"""The README's generated parameter table matches the defaults of the code."""
+"""The generated parameter table of docs/parameters.md matches the defaults of the code."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import sys
 from conftest import REPO
 
 
-def test_readme_parameter_table_is_current():
+def test_parameter_table_is_current():
     r = subprocess.run(
         [sys.executable, str(REPO / "tools" / "gen_readme_params.py"), "--check"],
         capture_output=True,

@@ -45,7 +45,7 @@ def frame(real_data):
 
 
 def near_mover(cfg, d: np.ndarray) -> np.ndarray:
-    # Issue 11: about 2.00 m and -0.66 m/s, within one range bin and one Doppler bin.
+    # The recording's README: about 2.00 m and -0.66 m/s, within one range bin and one Doppler bin.
     return (np.abs(d["range"] - 2.00) <= cfg.range_resolution_m) & (
         np.abs(d["velocity"] + 0.66) <= cfg.velocity_resolution_m_per_s
     )

@@ -1,4 +1,4 @@
-"""CI-sized soak (issue 9): 20,000 simulated frames (16.7 min at 20 Hz) through cluster + track.
+"""CI-sized soak: 20,000 simulated frames (16.7 min at 20 Hz) through cluster + track.
 
 The full hour is ``tools/soak`` (docs/reliability.md). Here the same harness runs on 20,000
 frames and every check must hold: no track ID reused, finite state, every covariance symmetric

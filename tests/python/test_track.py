@@ -164,7 +164,7 @@ def test_params_defaults_come_from_the_core():
     assert sum(
         getattr(p, w) for w in ("w_distance", "w_velocity", "w_area", "w_overlap", "w_amplitude")
     ) == pytest.approx(1.0)
-    assert p.moving_speed_mps == pytest.approx(0.5)  # issue 5: 0.5 m/s, with hysteresis
+    assert p.moving_speed_mps == pytest.approx(0.5)  # 0.5 m/s, with hysteresis (docs/track.md)
     assert p.moving_significance == pytest.approx(3.0)
 
 

@@ -1,4 +1,4 @@
-"""Tracking acceptance scenarios on synthetic point streams (issue 5, "Checks").
+"""Tracking acceptance scenarios on synthetic point streams (docs/track.md).
 
 Each scenario generates plots per frame for moving objects (noise: range 0.06 m, azimuth 1.2 deg,
 radial velocity 0.06 m/s, amplitude jitter), groups them into clusters by object (the clusters a

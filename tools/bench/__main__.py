@@ -1,10 +1,11 @@
 """tools/bench: runs every tools/bench/bench_*.py, prints one table, writes JSON, and can
-regenerate the README's benchmark section.
+regenerate the benchmark table of docs/bench.md.
 
     python3 tools/bench [--quick] [--json OUT] [--update-readme] [NAME ...]
 
-Each script runs in its own process, single-threaded. Timings are never asserted: a row that
-misses its goal says so in the table.
+It re-runs itself with the project's .venv/bin/python when tools/setup has made one. Each
+script runs in its own process, single-threaded. Timings are never asserted: a row that misses
+its goal says so in the table.
 """
 
 from __future__ import annotations
@@ -19,6 +20,11 @@ import tempfile
 
 HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parents[1]
+VENV = REPO / ".venv"
+# Run in the project's virtual environment (tools/setup) when there is one, whichever python3
+# started us; the scripts inherit it through sys.executable.
+if (VENV / "bin" / "python").exists() and pathlib.Path(sys.prefix).resolve() != VENV.resolve():
+    os.execv(str(VENV / "bin" / "python"), [str(VENV / "bin" / "python"), str(HERE), *sys.argv[1:]])
 sys.path.insert(0, str(HERE))
 
 from _common import environment, table  # noqa: E402
@@ -35,7 +41,7 @@ def main() -> int:
     )
     p.add_argument("--json", metavar="OUT", help="write all rows and the environment as JSON")
     p.add_argument(
-        "--update-readme", action="store_true", help="rewrite the README benchmark table"
+        "--update-readme", action="store_true", help="rewrite the benchmark table in docs/bench.md"
     )
     p.add_argument("names", nargs="*", help="only these scripts (e.g. detect cluster)")
     args = p.parse_args()
@@ -68,10 +74,10 @@ def main() -> int:
             )
         os.replace(args.json + ".tmp", args.json)
     if args.update_readme:
-        readme = REPO / "README.md"
-        body = readme.read_text()
+        target = REPO / "docs" / "bench.md"
+        body = target.read_text()
         if START not in body or END not in body:
-            print("tools/bench: README has no benchmark markers", file=sys.stderr)
+            print("tools/bench: docs/bench.md has no benchmark markers", file=sys.stderr)
             return 1
         env_line = (
             f"Measured {environment_info['date']} on {environment_info['machine']}; "
@@ -80,7 +86,7 @@ def main() -> int:
         )
         new = f"{START}\n{env_line}\n\n{text}\n{END}"
         body = body[: body.index(START)] + new + body[body.index(END) + len(END) :]
-        readme.write_text(body)
+        target.write_text(body)
     return 1 if failures else 0
 
 

@@ -1,4 +1,4 @@
-"""Benchmark of the detection front end (issue 3), single thread, on the default AWR1642 frame
+"""Benchmark of the detection front end, single thread, on the default AWR1642 frame
 (256 samples x 128 loops x 2 TX x 4 RX) holding point scatterers (range uniform in 1 m .. 0.95
 max range, velocity in +-0.95 v_max, azimuth in +-60 deg, amplitude 10^U(-0.5, 1) with random
 phase, noise std 1; seed 0). The issue's workload is "about 200 detections after CFAR": at the

@@ -1,4 +1,4 @@
-"""Benchmark of the composed stages (issue 10), single thread, references in the same run.
+"""Benchmark of the composed stages, single thread, references in the same run.
 
 Rows:
 1. range + Doppler FFT with windows on the default AWR1642 cube (256 samples x 128 loops x 2 TX

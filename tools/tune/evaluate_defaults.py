@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Quality of the default clustering + tracking parameters on the point-level simulator.
 
-Runs ``fmcwtrack.sim.simulate_points`` over the scenes of the tracking issue's quality goal
+Runs ``fmcwtrack.sim.simulate_points`` over the scenes of the quality goal (docs/tuning.md)
 (experiment B, every member and several seeds; crossing pedestrians; static targets A) plus
 ``default`` and ``dense``, tracks each run with ``fmcwtrack.Tracker`` (clustering inside, one C++
 call per frame) and scores it with ``fmcwtrack.metrics.evaluate`` against the full truth (every
@@ -33,7 +33,7 @@ from fmcwtrack import metrics, sim  # noqa: E402
 from fmcwtrack.cluster import ClusterParams  # noqa: E402
 from fmcwtrack.track import Tracker, TrackParams  # noqa: E402
 
-#: The scenes of the quality goal (issue 5), then the ones reported besides.
+#: The scenes of the quality goal (docs/tuning.md), then the ones reported besides.
 GOAL_SCENES = ("A", "crossing", *sim.GROUPS["B"])
 EXTRA_SCENES = ("default", "dense")
 #: The goal: on every goal scene.

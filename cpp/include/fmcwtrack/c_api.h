@@ -10,7 +10,7 @@
  *   fmcw_destroy(p);                                   frees everything
  *
  * Memory: the library owns the handle and the working memory behind it (allocated by
- * fmcw_create and fmcw_configure with the C++ global operator new, which an integrator can
+ * fmcw_create and fmcw_configure with the C++ global operator new, which the application can
  * replace, e.g. with a static arena; docs/ecu.md gives the working memory of the default
  * configuration). The caller owns every buffer passed in or out: the cube, the track array, the
  * detection array, the stats. Nothing the library returns must be freed by the caller, except the

@@ -77,14 +77,14 @@ Pose2 integrate_twist(const Pose2& pose, const EgoMotion& ego, double dt_s) noex
   return out;
 }
 
-void PoseIntegrator::reset() noexcept {
+void DeadReckoner::reset() noexcept {
   pose_ = Pose2{};
   last_ego_ = EgoMotion{};
   last_time_s_ = 0.0;
   started_ = false;
 }
 
-Status PoseIntegrator::step(double time_s, const EgoMotion& ego, Pose2* out) noexcept {
+Status DeadReckoner::step(double time_s, const EgoMotion& ego, Pose2* out) noexcept {
   if (!std::isfinite(time_s)) return Status::invalid("time_s", "non-finite time");
   if (!(std::isfinite(ego.vx_mps) && std::isfinite(ego.vy_mps) &&
         std::isfinite(ego.yaw_rate_rad_per_s)))

@@ -7,7 +7,7 @@
 // Kernels: scalar (polar -> Cartesian, a Horner polynomial, a dot product: code the compiler may
 // contract into FMA), kalman (fixed-size Eigen 4x4 constant-velocity filter, 200 steps: Eigen
 // packet code), fft (Eigen's kissfft, 256 points, magnitude in dB: what the detector does).
-// The integrator extends this with the full chain on a seeded scenario once it is merged.
+// The whole chain on a seeded scenario is compared by test_chain under qemu (docs/ecu.md).
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cinttypes>

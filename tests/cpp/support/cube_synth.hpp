@@ -1,5 +1,5 @@
 // A small C++ cube synthesizer for the whole-chain tests, following the reference signal model of
-// fmcwtrack.sim.adc.synthesize_cube (issue 3): for each point scatterer (range r, radial velocity
+// fmcwtrack.sim.adc.synthesize_cube: for each point scatterer (range r, radial velocity
 // v, azimuth az, complex amplitude a), chirp m (TDM slot t = m % num_tx), receiver n, sample s:
 //   x = a exp(j 2 pi (S 2 r / c / fs) s) exp(j (4 pi f0 / c)(r + v m Tc))
 //         exp(j pi sign sin(az) (t num_rx + n))

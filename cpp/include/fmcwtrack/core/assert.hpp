@@ -1,5 +1,5 @@
 // FMCWTRACK_ASSERT: for programming errors only (bad input is a Status, never an assert).
-// The integrator decides what a failure does: define FMCWTRACK_DISABLE_ASSERTS to compile the
+// The application decides what a failure does: define FMCWTRACK_DISABLE_ASSERTS to compile the
 // checks out, or install a handler with set_assert_handler(); the default handler aborts.
 #pragma once
 

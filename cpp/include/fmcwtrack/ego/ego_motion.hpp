@@ -75,7 +75,7 @@ class EgoMotionStage {
   StaticSeparator separator_{};
   EgoVelocityEstimator estimator_{};
   EgoVelocityFilter filter_{};
-  PoseIntegrator poses_{};
+  DeadReckoner poses_{};
 };
 
 }  // namespace fmcwtrack

@@ -25,7 +25,7 @@
 // activity_latch, a track already moving needs none (speed and consistency keep it moving);
 // "speed" also needs significance, v^T P^-1 v >= velocity_significance with P the covariance
 // given in the evidence (the tracker's velocity covariance plus the ego estimate's).
-// Session 2 (docs/ego.md): a third evidence h, e = max(f, g, h): the track's decayed mean
+// A third evidence h (docs/ego.md), e = max(f, g, h): the track's decayed mean
 // compensated Doppler over its life (tentative frames included) is significantly non-zero,
 // S^2 >= mean_significance var(S) with var(S) = sigma^2 sum w_i^2 + (sum w_i)^2 mean(u^T P_ego u)
 // (the ego error is common to all plots) and |S / W| >= mean_min_mps: eq. (12) on the track's

@@ -49,7 +49,8 @@ void velocity_to_radar(const Pose2& pose, const EgoMotion& ego, float x_m, float
 // Pose after moving with the constant twist `ego` for dt seconds from `pose` (above).
 Pose2 integrate_twist(const Pose2& pose, const EgoMotion& ego, double dt_s) noexcept;
 
-class PoseIntegrator {
+// Dead reckoning: the radar's pose in the world frame, integrating its ego twist frame by frame.
+class DeadReckoner {
  public:
   void reset() noexcept;
   // The pose at time_s given the ego motion at that frame. The first call gives the identity
