@@ -114,6 +114,17 @@ CASES = [
     Case("track", "bad parameters: unknown preset", ("track", "{d}/det.csv", "--preset", "nope",
          "-o", f"{OUT}/t.csv"), ("unknown preset 'nope'", "indoor-people")),
     # evaluate ------------------------------------------------------------------------------
+    # batch / sweep / tune: checked before any Dask cluster starts ----------------------------
+    Case("batch", "file missing", ("batch", "{d}/nope.csv", "-o", f"{OUT}/b"),
+         ("nope.csv", "no such file")),
+    Case("batch", "bad parameters", ("batch", "{d}/det.csv", "--params", "{d}/badp.toml", "-o",
+         f"{OUT}/b"), ("badp.toml",)),
+    Case("sweep", "file missing", ("sweep", "{d}/det.csv", "--space", "{d}/nope.toml", "-o",
+         f"{OUT}/s"), ("nope.toml", "cannot read")),
+    Case("sweep", "truncated", ("sweep", "{d}/det.csv", "--space", "{d}/trunc.toml", "-o",
+         f"{OUT}/s"), ("trunc.toml", "malformed TOML")),
+    Case("tune", "file missing", ("tune", "{d}/det.csv", "--space", "{d}/nope.toml", "-o",
+         f"{OUT}/t"), ("nope.toml", "cannot read")),
     Case("evaluate", "file missing", ("evaluate", "--tracks", "{d}/nope.csv", "--truth",
          "{d}/truth.csv"), ("nope.csv", "cannot open")),
     Case("evaluate", "empty", ("evaluate", "--tracks", "{d}/tracks.csv", "--truth",

@@ -24,7 +24,7 @@ from fmcwtrack import cli
 from fmcwtrack.errors import USER_ERRORS
 
 # Run parse + validate only: a valid value of these starts a long run.
-VALIDATE_ONLY = {"demo", "report", "simulate"}
+VALIDATE_ONLY = {"demo", "report", "simulate", "batch", "sweep", "tune"}
 
 SPECIAL = [
     "nan", "NaN", "inf", "-inf", "Infinity", "1e308", "-1e308", "1e309", "1e-320", "0", "-0",
@@ -132,6 +132,9 @@ def _argv(command, option, value, d):
         ("demo",): ["demo", "-o", f"{out}/demo"],
         ("report",): ["report", "-o", f"{out}/report"],
         ("simulate",): ["simulate", "A", "-o", f"{out}/sim"],
+        ("batch",): ["batch", f"{d}/det.csv", "-o", f"{out}/batch"],
+        ("sweep",): ["sweep", f"{d}/det.csv", "--space", f"{d}/space.toml", "-o", f"{out}/sw"],
+        ("tune",): ["tune", f"{d}/det.csv", "--space", f"{d}/space.toml", "-o", f"{out}/tune"],
     }  # fmt: skip
     if command not in base:
         raise AssertionError(f"no fuzz inputs for command {' '.join(command)}: add them here")

@@ -17,6 +17,9 @@ DESCRIPTION = (
     "OUT/tracks/<recording>.csv, and OUT/parts/ (one file per finished row: a re-run skips "
     "them). Runs on an embedded Dask LocalCluster, or on --scheduler. Guide: docs/scale.md."
 )
+OUTPUTS = ()
+OUTPUT_DIRS = ("out",)
+OUTPUT_NAMES = ("results.parquet", "results.csv")
 ORDER = 70
 
 
@@ -24,10 +27,14 @@ def add_arguments(p):
     _scale.add_common(p)
 
 
+def validate(args) -> None:
+    """The numeric options, checked before any work (fmcwtrack.cli)."""
+    _scale.check_common(args)
+
+
 def run(args) -> int:
     from ..scale import engine
 
-    _scale.check_common(args)
     table, _ = _scale.base_table(args)
     recs = _scale.recordings(args)
     _scale.prepare_out(args.out)

@@ -18,6 +18,9 @@ DESCRIPTION = (
     "'base'. Writes OUT/sweep.parquet and OUT/sweep.csv, one row per configuration x recording, "
     "with param.<table>.<key> columns, and OUT/configs/<config>.toml. Guide: docs/scale.md."
 )
+OUTPUTS = ()
+OUTPUT_DIRS = ("out",)
+OUTPUT_NAMES = ("sweep.parquet", "sweep.csv")
 ORDER = 71
 MAX_CONFIGS = 100_000
 
@@ -31,15 +34,21 @@ def add_arguments(p):
     _scale.add_common(p)
 
 
+def validate(args) -> None:
+    """The numeric options, checked before any work (fmcwtrack.cli)."""
+    from ..errors import FmcwtrackError
+
+    _scale.check_common(args)
+    if args.random is not None and not 1 <= args.random <= MAX_CONFIGS:
+        raise FmcwtrackError(f"--random must be between 1 and {MAX_CONFIGS}, got {args.random}")
+
+
 def run(args) -> int:
     from ..errors import FmcwtrackError
     from ..io.atomic import atomic_write
     from ..scale import engine
     from ..scale.space import load_space, to_toml, with_overrides
 
-    _scale.check_common(args)
-    if args.random is not None and not 1 <= args.random <= MAX_CONFIGS:
-        raise FmcwtrackError(f"--random must be between 1 and {MAX_CONFIGS}, got {args.random}")
     table, _ = _scale.base_table(args)
     space = load_space(args.space)
     space.check(table)

@@ -15,6 +15,19 @@ DESCRIPTION = (
     "OUT/history.png and OUT/importance.png, OUT/tune.parquet (train and test rows) and "
     "OUT/trials.parquet. Guide: docs/scale.md."
 )
+OUTPUTS = ()
+OUTPUT_DIRS = ("out",)
+OUTPUT_NAMES = (
+    "best.toml",
+    "report.md",
+    "tune.parquet",
+    "tune.csv",
+    "trials.parquet",
+    "trials.csv",
+    "history.png",
+    "importance.png",
+    "study.db",
+)
 ORDER = 72
 
 
@@ -45,6 +58,15 @@ def add_arguments(p):
     _scale.add_common(p, "a manifest (or folders/files) of tagged recordings")
 
 
+def validate(args) -> None:
+    """The numeric options, checked before any work (fmcwtrack.cli)."""
+    from ..errors import FmcwtrackError
+
+    _scale.check_common(args)
+    if not 1 <= args.trials <= 100_000:
+        raise FmcwtrackError(f"--trials must be between 1 and 100000, got {args.trials}")
+
+
 def run(args) -> int:
     from ..errors import FmcwtrackError
     from ..scale import engine
@@ -52,9 +74,6 @@ def run(args) -> int:
     from ..scale.space import load_space
     from ..scale.tune import run_tune
 
-    _scale.check_common(args)
-    if not 1 <= args.trials <= 100_000:
-        raise FmcwtrackError(f"--trials must be between 1 and 100000, got {args.trials}")
     table, _ = _scale.base_table(args)
     space = load_space(args.space)
     space.check(table)

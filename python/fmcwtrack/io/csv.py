@@ -15,6 +15,7 @@ error.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
 from typing import NamedTuple
@@ -74,22 +75,27 @@ def _read(path, columns, kind, dtype, skip_bad_rows=False):
                 f"{path}: missing column '{missing[0]}' (header has: {_printable(header)})"
             )
         present = [c for c in columns if c in index]
-        rows = []
-        line = 1
-        skipped, first = 0, None
-        try:
-            for line, row in enumerate(reader, start=2):
-                if not row or (len(row) == 1 and not row[0].strip()):
-                    continue
-                try:
-                    rows.append(_parse_row(row, present, index, dtype, path, line))
-                except FmcwtrackError as e:
-                    if not skip_bad_rows:
-                        raise
-                    skipped += 1
-                    first = first or str(e)
-        except (csv.Error, UnicodeDecodeError) as e:
-            raise FmcwtrackError(f"{path}: line {line + 1}: not valid CSV ({e})") from None
+        rest = f.read()
+    fast = _read_fast(rest, present, index, dtype)
+    if fast is not None:
+        return fast, set(present), path, SkippedRows(0, None)
+    # The exact row-by-row reader: every error names its line and column.
+    rows = []
+    line = 1
+    skipped, first = 0, None
+    try:
+        for line, row in enumerate(csv.reader(io.StringIO(rest)), start=2):
+            if not row or (len(row) == 1 and not row[0].strip()):
+                continue
+            try:
+                rows.append(_parse_row(row, present, index, dtype, path, line))
+            except FmcwtrackError as e:
+                if not skip_bad_rows:
+                    raise
+                skipped += 1
+                first = first or str(e)
+    except (csv.Error, UnicodeDecodeError) as e:
+        raise FmcwtrackError(f"{path}: line {line + 1}: not valid CSV ({e})") from None
 
     out = np.zeros(len(rows), dtype=dtype)
     if rows:
@@ -97,6 +103,44 @@ def _read(path, columns, kind, dtype, skip_bad_rows=False):
         for c in present:
             out[c] = sub[c]
     return out, set(present), path, SkippedRows(skipped, first)
+
+
+def _read_fast(text, present, index, dtype):
+    """The whole body parsed by numpy when every row is plainly valid, else None.
+
+    Valid means what the row-by-row reader accepts without an error: no quoting, every used
+    column present on every row, integers as integers, finite floats within float32, known
+    statuses. Anything else returns None and the exact reader runs, so the result is the same
+    array and a bad file still gets its message naming the line and column."""
+    if not text.strip():
+        return np.zeros(0, dtype=dtype)
+    if '"' in text or "\r" in text.replace("\r\n", ""):
+        return None
+    if not present:
+        return None
+    kinds = {"i": np.int64, "U": "U64"}
+    parse_dtype = [(c, kinds.get(dtype[c].kind, np.float64)) for c in present]
+    try:
+        body = np.loadtxt(
+            io.StringIO(text), delimiter=",", usecols=[index[c] for c in present],
+            dtype=parse_dtype, comments=None, ndmin=1,
+        )  # fmt: skip
+    except (ValueError, OverflowError, IndexError, TypeError):
+        return None
+    for c in present:
+        col = body[c]
+        kind = dtype[c].kind
+        if kind == "f" and not (np.isfinite(col).all() and (np.abs(col) <= _FLOAT32_MAX).all()):
+            return None
+        if kind == "U":
+            if c == "status" and not np.isin(col, schema.TRACK_STATUSES).all():
+                return None
+            if not all(v and v.isprintable() and v == v.strip() for v in col.tolist()):
+                return None
+    out = np.zeros(len(body), dtype=dtype)
+    for c in present:
+        out[c] = body[c]
+    return out
 
 
 def _parse_row(row, present, index, dtype, path, line):
