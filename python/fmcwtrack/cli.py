@@ -100,16 +100,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, parser: argparse.ArgumentParser | None = None) -> int:
+    """Runs one command line; ``parser`` (from ``build_parser``) may be reused across calls."""
     try:
-        return _main(argv)
+        return _main(argv, parser)
     except KeyboardInterrupt:  # anywhere, building the parser included
         sys.stderr.write("fmcwtrack: interrupted\n")
         return 130
 
 
-def _main(argv: list[str] | None) -> int:
-    parser = build_parser()
+def _main(argv: list[str] | None, parser: argparse.ArgumentParser | None = None) -> int:
+    parser = parser if parser is not None else build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "_run", None) is None:
         parser.print_help()

@@ -37,14 +37,20 @@ METRICS = (
 COUNTS = ("frames", "detections", "tracks", "track_rows", "coverage")
 
 
+_PARSER = None
+
+
 def _cli(argv: list[str]) -> tuple[int, str]:
     """Runs ``fmcwtrack ARGV`` in this process; (exit code, its last stderr line)."""
-    from ..cli import main
+    from ..cli import build_parser, main
 
+    global _PARSER
+    if _PARSER is None:  # one parser per worker process: building it costs more than a run
+        _PARSER = build_parser()
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
-            rc = main(argv)
+            rc = main(argv, _PARSER)
         except SystemExit as e:  # argparse usage errors
             rc = int(e.code or 0) if not isinstance(e.code, str) else 2
     lines = [ln for ln in err.getvalue().splitlines() if ln.strip()]
