@@ -55,6 +55,13 @@ def add_arguments(p):
         help="tag of the held-out recordings (default: test)",
     )
     p.add_argument("--seed", type=int, default=0, help="sampler seed (default: 0)")
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        metavar="S",
+        help="stop starting new trials after S seconds of searching (default: no limit)",
+    )
     _scale.add_common(p, "a manifest (or folders/files) of tagged recordings")
 
 
@@ -65,6 +72,8 @@ def validate(args) -> None:
     _scale.check_common(args)
     if not 1 <= args.trials <= 100_000:
         raise FmcwtrackError(f"--trials must be between 1 and 100000, got {args.trials}")
+    if args.timeout is not None and not args.timeout > 0:
+        raise FmcwtrackError(f"--timeout must be > 0, got {args.timeout}")
 
 
 def run(args) -> int:
@@ -104,6 +113,7 @@ def run(args) -> int:
             args.seed,
             args.gate,
             not args.quiet,
+            args.timeout,
         )
     finally:
         engine.close_client(client)

@@ -56,6 +56,7 @@ def run_tune(
     seed: int = 0,
     gate: float = 2.0,
     progress: bool = True,
+    timeout: float | None = None,
 ) -> dict:
     """Runs (or resumes) the study; returns a summary dict (also written to OUT)."""
     try:
@@ -105,7 +106,9 @@ def run_tune(
 
     try:
         if remaining:
-            study.optimize(objective_fn, n_trials=remaining, callbacks=[tick], catch=())
+            study.optimize(
+                objective_fn, n_trials=remaining, timeout=timeout, callbacks=[tick], catch=()
+            )
     finally:
         bar.close()
     return finish(client, study, space, base, train, test, out, objective, gate, progress)
