@@ -157,7 +157,9 @@ mode is "paper" or "standard"; gate_reference is "reaching" or "seed".)doc");
               raise_status(Status::invalid("gate_reference", "must be 'reaching' or 'seed'"));
           })
       .def_readwrite("min_strong_cluster_size", &ClusterParams::min_strong_cluster_size)
-      .def_readwrite("velocity_scale_s", &ClusterParams::velocity_scale_s)
+      .def_readwrite("velocity_scale_s", &ClusterParams::velocity_scale_s,
+                     "Velocity scale alpha (s), or None for the mode's default (4 s in paper "
+                     "mode, 0 in standard mode).")
       .def_readwrite("min_box_range_m", &ClusterParams::min_box_range_m)
       .def_readwrite("min_box_azimuth_rad", &ClusterParams::min_box_azimuth_rad)
       .def(

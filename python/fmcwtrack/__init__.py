@@ -7,7 +7,7 @@ velocity positive when receding).
 """
 
 from . import _core, conventions
-from .cluster import ClusterParams, cluster
+from .cluster import ClusterParams, cluster_points
 from .config import RadarConfig
 from .detect import Detector, DetectParams
 from .errors import FmcwtrackError
@@ -24,6 +24,6 @@ __all__ = [
     "TrackParams",
     "Tracker",
     "__version__",
-    "cluster",
+    "cluster_points",
     "conventions",
 ]

@@ -2,7 +2,7 @@
 cluster feature vectors of eq. (1). The algorithm is the C++ core's (``fmcwtrack._core``); this
 module only moves arrays in and out, one call per frame.
 
-``cluster(points, params)`` takes a structured array or a dict of arrays with fields ``x, y,
+``cluster_points(points, params)`` takes a structured array or a dict of arrays with fields ``x, y,
 velocity, amplitude`` (metres, m/s, dB; extra fields are ignored) and returns ``(labels,
 features)``: int32 labels (-1 noise or skipped), and one row of ``FEATURES_DTYPE`` per cluster
 (row k describes label k). Rules, defaults and design choices: ``docs/cluster.md`` and
@@ -12,7 +12,9 @@ features)``: int32 labels (-1 noise or skipped), and one row of ``FEATURES_DTYPE
 from __future__ import annotations
 
 import dataclasses
+import sys
 import threading
+import types
 from collections.abc import Mapping
 from typing import Any
 
@@ -45,6 +47,9 @@ class ClusterParams:
 
     mode: ``"paper"`` (Algorithm 1) or ``"standard"`` (DBSCAN: gates, amplitude rule and
     min_strong_cluster_size off). gate_reference: ``"reaching"`` or ``"seed"``.
+    velocity_scale_s: None (default) is the mode's own, 4 s in paper mode and 0 in standard
+    mode, so that ``ClusterParams(mode="standard")`` is scikit-learn's DBSCAN on (x, y); a
+    number applies in either mode.
     """
 
     eps_m: float = _default("eps_m")
@@ -57,7 +62,7 @@ class ClusterParams:
     amplitude_gate: bool = _default("amplitude_gate")
     gate_reference: str = _default("gate_reference")
     min_strong_cluster_size: int = _default("min_strong_cluster_size")
-    velocity_scale_s: float = _default("velocity_scale_s")
+    velocity_scale_s: float | None = _default("velocity_scale_s")
     min_box_range_m: float = _default("min_box_range_m")
     min_box_azimuth_rad: float = _default("min_box_azimuth_rad")
 
@@ -152,14 +157,14 @@ class Clusterer:
         return labels, features
 
 
-def cluster(points, params: ClusterParams | None = None) -> tuple[np.ndarray, np.ndarray]:
+def cluster_points(points, params: ClusterParams | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Clusters one frame of plots; see the module docstring."""
     x, y, v, a = _columns(points)
     p = params if params is not None else ClusterParams()
     if not isinstance(p, ClusterParams):
         raise FmcwtrackError("params: expected fmcwtrack.ClusterParams")
     # A configured core clusterer is kept per thread and reused while the parameters stay the
-    # same and the frame fits, so that a loop of cluster() calls does not reallocate.
+    # same and the frame fits, so that a loop of cluster_points() calls does not reallocate.
     cached = getattr(_local, "clusterer", None)
     n = int(x.shape[0])
     if cached is None or cached[0] != p or cached[1].max_plots < n:
@@ -188,6 +193,19 @@ __all__ = [
     "FEATURE_FIELDS",
     "ClusterParams",
     "Clusterer",
-    "cluster",
+    "cluster_points",
     "compute_features",
 ]
+
+
+class _ClusterModule(types.ModuleType):
+    """This module, made to answer a call with a pointer to the function."""
+
+    def __call__(self, *args, **kwargs):
+        raise TypeError(
+            "fmcwtrack.cluster is the clustering module; call "
+            "fmcwtrack.cluster_points(points, params) to cluster a frame"
+        )
+
+
+sys.modules[__name__].__class__ = _ClusterModule

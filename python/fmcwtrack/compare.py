@@ -122,7 +122,11 @@ def compare_tracks(
     is compared with our row of frame ``f`` (gtrack reports in frame k the tracks it updated
     with the points of frame k - 1, so 1 aligns the two on the same points).
     """
-    if not (isinstance(gate_m, (int, float)) and math.isfinite(gate_m) and gate_m > 0):
+    if not isinstance(gate_m, (int, float)):
+        raise FmcwtrackError(f"gate_m must be a number > 0 m, got {gate_m!r}")
+    if not math.isfinite(gate_m):
+        raise FmcwtrackError(f"gate_m must be finite, got {gate_m!r}")
+    if not gate_m > 0:
         raise FmcwtrackError(f"gate_m must be a number > 0 m, got {gate_m!r}")
     if isinstance(reference_lag, bool) or not isinstance(reference_lag, (int, np.integer)):
         raise FmcwtrackError(f"reference_lag must be an integer, got {reference_lag!r}")

@@ -443,11 +443,75 @@ def align_ego(ego_rows, frames, *, interpolate: bool = False, time_tolerance_s: 
     return out
 
 
+#: A frame fits a moving platform when the moving fit explains this many times the plots that a
+#: static radar explains (measured on the simulator: static scenes 0 % of frames at 3, 0-51 %
+#: at 1.5; scenes driven at 1-5 m/s 72-100 %).
+MOVING_CHECK_RATIO = 3
+
+
+@dataclasses.dataclass(frozen=True)
+class MovingRadarCheck:
+    """The outcome of :func:`check_moving_radar`: ``moving`` when most sampled frames fit a
+    moving platform; ``frames`` sampled, ``moving_frames`` of them that fit one, and the median
+    fitted speed over those (m/s, 0 when none)."""
+
+    moving: bool
+    frames: int
+    moving_frames: int
+    speed_mps: float
+
+
+def check_moving_radar(
+    detections, params: EgoParams | None = None, *, max_frames: int = 64
+) -> MovingRadarCheck:
+    """Does a detections file look like a recording from a moving radar?
+
+    Up to ``max_frames`` frames, evenly spread over the file, are fitted by the ego-velocity
+    estimator (:func:`estimate_ego_velocity` without the filter: RANSAC + least squares of the
+    static-scenery Doppler law V_r = -(vx sin az + vy cos az)). A frame fits a moving platform
+    when its fit is reliable (``unreliable`` false), the fitted speed is at least
+    ``params.moving_min_ego_speed_mps`` (0.5 m/s: the speed from which the tracker treats the
+    radar as moving), and the fit's inliers are at least ``MOVING_CHECK_RATIO`` (3) times the
+    plots a static radar explains (|V_r| below the same inlier threshold). The radar looks
+    moving when more than half of the sampled frames fit one. The comparison with the static
+    law, rather than a fixed inlier fraction, is what separates the cases: from a moving radar
+    the static scenery is often under half the plots (false alarms and movers), while from a
+    static radar a large mover can be fitted by a wrong platform speed, but the static
+    scenery at V_r = 0 then explains as many plots.
+    """
+    base = params if params is not None else EgoParams()
+    frames = np.unique(np.asarray(detections["frame"], np.int64))
+    if frames.size == 0:
+        return MovingRadarCheck(False, 0, 0, 0.0)
+    if frames.size > max_frames:
+        frames = frames[np.linspace(0, frames.size - 1, max_frames).round().astype(np.int64)]
+    rows = detections[np.isin(detections["frame"], frames)]
+    fit = estimate_ego_velocity(rows, dataclasses.replace(base, smooth=False))
+    speed = np.hypot(fit["fit_vx"], fit["fit_vy"])
+    still = np.abs(np.asarray(rows["velocity"], np.float64)) < base.ransac_inlier_threshold_mps
+    _, start = np.unique(np.asarray(rows["frame"], np.int64), return_index=True)
+    static_fit = np.add.reduceat(still.astype(np.int64), start) if rows.size else np.zeros(0)
+    ok = (
+        ~fit["unreliable"]
+        & (speed >= base.moving_min_ego_speed_mps)
+        & (fit["inliers"] >= MOVING_CHECK_RATIO * static_fit)
+    )
+    n_ok = int(ok.sum())
+    return MovingRadarCheck(
+        moving=2 * n_ok > fit.size,
+        frames=int(fit.size),
+        moving_frames=n_ok,
+        speed_mps=float(np.median(speed[ok])) if n_ok else 0.0,
+    )
+
+
 __all__ = [
     "EGO_ESTIMATE_DTYPE",
     "POSE_DTYPE",
     "EgoParams",
+    "MovingRadarCheck",
     "align_ego",
+    "check_moving_radar",
     "estimate_ego_velocity",
     "integrate_poses",
     "separate_static",

@@ -79,12 +79,12 @@ def _concat(parts: list, dtype) -> np.ndarray:
     return np.concatenate(parts) if parts else _empty(dtype)
 
 
-def _evaluate_all(tracks, truth) -> tuple[dict, dict]:
+def _evaluate_all(tracks, truth, frames) -> tuple[dict, dict]:
     from . import metrics
 
-    m = metrics.evaluate(tracks, truth)
+    m = metrics.evaluate(tracks, truth, frames=frames)
     if np.any(truth["moving"] == 1):
-        mm = metrics.evaluate(tracks, truth, moving_only=True)
+        mm = metrics.evaluate(tracks, truth, moving_only=True, frames=frames)
     else:
         mm = None
     return m, mm
@@ -112,7 +112,8 @@ def _result_dict(scen, seed, level, detections, tracks, result, timings, extra) 
 
     tracks = _concat(tracks, TRACKS_DTYPE)
     t0 = _time.perf_counter()
-    m, mm = _evaluate_all(tracks, result.truth)
+    frames = range(result.num_frames)  # every frame of the run, with or without truth
+    m, mm = _evaluate_all(tracks, result.truth, frames)
     timings["evaluate_s"] = _time.perf_counter() - t0
     n = max(result.num_frames, 1)
     timings["frames"] = result.num_frames
@@ -126,6 +127,7 @@ def _result_dict(scen, seed, level, detections, tracks, result, timings, extra) 
         "tracks": tracks,
         "truth": result.truth,
         "ego": result.ego,
+        "frames": frames,
         "metrics": m,
         "metrics_moving": mm,
         "timings": timings,

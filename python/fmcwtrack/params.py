@@ -57,6 +57,10 @@ def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "parameters")
 
 
 def _coerce(value, default, where):
+    if default is None:  # an optional number (None: the stage's own default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise FmcwtrackError(f"{where}: expected a number, got {value!r}")
+        return float(value)
     if isinstance(default, bool):
         if not isinstance(value, bool):
             raise FmcwtrackError(f"{where}: expected true or false, got {value!r}")

@@ -21,8 +21,7 @@ ClusterParams standard(float eps, int min_pts) {
   ClusterParams p;
   p.mode = ClusterMode::kStandard;
   p.eps_m = eps;
-  p.min_pts = min_pts;
-  p.velocity_scale_s = 0.0f;  // plain DBSCAN on (x, y) (the default alpha is 4 s)
+  p.min_pts = min_pts;  // velocity_scale_s unset: plain DBSCAN on (x, y)
   return p;
 }
 
@@ -492,6 +491,20 @@ TEST(Cluster, DenseAndHashedGridsGiveTheSameClusters) {
   EXPECT_EQ(b.labels.back(), -1);
   EXPECT_TRUE(std::equal(a.labels.begin(), a.labels.end(), b.labels.begin()));
   EXPECT_EQ(a.stats.clusters, b.stats.clusters);
+}
+
+TEST(Cluster, VelocityScaleDefaultsPerModeAndAppliesWhenSet) {
+  ClusterParams p;
+  EXPECT_FALSE(p.velocity_scale_s.has_value());
+  EXPECT_EQ(p.effective_velocity_scale_s(), kPaperVelocityScaleS);
+  p.mode = ClusterMode::kStandard;
+  EXPECT_EQ(p.effective_velocity_scale_s(), 0.0f);  // plain DBSCAN on (x, y)
+  p.velocity_scale_s = 0.5f;
+  EXPECT_EQ(p.effective_velocity_scale_s(), 0.5f);
+  p.mode = ClusterMode::kPaper;
+  EXPECT_EQ(p.effective_velocity_scale_s(), 0.5f);
+  p.velocity_scale_s = 0.0f;
+  EXPECT_EQ(p.effective_velocity_scale_s(), 0.0f);
 }
 
 }  // namespace

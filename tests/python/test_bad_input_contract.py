@@ -427,10 +427,10 @@ def _api_cases(d: pathlib.Path):
         ("Tracker.step", "NaN time", lambda: tracker.step(np.zeros(0, _det_dtype()),
          float("nan")), se, "not finite"),
         ("Tracker.step", "NaN plots", lambda: _nan_plots_ignored(fmcwtrack.Tracker()), None, ""),
-        ("cluster.cluster", "NaN plots", lambda: _nan_plots_ignored(None), None, ""),
-        ("metrics.evaluate", "empty truth", lambda: metrics.evaluate(
-            csvio.read_tracks(d / "tracks.csv"), np.zeros(0, csvio.schema.TRUTH_DTYPE)), fe,
-         "truth has no rows"),
+        ("cluster.cluster_points", "NaN plots", lambda: _nan_plots_ignored(None), None, ""),
+        ("metrics.evaluate", "no rows at all", lambda: metrics.evaluate(
+            csvio.read_tracks(d / "tracks.csv")[:0], np.zeros(0, csvio.schema.TRUTH_DTYPE)), fe,
+         "no frames to evaluate"),
         ("io.atomic.atomic_write", "unwritable output", lambda: write_to(
             f"{UNWRITABLE_DIR}/x.csv"), OSError, "/sys/x.csv"),
         ("io.atomic.atomic_write", "disk full", lambda: write_to("/dev/full"), OSError,
@@ -457,7 +457,7 @@ def _nan_plots_ignored(tracker):
     pts["y"] = 5.0
     pts["amplitude"] = 20.0
     if tracker is None:
-        labels, _ = importlib.import_module("fmcwtrack.cluster").cluster(pts)
+        labels, _ = importlib.import_module("fmcwtrack.cluster").cluster_points(pts)
     else:
         tracker.step(pts, 0.0)
         labels = tracker.last["labels"]

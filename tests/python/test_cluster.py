@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -26,8 +27,7 @@ def points(x, y, velocity, amplitude):
 
 
 def standard(**kw):
-    # Plain DBSCAN on (x, y): the default velocity scaling (alpha = 4 s) off unless given.
-    kw.setdefault("velocity_scale_s", 0.0)
+    # Plain DBSCAN on (x, y) unless velocity_scale_s is given.
     return fmcwtrack.ClusterParams(mode="standard", **kw)
 
 
@@ -44,10 +44,10 @@ def test_features_dtype_has_the_documented_fields():
 
 def test_two_targets_standard_merges_and_paper_separates():
     p = two_targets()
-    labels, feats = fmcwtrack.cluster(p, standard(eps_m=1.0, min_pts=3))
+    labels, feats = fmcwtrack.cluster_points(p, standard(eps_m=1.0, min_pts=3))
     assert labels.dtype == np.int32
     assert labels.tolist() == [0] * 6 and len(feats) == 1
-    labels, feats = fmcwtrack.cluster(p, fmcwtrack.ClusterParams(eps_m=1.0, min_pts=3))
+    labels, feats = fmcwtrack.cluster_points(p, fmcwtrack.ClusterParams(eps_m=1.0, min_pts=3))
     assert labels.tolist() == [0, 0, 0, 1, 1, 1]
     np.testing.assert_allclose(feats["vr"], [1.0, 3.0])
     np.testing.assert_allclose(feats["px"], [0.2, 1.4], rtol=1e-6)
@@ -59,9 +59,9 @@ def test_strong_two_plot_obstacle_dropped_by_standard_kept_by_paper():
     y = [8.0] * 5 + [12.0, 12.0, 20.0]
     a = [10.0] * 5 + [30.0, 31.0, 5.0]
     p = points(x, y, [0.5] * 5 + [0.0] * 3, a)
-    labels, _ = fmcwtrack.cluster(p, standard(eps_m=1.0, min_pts=3))
+    labels, _ = fmcwtrack.cluster_points(p, standard(eps_m=1.0, min_pts=3))
     assert labels.tolist() == [0] * 5 + [-1, -1, -1]
-    labels, feats = fmcwtrack.cluster(p, fmcwtrack.ClusterParams(eps_m=1.0, min_pts=3))
+    labels, feats = fmcwtrack.cluster_points(p, fmcwtrack.ClusterParams(eps_m=1.0, min_pts=3))
     assert labels.tolist() == [0] * 5 + [1, 1, -1]
     assert feats[1]["count"] == 2
     assert feats[1]["amplitude"] == pytest.approx(30.5)
@@ -70,7 +70,7 @@ def test_strong_two_plot_obstacle_dropped_by_standard_kept_by_paper():
 def test_amplitude_noise_rule_switch_turns_paper_obstacle_into_noise():
     p = points([5.0, 5.3], [12.0, 12.0], [0.0, 0.0], [30.0, 31.0])
     params = fmcwtrack.ClusterParams(amplitude_noise_rule=False)
-    assert fmcwtrack.cluster(p, params)[0].tolist() == [-1, -1]
+    assert fmcwtrack.cluster_points(p, params)[0].tolist() == [-1, -1]
 
 
 def test_gate_reference_seed_stops_velocity_drift():
@@ -79,8 +79,8 @@ def test_gate_reference_seed_stops_velocity_drift():
     x = np.arange(8) * 0.3
     p = points(x, np.full(8, 10.0), np.arange(8) * 0.6, np.full(8, 20.0))
     # Distance on (x, y) only (the default alpha = 4 s would cut the drift by itself).
-    reach, _ = fmcwtrack.cluster(p, fmcwtrack.ClusterParams(velocity_scale_s=0.0))
-    seed, _ = fmcwtrack.cluster(
+    reach, _ = fmcwtrack.cluster_points(p, fmcwtrack.ClusterParams(velocity_scale_s=0.0))
+    seed, _ = fmcwtrack.cluster_points(
         p, fmcwtrack.ClusterParams(gate_reference="seed", velocity_scale_s=0.0)
     )
     assert len(set(reach.tolist())) == 1
@@ -89,12 +89,12 @@ def test_gate_reference_seed_stops_velocity_drift():
 
 def test_velocity_scaled_distance_separates_in_standard_mode():
     p = two_targets()
-    labels, _ = fmcwtrack.cluster(p, standard(eps_m=1.0, min_pts=3, velocity_scale_s=0.5))
+    labels, _ = fmcwtrack.cluster_points(p, standard(eps_m=1.0, min_pts=3, velocity_scale_s=0.5))
     assert labels.tolist() == [0, 0, 0, 1, 1, 1]
 
 
 def test_empty_frame_gives_zero_clusters():
-    labels, feats = fmcwtrack.cluster(points([], [], [], []))
+    labels, feats = fmcwtrack.cluster_points(points([], [], [], []))
     assert labels.shape == (0,) and labels.dtype == np.int32
     assert feats.shape == (0,) and feats.dtype == FEATURES_DTYPE
 
@@ -102,7 +102,7 @@ def test_empty_frame_gives_zero_clusters():
 def test_dict_input_and_extra_fields():
     p = two_targets()
     d = {name: p[name] for name in p.dtype.names} | {"frame": np.zeros(6)}
-    assert fmcwtrack.cluster(d)[0].tolist() == fmcwtrack.cluster(p)[0].tolist()
+    assert fmcwtrack.cluster_points(d)[0].tolist() == fmcwtrack.cluster_points(p)[0].tolist()
 
 
 @pytest.mark.parametrize(
@@ -116,7 +116,7 @@ def test_dict_input_and_extra_fields():
 )
 def test_bad_points_are_one_line_errors(bad, message):
     with pytest.raises(FmcwtrackError, match=message):
-        fmcwtrack.cluster(bad)
+        fmcwtrack.cluster_points(bad)
 
 
 @pytest.mark.parametrize(
@@ -202,7 +202,7 @@ def test_growing_clusterer_matches_one_shot(rng):
         p = points(rng.uniform(-20, 20, n), rng.uniform(0, 40, n), rng.normal(0, 3, n),
                    rng.uniform(0, 30, n))  # fmt: skip
         labels, feats = c.process(p)
-        ref_labels, ref_feats = fmcwtrack.cluster(p)
+        ref_labels, ref_feats = fmcwtrack.cluster_points(p)
         np.testing.assert_array_equal(labels, ref_labels)
         np.testing.assert_array_equal(feats, ref_feats)
         assert c.max_plots >= n
@@ -210,7 +210,7 @@ def test_growing_clusterer_matches_one_shot(rng):
 
 def test_single_plot_box_rule():
     p = points([0.0, 0.05], [20.0, 20.0], [0.0, 0.0], [30.0, 30.0])
-    _, feats = fmcwtrack.cluster(p, fmcwtrack.ClusterParams())
+    _, feats = fmcwtrack.cluster_points(p, fmcwtrack.ClusterParams())
     f = feats[0]
     r, az = math.hypot(0.025, 20.0), math.atan2(0.025, 20.0)
     ex = 0.24 * math.sin(az) + r * 0.03 * math.cos(az)  # the resolution cell, rotated to az
@@ -297,3 +297,36 @@ def test_cli_cluster_missing_input_is_a_one_line_error(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("fmcwtrack: error: ") and str(missing) in err
     assert err.count("\n") == 1
+
+
+def test_module_and_function_have_distinct_names():
+    import types
+
+    import fmcwtrack.cluster as module
+
+    assert isinstance(fmcwtrack.cluster, types.ModuleType) and fmcwtrack.cluster is module
+    assert fmcwtrack.cluster_points is module.cluster_points
+    assert not hasattr(module, "cluster")
+    p = points([0.0, 0.1, 0.2], [5.0, 5.0, 5.0], [0.0, 0.0, 0.0], [20.0, 20.0, 20.0])
+    with pytest.raises(TypeError, match="fmcwtrack.cluster_points"):
+        fmcwtrack.cluster(p)
+
+
+def test_velocity_scale_unset_follows_the_mode_and_set_applies_in_both():
+    # Two plots 1.5 m apart whose radial velocities differ by 2 m/s, eps 2 m, MinPts 2.
+    p = points([0.0, 1.5], [10.0, 10.0], [0.0, 2.0], [20.0, 20.0])
+    assert fmcwtrack.ClusterParams().velocity_scale_s is None
+    assert standard(eps_m=2.0, min_pts=2).to_core().velocity_scale_s is None
+    one = fmcwtrack.cluster_points(p, standard(eps_m=2.0, min_pts=2))[0]
+    assert one.tolist() == [0, 0]  # (x, y) only: one cluster
+    apart = fmcwtrack.cluster_points(p, standard(eps_m=2.0, min_pts=2, velocity_scale_s=4.0))[0]
+    assert apart.tolist() == [-1, -1]  # on (x, y, 4 V): 8.1 m apart
+    paper = fmcwtrack.ClusterParams(eps_m=2.0, min_pts=2, velocity_gate=False, amplitude_gate=False)
+    split = fmcwtrack.cluster_points(p, paper)[0]  # paper default 4 s: not one cluster
+    assert split[0] < 0 or split[0] != split[1]
+    flat = dataclasses.replace(paper, velocity_scale_s=0.0)
+    assert fmcwtrack.cluster_points(p, flat)[0].tolist() == [0, 0]
+    table = fmcwtrack.ClusterParams.from_mapping({"mode": "standard", "velocity_scale_s": 2})
+    assert table.velocity_scale_s == 2.0
+    with pytest.raises(fmcwtrack.FmcwtrackError, match="velocity_scale_s"):
+        fmcwtrack.ClusterParams.from_mapping({"velocity_scale_s": "fast"})

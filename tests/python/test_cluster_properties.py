@@ -68,7 +68,7 @@ def test_standard_mode_equals_sklearn_dbscan(p, j, min_pts, alpha):
     params = fmcwtrack.ClusterParams(
         mode="standard", eps_m=eps, min_pts=min_pts, velocity_scale_s=alpha
     )
-    ours, feats = fmcwtrack.cluster(p, params)
+    ours, feats = fmcwtrack.cluster_points(p, params)
     assert len(feats) == (ours.max() + 1 if ours.size else 0)
     if len(p) == 0:
         return
@@ -118,8 +118,8 @@ param_sets = st.builds(
 @given(p=point_sets(max_points=80, span=192), params=param_sets, data=st.data())
 def test_permutation_changes_labels_not_partition(p, params, data):
     perm = np.array(data.draw(st.permutations(range(len(p)))), dtype=np.intp)
-    a, fa = fmcwtrack.cluster(p, params)
-    b, fb = fmcwtrack.cluster(p[perm], params)
+    a, fa = fmcwtrack.cluster_points(p, params)
+    b, fb = fmcwtrack.cluster_points(p[perm], params)
     _same_partition(a[perm], b)
     # The same clusters, so the same multiset of features (up to float summation order).
     # Sort by every compared field: clusters can tie on (count, px, py) (duplicate positions
@@ -187,7 +187,7 @@ def test_features_equal_numpy(n, k, seed, rule):
 @settings(max_examples=50, deadline=None)
 @given(p=point_sets(max_points=80), params=param_sets)
 def test_cluster_features_equal_features_of_returned_labels(p, params):
-    labels, feats = fmcwtrack.cluster(p, params)
+    labels, feats = fmcwtrack.cluster_points(p, params)
     np.testing.assert_array_equal(feats, compute_features(p, labels, params))
     assert (feats["count"] >= 1).all()
     if params.mode == "paper" and len(feats):
@@ -198,3 +198,44 @@ def test_cluster_features_equal_features_of_returned_labels(p, params):
         for k in range(len(feats)):
             m = labels == k
             assert core[m].any() or m.sum() >= params.min_strong_cluster_size
+
+
+@st.composite
+def float32_frames(draw, max_points=80):
+    """Plots in float32, as the CSV reader gives them, with velocities spread over +-10 m/s
+    (so that any velocity term in the distance would change the clustering)."""
+    n = draw(st.integers(0, max_points))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    span = draw(st.sampled_from([2.0, 5.0, 15.0]))
+    arr = np.zeros(n, dtype=[(f, "f4") for f in ("x", "y", "velocity", "amplitude")])
+    arr["x"] = rng.uniform(-span, span, n)
+    arr["y"] = rng.uniform(0, 2 * span, n)
+    arr["velocity"] = rng.uniform(-10, 10, n)
+    arr["amplitude"] = rng.uniform(0, 40, n)
+    return arr
+
+
+@settings(max_examples=60, deadline=None)
+@given(p=float32_frames(), eps=st.floats(0.25, 3.0, width=32), min_pts=st.integers(1, 6))
+def test_standard_mode_with_nothing_else_set_is_sklearn_dbscan(p, eps, min_pts):
+    params = fmcwtrack.ClusterParams(mode="standard", eps_m=eps, min_pts=min_pts)
+    ours, _ = fmcwtrack.cluster_points(p, params)
+    if len(p) == 0:
+        return
+    X = np.column_stack([p["x"], p["y"]]).astype(np.float64)
+    ref = DBSCAN(eps=float(eps), min_samples=min_pts).fit(X)
+    theirs = ref.labels_
+    core = np.zeros(len(p), bool)
+    core[ref.core_sample_indices_] = True
+    assert ((ours < 0) == (theirs < 0)).all()  # the same noise
+    mapping = {}
+    for i in np.flatnonzero(core):  # core points: exactly the same partition
+        assert mapping.setdefault(theirs[i], ours[i]) == ours[i]
+    assert len(set(mapping.values())) == len(mapping)
+    # Border points: in the cluster of one of their core neighbours (sklearn's definition;
+    # which one, when several clusters reach a border point, depends on visiting order).
+    d2 = ((X[:, None, :] - X[None, :, :]) ** 2).sum(-1)
+    near = d2 <= float(eps) ** 2
+    for i in np.flatnonzero(~core & (theirs >= 0)):
+        reach = {mapping[t] for t in theirs[np.flatnonzero(near[i] & core)].tolist()}
+        assert ours[i] in reach

@@ -195,12 +195,13 @@ def test_id_swap_hand_computed():
     m = evaluate(tr, truth)
     assert m["id_switches"] == 2 and m["mota"] == pytest.approx(1 - 2 / 20)
     assert m["idf1"] == pytest.approx(0.5) and m["f1"] == 1.0
-    # Within the gate of each other, CLEAR-MOT keeps the earlier pairs: no switch, larger MOTP.
+    # Within the gate of each other, CLEAR-MOT keeps the earlier pairs: no switch, and the kept
+    # pairs are 1 m apart from frame 5 on (CME and MOTP measure the same matches).
     near = make_truth(10, {1: (0.0, 10.0, 0, 0, 0.5, 0.5, 1), 2: (1.0, 10.0, 0, 0, 0.5, 0.5, 1)})
     tn = tracks_from_truth(near)
     tn["track_id"][late] = np.where(tn["track_id"][late] == 101, 102, 101)
     m = evaluate(tn, near)
-    assert m["id_switches"] == 0 and m["motp"] == pytest.approx(0.5) and m["cme"] == 0.0
+    assert m["id_switches"] == 0 and m["motp"] == pytest.approx(0.5) and m["cme"] == m["motp"]
 
 
 def test_errors():
@@ -209,8 +210,8 @@ def test_errors():
     tr["frame"] += 100
     with pytest.raises(FmcwtrackError, match="share no frames"):
         evaluate(tr, truth)
-    with pytest.raises(FmcwtrackError, match="truth has no rows"):
-        evaluate(tracks_from_truth(truth), truth[:0])
+    with pytest.raises(FmcwtrackError, match="no frames to evaluate"):
+        evaluate(tracks_from_truth(truth)[:0], truth[:0])
     with pytest.raises(FmcwtrackError, match="gate"):
         evaluate(tracks_from_truth(truth), truth, gate=0.0)
     empty = evaluate(tracks_from_truth(truth)[:0], truth)  # a tracker that found nothing
@@ -229,14 +230,15 @@ def test_errors():
 def motmetrics_reference(tracks, truth, gate):
     acc = mm.MOTAccumulator(auto_id=False)
     tr = tracks[np.isin(tracks["status"], ("confirmed", "coasting"))]
-    for f in np.unique(truth["frame"]):
+    for f in np.union1d(truth["frame"], tr["frame"]):
         g = truth[truth["frame"] == f]
         h = tr[tr["frame"] == f]
         d = np.hypot(g["x"][:, None] - h["x"][None, :], g["y"][:, None] - h["y"][None, :])
         d[d > gate] = np.nan
         acc.update(g["id"].tolist(), h["track_id"].tolist(), d, frameid=int(f))
     mh = mm.metrics.create()
-    s = mh.compute(acc, metrics=["mota", "motp", "idf1", "num_switches", "num_matches"], name="x")
+    names = ["mota", "motp", "idf1", "num_switches", "num_matches", "precision", "recall"]
+    s = mh.compute(acc, metrics=names, name="x")
     return {k: float(s[k].iloc[0]) for k in s.columns}
 
 
@@ -288,7 +290,10 @@ def test_clear_mot_and_idf1_match_motmetrics(case, gate):
     assert ours.metrics["mota"] == pytest.approx(ref["mota"], abs=1e-12)
     assert ours.metrics["idf1"] == pytest.approx(ref["idf1"], abs=1e-12)
     assert ours.metrics["id_switches"] == ref["num_switches"]
-    assert ours.counts["mot_matches"] == ref["num_matches"] + ref["num_switches"]
+    assert ours.counts["tp"] == ref["num_matches"] + ref["num_switches"]
+    # Precision and recall come from the same (CLEAR-MOT) matches as MOTA.
+    assert ours.metrics["precision"] == pytest.approx(np.nan_to_num(ref["precision"]), abs=1e-12)
+    assert ours.metrics["recall"] == pytest.approx(ref["recall"], abs=1e-12)
     if ours.metrics["motp"] is None:
         assert math.isnan(ref["motp"])
     else:

@@ -72,7 +72,7 @@ def main() -> int:
 
     sizes = (1000, 10000, 100000)
     # Plain DBSCAN on (x, y), the same work as scikit-learn: no velocity-scaled distance.
-    standard = fmcwtrack.ClusterParams(mode="standard", eps_m=1.0, min_pts=3, velocity_scale_s=0.0)
+    standard = fmcwtrack.ClusterParams(mode="standard", eps_m=1.0, min_pts=3)
     paper = fmcwtrack.ClusterParams()
     rows, times, cpu = [], {}, {}
     for n in sizes:
@@ -83,12 +83,14 @@ def main() -> int:
         ref_rep = 1 if args.quick else (3 if big else 5)
         db = DBSCAN(eps=1.0, min_samples=3, n_jobs=1)
         ref = measure(lambda X=X, db=db: db.fit(X), repeat=ref_rep, warmup=1)
-        ours_labels = fmcwtrack.cluster(pts, standard)[0]
+        ours_labels = fmcwtrack.cluster_points(pts, standard)[0]
         sk = db.fit(X).labels_
         agree = bool(((ours_labels < 0) == (sk < 0)).all())
         c_std = Clusterer(standard)
         c_pap = Clusterer(paper)
-        one_shot = measure(lambda p=pts: fmcwtrack.cluster(p, standard), repeat=rep, warmup=1)
+        one_shot = measure(
+            lambda p=pts: fmcwtrack.cluster_points(p, standard), repeat=rep, warmup=1
+        )
         std = measure(lambda p=pts, c=c_std: c.process(p), repeat=rep, warmup=1)
         pap = measure(lambda p=pts, c=c_pap: c.process(p), repeat=rep, warmup=1)
         times[n] = std
@@ -99,7 +101,7 @@ def main() -> int:
         k_std = int(ours_labels.max()) + 1
         rows.append(row("cluster standard (Clusterer)", label, std, "sklearn DBSCAN n_jobs=1",
                         ref, goal, met, note=f"{k_std} clusters; noise set equal to sklearn: {agree}"))  # fmt: skip
-        rows.append(row("cluster standard (cluster())", label, one_shot, "sklearn DBSCAN n_jobs=1",
+        rows.append(row("cluster standard (cluster_points())", label, one_shot, "sklearn DBSCAN n_jobs=1",
                         ref))  # fmt: skip
         rows.append(row("cluster paper (Clusterer)", label, pap, "sklearn DBSCAN n_jobs=1", ref,
                         note=f"{len(c_pap.process(pts)[1])} clusters"))  # fmt: skip

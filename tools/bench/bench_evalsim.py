@@ -74,11 +74,12 @@ def main() -> int:
         s = s.with_(frames=40)
     res = sim.simulate_points(s)
     tracks = noisy_tracks(res.truth, np.random.default_rng(0))
-    ours = measure(lambda: metrics.evaluate(tracks, res.truth), repeat=repeat, warmup=1)
+    run = range(res.num_frames)
+    ours = measure(lambda: metrics.evaluate(tracks, res.truth, frames=run), repeat=repeat, warmup=1)
     ref = measure(
         lambda: motmetrics_run(tracks, res.truth, 2.0), repeat=max(2, repeat // 3), warmup=1
     )
-    a = metrics.evaluate(tracks, res.truth)
+    a = metrics.evaluate(tracks, res.truth, frames=run)
     b = motmetrics_run(tracks, res.truth, 2.0)
     same = (
         abs(a["mota"] - float(b["mota"].iloc[0])) < 1e-12

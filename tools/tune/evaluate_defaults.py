@@ -82,11 +82,11 @@ def run_tracker(result, track_params: TrackParams, cluster_params: ClusterParams
 def evaluate_scene(name: str, seeds, track_params, cluster_params) -> dict:
     scenario = sim.load_scenario(name)
     per_seed = []
-    pooled_tracks, pooled_truth = [], []
+    pooled_tracks, pooled_truth, pooled_frames = [], [], []
     for k, seed in enumerate(seeds):
         r = sim.simulate_points(scenario, seed=int(seed))
         tracks = run_tracker(r, track_params, cluster_params)
-        m = metrics.evaluate(tracks, r.truth)
+        m = metrics.evaluate(tracks, r.truth, frames=range(r.num_frames))
         per_seed.append({"seed": int(seed), **{key: m[key] for key in KEYS}})
         # Pool the runs as one long evaluation: offset frames and ids so runs do not mix.
         off_frame = k * 1_000_000
@@ -98,7 +98,12 @@ def evaluate_scene(name: str, seeds, track_params, cluster_params) -> dict:
         gt["id"] += k * 1_000_000
         pooled_tracks.append(tr)
         pooled_truth.append(gt)
-    pooled = metrics.evaluate(np.concatenate(pooled_tracks), np.concatenate(pooled_truth))
+        pooled_frames.append(off_frame + np.arange(r.num_frames))
+    pooled = metrics.evaluate(
+        np.concatenate(pooled_tracks),
+        np.concatenate(pooled_truth),
+        frames=np.concatenate(pooled_frames),
+    )
     return {
         "scene": name,
         "seeds": [int(s) for s in seeds],

@@ -54,7 +54,7 @@ Status ClusterParams::validate() const noexcept {
                            "must be > 0 while velocity_gate is on (a zero gate joins nothing)");
   if (min_strong_cluster_size < 1)
     return Status::invalid("min_strong_cluster_size", "must be >= 1");
-  if (!finite_non_negative(velocity_scale_s))
+  if (velocity_scale_s.has_value() && !finite_non_negative(*velocity_scale_s))
     return Status::invalid("velocity_scale_s", "must be >= 0 and finite");
   if (!finite_non_negative(min_box_range_m))
     return Status::invalid("min_box_range_m", "must be >= 0 and finite");
@@ -201,7 +201,7 @@ Status Clusterer::process(const Plot* plots, std::size_t n, ClusterFrame* out) n
       paper && (use_vgate_ || use_agate_) && params_.gate_reference == GateReference::kSeed;
   const double eps = params_.eps_m;
   eps2_ = eps * eps;
-  alpha_ = params_.velocity_scale_s;
+  alpha_ = params_.effective_velocity_scale_s();
   const std::size_t min_pts = static_cast<std::size_t>(params_.min_pts);
 
   ClusterStats& st = out->stats;

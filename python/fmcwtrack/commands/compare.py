@@ -67,7 +67,9 @@ def run(args) -> int:
     from ..io import csv as csvio
     from ..io.atomic import atomic_write
 
-    if not (math.isfinite(args.gate) and args.gate > 0):
+    if not math.isfinite(args.gate):
+        raise FmcwtrackError(f"--gate must be finite, got {args.gate}")
+    if not args.gate > 0:
         raise FmcwtrackError(f"--gate must be > 0, got {args.gate}")
     tracks = read(csvio.read_tracks, args.tracks, args)
     reference = read(csvio.read_tracks, args.reference, args)

@@ -119,7 +119,7 @@ def run(args) -> int:
     fcsv.write_tracks(os.path.join(out, "tracks.csv"), tracks)
 
     # 4. Evaluate against the simulator's truth.
-    ev = evaluate_detailed(tracks, result.truth)
+    ev = evaluate_detailed(tracks, result.truth, frames=range(n))
     with atomic_write(os.path.join(out, "metrics.json")) as f:
         json.dump(ev.metrics, f, indent=2)
     print(

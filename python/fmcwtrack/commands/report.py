@@ -82,7 +82,7 @@ def _retrack(run, params):
         for k, t, d in frames_of(run["detections"])
     ]
     tracks = np.concatenate(parts) if parts else run["tracks"][:0]
-    return evaluate(tracks, run["truth"])
+    return evaluate(tracks, run["truth"], frames=run["frames"])
 
 
 def _md_table(header, rows) -> str:
@@ -99,7 +99,7 @@ def _per_object_table(a_runs) -> str:
     pooled: dict[int, dict] = {}
     for r in a_runs:
         truth = r["truth"]
-        for o in evaluate_detailed(r["tracks"], truth).per_object:
+        for o in evaluate_detailed(r["tracks"], truth, frames=r["frames"]).per_object:
             p = pooled.setdefault(
                 o["id"], {"class": o.get("class", ""), "rows": 0, "tp": 0, "d": 0.0, "iou": 0.0}
             )

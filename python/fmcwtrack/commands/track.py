@@ -18,7 +18,9 @@ DESCRIPTION = (
     " A moving radar (docs/ego.md): --ego compensates the radial velocities before clustering and"
     " tracks in the world frame; a detection frame without an ego row is an error naming it, or,"
     " with --interpolate-ego, is interpolated between its neighbours; --estimate-ego estimates the"
-    " ego velocity from the detections when there is no ego.csv; --moving-only writes only"
+    " ego velocity from the detections when there is no ego.csv; without either, a file whose"
+    " plots mostly fit the Doppler of a moving platform gets a one-line warning; --moving-only"
+    " writes only"
     " moving tracks. --preset NAME starts from a named parameter set shipped with fmcwtrack"
     " (e.g. indoor-people, docs/real_data.md); --params overrides it key by key."
 )
@@ -48,6 +50,13 @@ def add_arguments(p):
         action="store_true",
         help="without --ego: estimate the radar's velocity from the detections (RANSAC)",
     )
+    p.add_argument(
+        "--no-moving-check",
+        dest="quiet_moving_check",
+        action="store_true",
+        help="without ego motion: skip the check that warns when the detections look like a "
+        "moving radar",
+    )
     p.add_argument("--moving-only", action="store_true", help="write only moving tracks")
     p.add_argument(
         "--include-tentative",
@@ -76,6 +85,20 @@ def _ego_by_frame(ego, det_frames, path):
         shown = ", ".join(str(f) for f in missing[:5]) + (" ..." if len(missing) > 5 else "")
         raise FmcwtrackError(f"{path}: no ego row for frame(s) {shown} of the detections")
     return by_frame
+
+
+def _warn_if_moving(dets, path) -> None:
+    """One line on stderr when a detections file given without ego motion looks like a
+    recording from a moving radar (fmcwtrack.ego.check_moving_radar); the tracks are unchanged."""
+    from ..ego import check_moving_radar
+
+    check = check_moving_radar(dets)
+    if check.moving:
+        sys.stderr.write(
+            f"fmcwtrack track: warning: {path} looks like a moving radar ({check.moving_frames} "
+            f"of {check.frames} sampled frames fit a platform at {check.speed_mps:.1f} m/s) but "
+            "is tracked as static: pass --ego ego.csv or --estimate-ego\n"
+        )
 
 
 def run(args) -> int:
@@ -131,6 +154,9 @@ def run(args) -> int:
                         f"{args.ego}: frame {f}: time {t_ego:.6f} does not match the "
                         f"detections' {t_det:.6f}"
                     )
+
+    if ego_params is None and not args.quiet_moving_check:
+        _warn_if_moving(dets, args.detections)
 
     tracker = Tracker(
         track_params,

@@ -2,30 +2,38 @@
 
 Definitions (docs/metrics.md has the full text):
 
-- Frames evaluated: every frame that appears in the truth (before ``moving_only`` filtering).
-  Tracks in other frames are ignored. Only ``confirmed`` and ``coasting`` tracks count.
+- Frames evaluated: every frame of the run. By default the run is every frame from the first to
+  the last frame that appears in the truth or in the tracks (any status); ``frames=`` gives it
+  explicitly (a ``range`` or the frame numbers, e.g. every frame of the detections file), and
+  rows outside it are ignored. A frame without truth rows still counts its tracks as false
+  positives; empty truth is valid (every counted track row is a false positive). Only
+  ``confirmed`` and ``coasting`` tracks count.
 - Distance: Euclidean distance between centres (radar frame ``x, y``; with ``world`` the world
   frame ``world_x, world_y``). A pair can match only when the distance is <= ``gate`` (2 m).
-- F1, precision, recall: per frame, a one-to-one matching of truth and tracks (the most pairs
-  within the gate, then the least total distance; ``scipy.optimize.linear_sum_assignment``),
-  ignoring identities. TP = matched pairs, FP = unmatched tracks, FN = unmatched truth.
-- CME (eq. 11): the mean centre distance over the TP pairs; BBOR (eq. 12): the mean IoU of
-  their axis-aligned boxes (with ``world``, each box is moved with its centre into the world
-  frame). Both pooled over all TP pairs of all frames.
-- MOTA, MOTP, ID switches: CLEAR-MOT with py-motmetrics' matching rule (keep last frame's
-  pairs that are still within the gate, then the optimal assignment for the rest; a switch is
-  a truth object matched to a different track than it last was). MOTA = 1 - (FN + FP +
-  IDSW) / #truth; MOTP = mean distance of matched pairs in metres (lower is better).
+- Matching: one per frame, CLEAR-MOT's (py-motmetrics' rule): keep last frame's pairs that are
+  still within the gate, then the optimal assignment for the rest (the most pairs within the
+  gate, then the least total distance; ``scipy.optimize.linear_sum_assignment``). TP = matched
+  pairs, FP = unmatched counted tracks, FN = unmatched truth. Every count-based metric below
+  uses these matches.
+- MOTA = 1 - (FN + FP + IDSW) / #truth (None without truth rows); MOTP = mean distance of the
+  matched pairs in metres (lower is better); an ID switch is a truth object matched to a
+  different track than it last was.
+- Precision = TP / #track rows, recall = TP / #truth rows, F1 = 2 TP / (#truth + #track rows).
+- CME (eq. 11): the mean centre distance over the TP pairs (equal to MOTP); BBOR (eq. 12): the
+  mean IoU of their axis-aligned boxes (with ``world``, each box is moved with its centre into
+  the world frame). Both pooled over all TP pairs of all frames.
 - IDF1 = 2 IDTP / (#truth + #track rows), IDTP from the best one-to-one truth-id to track-id
   assignment counting frames in which the pair is within the gate (py-motmetrics' definition).
-- GOSPA: the per-frame GOSPA (c = gate unless given, p = 2, alpha = 2) averaged over frames.
+- GOSPA: the per-frame GOSPA (c = gate unless given, p = 2, alpha = 2) averaged over all the
+  evaluated frames (a frame with neither truth nor tracks contributes 0).
 
-Undefined values (CME, BBOR and MOTP without any match) are None (JSON null). Precision,
-recall and F1 with an empty denominator are 0.
+Undefined values (MOTA without truth; CME, BBOR and MOTP without any match) are None (JSON
+null). Precision, recall and F1 with an empty denominator are 0.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,7 +43,6 @@ from .gospa import gospa_frame
 from .matching import (
     clear_mot_step,
     frame_slices,
-    gated_assignment,
     linear_sum_assignment,
     pairwise_distance,
 )
@@ -61,7 +68,7 @@ class Evaluation:
     metrics: dict
     counts: dict = field(default_factory=dict)
     #: One dict per truth object (by id): ``id``, ``class`` (if the truth has it), ``rows``
-    #: (frames it is present), ``tp`` (frames it is matched in the F1 matching), ``cme`` and
+    #: (frames it is present), ``tp`` (frames it is matched), ``cme`` and
     #: ``bbor`` over those matches (None when never matched). CME and BBOR above are the
     #: tp-weighted means of these.
     per_object: list = field(default_factory=list)
@@ -88,35 +95,70 @@ def box_iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.where(union > 0, inter / union, 0.0)
 
 
-def _sorted_by_frame(a):
-    return a[np.argsort(a["frame"], kind="stable")]
+def _sorted_by_frame(a, key):
+    """Rows by frame, then by id: matching ties then resolve the same whatever the row order."""
+    return a[np.lexsort((a[key], a["frame"]))]
 
 
 def _ratio(num, den):
     return float(num) / float(den) if den > 0 else 0.0
 
 
-def select(tracks: np.ndarray, truth: np.ndarray, moving_only: bool = False):
+def _frame_set(frames, tracks, truth):
+    """The evaluated frames as (``inside``: a function frame numbers -> bool mask, ``count``)."""
+    if frames is None:
+        both = np.concatenate(
+            [np.asarray(truth["frame"], np.int64), np.asarray(tracks["frame"], np.int64)]
+        )
+        if both.size == 0:
+            raise FmcwtrackError(
+                "no frames to evaluate: truth and tracks are both empty (give frames=)"
+            )
+        frames = range(int(both.min()), int(both.max()) + 1)
+    if isinstance(frames, range):
+        if len(frames) == 0:
+            raise FmcwtrackError(f"frames: {frames} is empty")
+        r = frames
+
+        def inside(f):
+            f = np.asarray(f, np.int64)
+            ok = (f >= r.start) & (f < r.stop) if r.step > 0 else (f <= r.start) & (f > r.stop)
+            return ok & ((f - r.start) % r.step == 0)
+
+        return inside, len(r)
+    wanted = np.asarray(frames)
+    if wanted.dtype.kind not in "iu":
+        raise FmcwtrackError(f"frames: expected a range or integer frame numbers, got {frames!r}")
+    wanted = np.unique(wanted.astype(np.int64))
+    if wanted.size == 0:
+        raise FmcwtrackError("frames: no frame given")
+    return (lambda f: np.isin(np.asarray(f, np.int64), wanted)), int(wanted.size)
+
+
+def select(tracks: np.ndarray, truth: np.ndarray, moving_only: bool = False, frames=None):
     """The rows that count: confirmed/coasting tracks (moving ones with ``moving_only``) and
-    truth (moving only with ``moving_only``), plus the evaluated frames."""
-    if len(truth) == 0:
-        raise FmcwtrackError("truth has no rows: nothing to evaluate against")
-    frames = np.unique(truth["frame"])
-    if len(tracks):
-        shared = np.intersect1d(frames, np.unique(tracks["frame"]))
+    truth (moving only with ``moving_only``) in the evaluated frames; plus the sorted frames
+    that have such rows and the number of evaluated frames (see the module docstring)."""
+    if frames is None and len(truth) and len(tracks):
+        shared = np.intersect1d(np.unique(truth["frame"]), np.unique(tracks["frame"]))
         if len(shared) == 0:
             raise FmcwtrackError(
-                f"tracks (frames {int(tracks['frame'].min())}..{int(tracks['frame'].max())}) and truth "
-                f"(frames {int(frames.min())}..{int(frames.max())}) share no frames"
+                f"tracks (frames {int(tracks['frame'].min())}..{int(tracks['frame'].max())}) and "
+                f"truth (frames {int(truth['frame'].min())}..{int(truth['frame'].max())}) share "
+                "no frames"
             )
+    inside, n_frames = _frame_set(frames, tracks, truth)
     status = (
         np.char.strip(np.asarray(tracks["status"]).astype(str)) if len(tracks) else np.zeros(0, str)
     )
-    keep = np.isin(status, COUNTED_STATUSES) & np.isin(tracks["frame"], frames)
+    keep = np.isin(status, COUNTED_STATUSES) & inside(tracks["frame"])
+    truth = truth[inside(truth["frame"])]
     if moving_only:
         keep &= tracks["moving"] != 0
         truth = truth[truth["moving"] != 0]
-    return _sorted_by_frame(tracks[keep]), _sorted_by_frame(truth), frames
+    trk, gt = _sorted_by_frame(tracks[keep], "track_id"), _sorted_by_frame(truth, "id")
+    with_rows = np.union1d(gt["frame"].astype(np.int64), trk["frame"].astype(np.int64))
+    return trk, gt, with_rows, n_frames
 
 
 def evaluate_detailed(
@@ -129,11 +171,15 @@ def evaluate_detailed(
     gospa_p: float = 2.0,
     gospa_alpha: float = 2.0,
     mot_backend: str = "fmcwtrack",
+    frames=None,
 ) -> Evaluation:
     """Every metric and the underlying counts. ``tracks`` in TRACKS_DTYPE, ``truth`` in
-    TRUTH_DTYPE (structured arrays with at least those fields). ``mot_backend="motmetrics"``
-    takes MOTA, MOTP, IDF1 and ID switches from py-motmetrics instead of our (equal, faster)
-    implementation."""
+    TRUTH_DTYPE (structured arrays with at least those fields). ``frames``: the frames of the
+    run (a ``range`` or frame numbers; default: first to last frame of truth and tracks).
+    ``mot_backend="motmetrics"`` takes MOTA, MOTP, IDF1 and ID switches from py-motmetrics
+    instead of our (equal, faster) implementation."""
+    if not math.isfinite(gate):
+        raise FmcwtrackError(f"gate must be finite, got {gate!r}")
     if not gate > 0:
         raise FmcwtrackError(f"gate must be > 0 m, got {gate!r}")
     if mot_backend not in ("fmcwtrack", "motmetrics"):
@@ -141,7 +187,7 @@ def evaluate_detailed(
             f"mot_backend must be 'fmcwtrack' or 'motmetrics', got {mot_backend!r}"
         )
     c = gate if gospa_c is None else gospa_c
-    trk, gt, frames = select(tracks, truth, moving_only)
+    trk, gt, frames_with_rows, n_frames = select(tracks, truth, moving_only, frames)
     px, py = ("world_x", "world_y") if world else ("x", "y")
     gt_xy = np.stack([gt[px], gt[py]], axis=1).astype(float)
     tr_xy = np.stack([trk[px], trk[py]], axis=1).astype(float)
@@ -152,81 +198,73 @@ def evaluate_detailed(
     u_tr, tr_idx = np.unique(tr_ids, return_inverse=True)
     pair_counts = np.zeros((len(u_gt), len(u_tr)), dtype=np.int64)
 
-    g_lo, g_hi = frame_slices(gt["frame"], frames)
-    t_lo, t_hi = frame_slices(trk["frame"], frames)
-    tp_gt, tp_tr = [], []  # F1 matches (global row indices)
-    clear_dist = []
-    fn_mot = fp_mot = idsw = 0
+    g_lo, g_hi = frame_slices(gt["frame"], frames_with_rows)
+    t_lo, t_hi = frame_slices(trk["frame"], frames_with_rows)
+    tp_gt, tp_tr = [], []  # CLEAR-MOT matches (global row indices)
+    idsw = 0
     last_match: dict[int, int] = {}  # truth id -> track id it was last matched to
-    gospa_sum = 0.0
-    for f in range(len(frames)):
+    gospa_sum = 0.0  # frames without rows contribute 0
+    for f in range(len(frames_with_rows)):
         gs = np.arange(g_lo[f], g_hi[f])
         ts = np.arange(t_lo[f], t_hi[f])
         D = pairwise_distance(gt_xy[gs], tr_xy[ts])
-        within = D <= gate
         if D.size:
-            gi, ti = np.nonzero(within)
+            gi, ti = np.nonzero(D <= gate)
             np.add.at(pair_counts, (gt_idx[gs[gi]], tr_idx[ts[ti]]), 1)
-        # F1: pure per-frame optimal matching.
-        r, k = gated_assignment(D, gate)
-        tp_gt.append(gs[r])
-        tp_tr.append(ts[k])
         # CLEAR-MOT: continue last frame's correspondences, then assign the rest.
         pairs, switches = clear_mot_step(D, gate, gt_ids[gs], tr_ids[ts], last_match)
         idsw += switches
-        clear_dist.extend(D[i, j] for i, j in pairs)
-        fn_mot += len(gs) - len(pairs)
-        fp_mot += len(ts) - len(pairs)
-        gospa_sum += gospa_frame(gt_xy[gs], tr_xy[ts], c, gospa_p, gospa_alpha)
+        if pairs:
+            r, k = np.asarray(pairs, dtype=np.int64).T
+            tp_gt.append(gs[r])
+            tp_tr.append(ts[k])
+        gospa_sum += gospa_frame(gt_xy[gs], tr_xy[ts], c, gospa_p, gospa_alpha) / n_frames
 
     tp_gt = np.concatenate(tp_gt) if tp_gt else np.zeros(0, np.int64)
     tp_tr = np.concatenate(tp_tr) if tp_tr else np.zeros(0, np.int64)
     n_gt, n_tr, n_tp = len(gt), len(trk), len(tp_gt)
-    precision = _ratio(n_tp, n_tr)
-    recall = _ratio(n_tp, n_gt)
-    f1 = _ratio(2 * n_tp, n_gt + n_tr)
+    fn, fp = n_gt - n_tp, n_tr - n_tp
     if n_tp:
-        dists = np.hypot(*(gt_xy[tp_gt] - tr_xy[tp_tr]).T)
-        cme = float(dists.mean())
-        bbor = float(box_iou(gt_box[tp_gt], tr_box[tp_tr]).mean())
+        dist = np.hypot(*(gt_xy[tp_gt] - tr_xy[tp_tr]).T)
+        iou = box_iou(gt_box[tp_gt], tr_box[tp_tr])
+        cme = float(dist.mean())
+        bbor = float(iou.mean())
     else:
+        dist = iou = np.zeros(0)
         cme = bbor = None
     if pair_counts.size and pair_counts.any():
         r, k = linear_sum_assignment(pair_counts, maximize=True)
         idtp = int(pair_counts[r, k].sum())
     else:
         idtp = 0
-    n_match = len(clear_dist)
     metrics = {
-        "mota": 1.0 - (fn_mot + fp_mot + idsw) / n_gt if n_gt else 0.0,
-        "motp": float(np.mean(clear_dist)) if n_match else None,
+        "mota": 1.0 - (fn + fp + idsw) / n_gt if n_gt else None,
+        "motp": cme,
         "idf1": _ratio(2 * idtp, n_gt + n_tr),
         "id_switches": int(idsw),
-        "precision": precision,
-        "recall": recall,
-        "f1": f1,
+        "precision": _ratio(n_tp, n_tr),
+        "recall": _ratio(n_tp, n_gt),
+        "f1": _ratio(2 * n_tp, n_gt + n_tr),
         "cme": cme,
         "bbor": bbor,
-        "gospa": gospa_sum / len(frames),
+        "gospa": float(gospa_sum),
     }
     if mot_backend == "motmetrics":
         from .motmetrics_backend import clear_mot_motmetrics
 
         metrics.update(
             clear_mot_motmetrics(
-                gt["frame"], gt_ids, gt_xy, trk["frame"], tr_ids, tr_xy, frames, gate
+                gt["frame"], gt_ids, gt_xy, trk["frame"], tr_ids, tr_xy, frames_with_rows, gate
             )
         )
     counts = {
-        "frames": int(len(frames)),
+        "frames": int(n_frames),
         "truth_rows": int(n_gt),
         "track_rows": int(n_tr),
         "tp": int(n_tp),
-        "fp": int(n_tr - n_tp),
-        "fn": int(n_gt - n_tp),
-        "mot_matches": int(n_match),
-        "mot_fp": int(fp_mot),
-        "mot_fn": int(fn_mot),
+        "fp": int(fp),
+        "fn": int(fn),
+        "id_switches": int(idsw),
         "idtp": idtp,
         "truth_ids": int(len(u_gt)),
         "track_ids": int(len(u_tr)),
@@ -237,8 +275,6 @@ def evaluate_detailed(
     }
     per_object = []
     tp_obj = gt_idx[tp_gt]
-    iou = box_iou(gt_box[tp_gt], tr_box[tp_tr]) if n_tp else np.zeros(0)
-    dist = np.hypot(*(gt_xy[tp_gt] - tr_xy[tp_tr]).T) if n_tp else np.zeros(0)
     rows_per_obj = np.bincount(gt_idx, minlength=len(u_gt))
     for o, oid in enumerate(u_gt):
         sel = tp_obj == o
@@ -253,11 +289,17 @@ def evaluate_detailed(
 
 
 def evaluate(
-    tracks, truth, gate: float = 2.0, moving_only: bool = False, world: bool = False, **gospa
+    tracks,
+    truth,
+    gate: float = 2.0,
+    moving_only: bool = False,
+    world: bool = False,
+    frames=None,
+    **gospa,
 ) -> dict:
     """The metrics dict with exactly the keys ``METRIC_KEYS`` (see the module docstring)."""
     return evaluate_detailed(
-        tracks, truth, gate=gate, moving_only=moving_only, world=world, **gospa
+        tracks, truth, gate=gate, moving_only=moving_only, world=world, frames=frames, **gospa
     ).metrics
 
 

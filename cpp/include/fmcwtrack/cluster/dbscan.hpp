@@ -3,8 +3,9 @@
 // matrix, no heap allocation in process().
 //
 // Definitions (both modes)
-// - Distance: Euclidean on (x, y), or on (x, y, alpha*V) when velocity_scale_s = alpha > 0
-//   (alpha*V rounded to float). The squared distance is summed in double and compared with
+// - Distance: Euclidean on (x, y), or on (x, y, alpha*V) when the velocity scale alpha > 0
+//   (alpha*V rounded to float). alpha is velocity_scale_s when set, else the mode's default:
+//   kPaperVelocityScaleS in paper mode, 0 in standard mode. The squared distance is summed in double and compared with
 //   eps^2 in double, so on float32 data results match float64 references (sklearn) exactly.
 // - Neighbourhood: N(p) = { q : dist(p, q) <= eps }, p itself included (as scikit-learn does;
 //   the paper's "< eps" and "<= eps" differ only at exact ties, and "<=" lets standard mode
@@ -12,7 +13,8 @@
 //
 // Standard mode: plain DBSCAN. Core points within eps of each other share a cluster; a non-core
 // point within eps of a core point is a border point of that cluster; the rest is noise (-1).
-// Gates, amplitude rule and min_strong_cluster_size are ignored; velocity_scale_s applies.
+// Gates, amplitude rule and min_strong_cluster_size are ignored; distances are on (x, y) unless
+// velocity_scale_s is set, so that ClusterParams{mode = kStandard} is scikit-learn's DBSCAN.
 //
 // Paper mode (Algorithm 1), with each open case settled as follows:
 // - Noise judgment (step 2): p cannot seed a cluster when |N(p)| < min_pts AND A_p < mean A of
@@ -59,6 +61,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "fmcwtrack/cluster/features.hpp"
@@ -77,6 +80,10 @@ struct ClusterCapacity {
 
 enum class ClusterMode : std::uint8_t { kPaper = 0, kStandard = 1 };
 enum class GateReference : std::uint8_t { kReaching = 0, kSeed = 1 };
+
+// Paper mode's velocity scale alpha when velocity_scale_s is unset: 4 s, so 0.5 m/s of
+// radial-velocity difference counts as 2 m (docs/tuning.md).
+inline constexpr float kPaperVelocityScaleS = 4.0f;
 
 // Tunables. Defaults: tracking at the default radar (0.12 m range bins, 0.14 m/s Doppler bins,
 // pooled plots; pedestrians, bikes and cars at 2-40 m).
@@ -104,12 +111,19 @@ struct ClusterParams {
   // gives a single plot, and strong single plots (A >= the frame's mean) are kept; false
   // alarms are then left to the tracker's M-of-N confirmation (docs/tuning.md).
   int min_strong_cluster_size = 1;
-  // alpha: distance on (x, y, alpha*V), seconds (metres per m/s); 0 = off. Both modes.
-  // 4 s: 0.5 m/s of radial-velocity difference counts as 2 m (docs/tuning.md).
-  float velocity_scale_s = 4.0f;
+  // alpha: distance on (x, y, alpha*V), seconds (metres per m/s); 0 = off. Unset: the mode's
+  // default (effective_velocity_scale_s): kPaperVelocityScaleS in paper mode, 0 in standard
+  // mode (plain DBSCAN on (x, y)). Set, it applies in either mode.
+  std::optional<float> velocity_scale_s;
   // Box rule of the features (features.hpp).
   float min_box_range_m = 0.24f;
   float min_box_azimuth_rad = 0.03f;
+
+  // The velocity scale in use: velocity_scale_s if set, else the mode's default.
+  float effective_velocity_scale_s() const noexcept {
+    if (velocity_scale_s.has_value()) return *velocity_scale_s;
+    return mode == ClusterMode::kPaper ? kPaperVelocityScaleS : 0.0f;
+  }
 
   FeatureParams feature_params() const noexcept {
     return FeatureParams{min_box_range_m, min_box_azimuth_rad};
