@@ -72,8 +72,8 @@ def test_static_radar_no_warning_and_output_unchanged(tmp_path, capsys, name):
 
 
 def test_check_on_few_or_no_frames():
-    run = _run("C", frames=20)
+    run = _run("C", frames=60)
     assert check_moving_radar(run.detections[:0]).frames == 0
-    c = check_moving_radar(run.detections, max_frames=5)
-    assert c.frames == 5 and c.moving
-    assert check_moving_radar(run.detections, max_frames=50).frames == 20
+    c = check_moving_radar(run.detections, max_frames=15)
+    assert c.frames == 15 and c.moving and c.moving_frames <= 15
+    assert check_moving_radar(run.detections, max_frames=100).frames == 60
