@@ -5,8 +5,9 @@
 // Definitions (both modes)
 // - Distance: Euclidean on (x, y), or on (x, y, alpha*V) when the velocity scale alpha > 0
 //   (alpha*V rounded to float). alpha is velocity_scale_s when set, else the mode's default:
-//   kPaperVelocityScaleS in paper mode, 0 in standard mode. The squared distance is summed in double and compared with
-//   eps^2 in double, so on float32 data results match float64 references (sklearn) exactly.
+//   kPaperVelocityScaleS in paper mode, 0 in standard mode. The squared distance is summed in
+//   double and compared with eps^2 in double, so on float32 data results match float64
+//   references (sklearn) exactly.
 // - Neighbourhood: N(p) = { q : dist(p, q) <= eps }, p itself included (as scikit-learn does;
 //   the paper's "< eps" and "<= eps" differ only at exact ties, and "<=" lets standard mode
 //   equal sklearn.cluster.DBSCAN). p is a core point when |N(p)| >= min_pts.
