@@ -47,6 +47,8 @@ def _meanings(doc: pathlib.Path) -> dict[str, str]:
 
 
 def _fmt(v) -> str:
+    if v is None:  # an optional parameter left to the stage's own default
+        return "unset"
     if isinstance(v, float):
         return f"{v:g}"
     if isinstance(v, str):

@@ -294,7 +294,8 @@ def run(args) -> int:
             [
                 "## Experiment A per object",
                 "",
-                "CME and BBOR of each object over its F1 matches, pooled over the seeds. The truth "
+                "CME and BBOR of each object over its matches (the CLEAR-MOT matching behind "
+                "every metric), pooled over the seeds. The truth "
                 "box is the object's full footprint; a box estimated from plots is limited by "
                 "the range bin (0.12 m) and, across the line of sight, by the azimuth accuracy "
                 "(about r x 0.03 rad, 0.6 m at 20 m), which is why a 0.15 m post cannot score a "
