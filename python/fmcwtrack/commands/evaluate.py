@@ -19,6 +19,8 @@ DESCRIPTION = (
     "the global identity matching; GOSPA uses c = gate, p = 2, alpha = 2 (docs/metrics.md)."
 )
 ORDER = 60
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ("json",)
 
 
 def add_arguments(p):
