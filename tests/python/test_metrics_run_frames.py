@@ -198,19 +198,23 @@ def test_cli_gate_inf_is_rejected_as_not_finite(tmp_path, capsys, gate):
     base = _write_case(tmp_path)
     assert main([*base, f"--gate={gate}"]) == 2
     err = capsys.readouterr().err
-    assert "--gate must be finite" in err and err.count("\n") == 1
+    assert "--gate" in err and "must be finite" in err and err.count("\n") == 1
     compare = ["compare", "--tracks", base[2], "--reference", base[2], f"--gate={gate}"]
     assert main(compare) == 2
     err = capsys.readouterr().err
-    assert "--gate must be finite" in err and err.count("\n") == 1
+    assert "--gate" in err and "must be finite" in err and err.count("\n") == 1
 
 
 def test_cli_huge_gate_no_overflow(tmp_path, capsys):
     base = _write_case(tmp_path)
     out = tmp_path / "m.json"
-    assert main([*base, "--gate", "1e308", "--json", str(out)]) == 0
+    assert main([*base, "--gate", "1e15", "--json", str(out)]) == 0  # the largest CLI value
     m = json.loads(out.read_text())
     assert math.isfinite(m["gospa"]) and m["mota"] == pytest.approx(0.0)
+    capsys.readouterr()
+    assert main([*base, "--gate", "1e308"]) == 2  # beyond the CLI's range: one line
+    err = capsys.readouterr().err
+    assert "--gate" in err and err.count("\n") == 1 and "Traceback" not in err
 
 
 # ----------------------------------------------------------------------------------------------
