@@ -156,6 +156,14 @@ def test_gate_must_be_finite_and_huge_gates_work():
     assert m["gospa"] == pytest.approx((0.5 + 1e308 / math.sqrt(2)) / 2, rel=1e-12)
 
 
+def _rc(argv) -> int:
+    """The CLI's exit code, whether main returns it or argparse exits."""
+    try:
+        return main(argv)
+    except SystemExit as e:
+        return int(e.code)
+
+
 def _write_case(tmp_path):
     truth = rows(TRUTH_DTYPE, [(f, 1, 0.0, 10.0) for f in range(3)])
     tracks = rows(TRACKS_DTYPE, [(f, 4, 0.2, 10.0) for f in range(6)])
@@ -188,7 +196,7 @@ def test_cli_evaluate_run_frames(tmp_path, capsys):
     assert m["mota"] is None and m["precision"] == 0.0 and m["recall"] == 0.0
     assert re.search(r"TP / FP / FN +0 / 6 / 0", capsys.readouterr().out)
     for bad in ("3", "a:b", "5:2", "-1:4", "1:2:3"):
-        assert main([*base, f"--frames={bad}"]) == 2, bad
+        assert _rc([*base, f"--frames={bad}"]) == 2, bad
         err = capsys.readouterr().err
         assert err.startswith("fmcwtrack: error: --frames") and err.count("\n") == 1, err
 
@@ -196,11 +204,11 @@ def test_cli_evaluate_run_frames(tmp_path, capsys):
 @pytest.mark.parametrize("gate", ["inf", "-inf", "nan"])
 def test_cli_gate_inf_is_rejected_as_not_finite(tmp_path, capsys, gate):
     base = _write_case(tmp_path)
-    assert main([*base, f"--gate={gate}"]) == 2
+    assert _rc([*base, f"--gate={gate}"]) == 2
     err = capsys.readouterr().err
     assert "--gate" in err and "must be finite" in err and err.count("\n") == 1
     compare = ["compare", "--tracks", base[2], "--reference", base[2], f"--gate={gate}"]
-    assert main(compare) == 2
+    assert _rc(compare) == 2
     err = capsys.readouterr().err
     assert "--gate" in err and "must be finite" in err and err.count("\n") == 1
 
@@ -212,7 +220,7 @@ def test_cli_huge_gate_no_overflow(tmp_path, capsys):
     m = json.loads(out.read_text())
     assert math.isfinite(m["gospa"]) and m["mota"] == pytest.approx(0.0)
     capsys.readouterr()
-    assert main([*base, "--gate", "1e308"]) == 2  # beyond the CLI's range: one line
+    assert _rc([*base, "--gate", "1e308"]) == 2  # beyond the CLI's range: one line
     err = capsys.readouterr().err
     assert "--gate" in err and err.count("\n") == 1 and "Traceback" not in err
 
