@@ -91,7 +91,7 @@ def _retrack(run, params):
         for k, t, d in frames_of(run["detections"])
     ]
     tracks = np.concatenate(parts) if parts else run["tracks"][:0]
-    return evaluate(tracks, run["truth"])
+    return evaluate(tracks, run["truth"], frames=run["frames"])
 
 
 def _md_table(header, rows) -> str:
@@ -108,7 +108,7 @@ def _per_object_table(a_runs) -> str:
     pooled: dict[int, dict] = {}
     for r in a_runs:
         truth = r["truth"]
-        for o in evaluate_detailed(r["tracks"], truth).per_object:
+        for o in evaluate_detailed(r["tracks"], truth, frames=r["frames"]).per_object:
             p = pooled.setdefault(
                 o["id"], {"class": o.get("class", ""), "rows": 0, "tp": 0, "d": 0.0, "iou": 0.0}
             )
@@ -314,7 +314,8 @@ def run(args) -> int:
             [
                 "## Experiment A per object",
                 "",
-                "CME and BBOR of each object over its F1 matches, pooled over the seeds. The truth "
+                "CME and BBOR of each object over its matches (the CLEAR-MOT matching behind "
+                "every metric), pooled over the seeds. The truth "
                 "box is the object's full footprint; a box estimated from plots is limited by "
                 "the range bin (0.12 m) and, across the line of sight, by the azimuth accuracy "
                 "(about r x 0.03 rad, 0.6 m at 20 m), which is why a 0.15 m post cannot score a "
