@@ -157,6 +157,8 @@ def run_task(task: dict) -> dict:
                 mjson = os.path.join(scratch, "metrics.json")
                 argv = ["evaluate", "--tracks", tracks, "--truth", rec["truth"], "--json", mjson]
                 argv += ["--gate", repr(float(task.get("gate", 2.0)))]
+                if det.lower().endswith(".csv"):  # every frame of the run is scored
+                    argv += ["--detections", det]
                 rc, msg = _cli(argv)
                 if rc == 0:
                     with open(mjson, encoding="utf-8") as f:
