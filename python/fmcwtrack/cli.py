@@ -12,6 +12,7 @@ import pkgutil
 import sys
 
 from . import commands as _commands_pkg
+from .commands._progress import add_quiet_option
 from .errors import USER_ERRORS
 
 
@@ -31,6 +32,26 @@ def _load_commands():
     return mods
 
 
+def _plain(text):
+    """Help text without the reST/Markdown code marks of the docstrings it comes from."""
+    return text.replace("``", "").replace("`", "") if isinstance(text, str) else text
+
+
+def _finish(parser: argparse.ArgumentParser) -> None:
+    """Plain help texts everywhere, and --quiet on every leaf command (``plot rd``, ``track``)."""
+    parser.description = _plain(parser.description)
+    subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    for action in parser._actions:
+        action.help = _plain(action.help)
+    for sub in subs:
+        for choice in sub._choices_actions:
+            choice.help = _plain(choice.help)
+        for child in sub.choices.values():
+            _finish(child)
+    if not subs and "--quiet" not in parser._option_string_actions:
+        add_quiet_option(parser)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -45,6 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
             mod.NAME, help=mod.HELP, description=getattr(mod, "DESCRIPTION", mod.HELP)
         )
         mod.add_arguments(p)
+        _finish(p)
         p.set_defaults(_run=mod.run)
     return parser
 

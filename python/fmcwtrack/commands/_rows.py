@@ -14,10 +14,15 @@ def add_skip_option(p) -> None:
 
 
 def read(reader, path, args):
-    """``reader(path)``; with --skip-bad-rows, skips bad rows and reports how many on stderr."""
-    if not getattr(args, "skip_bad_rows", False):
-        return reader(path)
-    arr, skipped = reader(path, skip_bad_rows=True)
+    """``reader(path)``; with --skip-bad-rows, skips bad rows and reports how many on stderr.
+    A large file gets a "reading ..." status line on a terminal (see _progress)."""
+    from . import _progress as progress
+
+    message = f"reading {path} ({progress.size_text(path)})"
+    with progress.status(args, message, when=progress.is_big(path)):
+        if not getattr(args, "skip_bad_rows", False):
+            return reader(path)
+        arr, skipped = reader(path, skip_bad_rows=True)
     if skipped.count:
         sys.stderr.write(
             f"fmcwtrack: warning: {path}: skipped {skipped.count} bad row"

@@ -25,12 +25,11 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    from tqdm import tqdm
-
     from ..cluster import FEATURE_FIELDS, Clusterer, ClusterParams
     from ..io.atomic import atomic_write
     from ..io.csv import frames_of, read_detections
     from ..params import load_params_file
+    from . import _progress as progress
 
     table = load_params_file(args.params).get("cluster", {})
     params = ClusterParams.from_mapping(table, f"{args.params}: [cluster]")
@@ -41,15 +40,19 @@ def run(args) -> int:
     columns = ("frame", "time", "cluster", *FEATURE_FIELDS)
     with atomic_write(args.output, "w", newline="") as f:
         f.write(",".join(columns) + "\n")
-        bar = tqdm(frames, desc="cluster", unit="frame", file=sys.stderr,
-                   disable=not sys.stderr.isatty())  # fmt: skip
-        for frame, time, rows in bar:
+        n_clusters = 0
+        for frame, time, rows in progress.bar(args, frames, desc="cluster"):
             _, feats = clusterer.process(rows)
             cols = [
                 feats[c].tolist() if c in ints else [str(v) for v in feats[c]]
                 for c in FEATURE_FIELDS
             ]
+            n_clusters += len(feats)
             head = f"{frame:d},{time:.9g},"
             for k, values in enumerate(zip(*cols, strict=True)):
                 f.write(head + f"{k:d}," + ",".join(str(v) for v in values) + "\n")
+    sys.stderr.write(
+        f"fmcwtrack cluster: {len(frames)} frames, {detections.size} detections, {n_clusters} "
+        f"clusters -> {args.output}\n"
+    )
     return 0

@@ -1,15 +1,16 @@
-"""fmcwtrack demo: the README's first command. The whole chain on a built-in scenario.
+"""fmcwtrack demo: the whole chain on a built-in scenario, no user data needed.
 
 Simulates the ``default`` scenario (a static radar; a pedestrian, a bicycle and a sedan moving,
-a parked sedan and two posts) at the raw-ADC level into a DCA1000 capture, then runs
+a parked sedan and two posts; 200 frames at 20 Hz) at the raw-ADC level into a DCA1000 capture
+(about 200 MB for the default scenario; --no-keep-capture deletes it at the end), then runs
 detect -> cluster -> track -> evaluate -> plot on it, and writes everything to ``out/``.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
-import sys
 import time
 
 NAME = "demo"
@@ -28,19 +29,17 @@ def add_arguments(p):
         "--seed", type=int, default=None, help="simulation seed (default: the scenario's)"
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG/GIF figures")
-
-
-def _bar(total, desc):
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total,
-        desc=desc,
-        unit="frame",
-        file=sys.stderr,
-        leave=False,
-        disable=not sys.stderr.isatty(),
+    p.add_argument(
+        "--keep-capture",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="keep the raw capture out/capture.bin (2 MB per frame of the default radar) after "
+        "the run (default: keep)",
     )
+
+
+def _mb(n_bytes: int) -> str:
+    return f"{n_bytes / 1e6:.0f} MB" if n_bytes >= 1e6 else f"{n_bytes / 1e3:.0f} kB"
 
 
 def run(args) -> int:
@@ -54,6 +53,7 @@ def run(args) -> int:
     from ..io.atomic import atomic_write
     from ..metrics.evaluate import evaluate_detailed, format_table
     from ..track import Tracker
+    from . import _progress as progress
     from .info import describe
 
     if args.frames is not None and not 1 <= args.frames <= 100_000:
@@ -75,11 +75,17 @@ def run(args) -> int:
     )
     print(describe(config))
     timings = {}
+    capture_bytes = n * config.frame_bytes
+    print(
+        f"writing the raw capture {os.path.join(out, 'capture.bin')}: {_mb(capture_bytes)} "
+        f"({n} frames x {config.frame_bytes} bytes)"
+        + ("" if args.keep_capture else "; deleted at the end (--no-keep-capture)")
+    )
 
     # 1. Raw ADC: the reference signal model, written as a DCA1000 capture + TI .cfg.
     t0 = time.perf_counter()
     capture_path = os.path.join(out, "capture.bin")
-    with _bar(n, "simulate ADC") as bar:
+    with progress.bar(args, total=n, desc="simulate ADC") as bar:
 
         def cubes():
             for cube in sim.adc_cubes(result):
@@ -99,7 +105,7 @@ def run(args) -> int:
     detections, tracks = [], []
     rd_frame, rd_map, rd_dets = n // 2, None, None
     t_detect = t_track = 0.0
-    with _bar(n, "detect + track") as bar:
+    with progress.bar(args, total=n, desc="detect + track") as bar:
         for k, cube in enumerate(open_capture(capture_path, config)):
             t = k * config.frame_period_s
             a = time.perf_counter()
@@ -130,7 +136,7 @@ def run(args) -> int:
 
     # 5. Plots.
     written = [
-        "capture.bin",
+        f"capture.bin ({_mb(os.path.getsize(capture_path))})",
         "radar.cfg",
         "truth.csv",
         "ego.csv",
@@ -147,7 +153,7 @@ def run(args) -> int:
             detections,
             tracks,
             result.truth,
-            title=f"{scenario.name}: detections, tracks (colour) and truth (black)",
+            title=f"{scenario.name}: {plot.bev.DEFAULT_TITLE}",
         )
         plot.range_doppler_png(
             os.path.join(out, "range_doppler.png"),
@@ -157,14 +163,24 @@ def run(args) -> int:
             title=f"frame {rd_frame}: range-Doppler map and detections",
             max_range_m=40.0,
         )
-        plot.animate_bev(
-            os.path.join(out, "demo.gif"),
-            detections,
-            tracks,
-            result.truth,
-            step=4,
-            title=scenario.name,
-        )
+        gif_step = 4
+        with progress.bar(args, desc="demo.gif") as gif_bar:
+
+            def tick(i, total):
+                gif_bar.total = total
+                gif_bar.n = i
+                gif_bar.refresh()
+
+            plot.animate_bev(
+                os.path.join(out, "demo.gif"),
+                detections,
+                tracks,
+                result.truth,
+                step=gif_step,
+                title=scenario.name,
+                frame_period_s=config.frame_period_s,
+                on_frame=tick,
+            )
         plot.metric_bars(
             os.path.join(out, "metrics.png"),
             {scenario.name: ev.metrics},
@@ -172,6 +188,9 @@ def run(args) -> int:
         )
         timings["plot"] = time.perf_counter() - t0
         written += ["bev.png", "range_doppler.png", "demo.gif", "metrics.png"]
+    if not args.keep_capture:
+        os.unlink(capture_path)
+        written[0] = "capture.bin deleted (--no-keep-capture)"
     total = time.perf_counter() - t_start
     stages = ", ".join(f"{k} {v:.1f} s" for k, v in timings.items())
     print(

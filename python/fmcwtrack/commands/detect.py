@@ -63,6 +63,8 @@ def detect_capture(capture, config, params=None, progress: bool = False, amplitu
         file=sys.stderr,
         disable=not progress,
         desc="detect",
+        leave=False,
+        dynamic_ncols=True,
     )
     for index, cube in enumerate(frames):
         parts.append(
@@ -76,6 +78,7 @@ def run(args) -> int:
     from ..detect import DetectParams
     from ..io import open_capture
     from ..io.csv import write_detections
+    from . import _progress as progress
 
     config = RadarConfig.from_ti_cfg(args.cfg) if args.cfg else RadarConfig.default()
     params = DetectParams.from_toml(args.params) if args.params else DetectParams()
@@ -87,9 +90,12 @@ def run(args) -> int:
             f"(truncated capture?) are ignored\n"
         )
     detections = detect_capture(
-        capture, config, params, progress=sys.stderr.isatty(), amplitude=args.amplitude
+        capture, config, params, progress=progress.enabled(args), amplitude=args.amplitude
     )
-    write_detections(args.output, detections)
+    with progress.status(
+        args, f"writing {args.output} ({detections.size} rows)", when=detections.size >= 100_000
+    ):
+        write_detections(args.output, detections)
     n_frames = len(capture)
     print(f"{args.output}: {detections.size} detections in {n_frames} frames", file=sys.stderr)
     return 0

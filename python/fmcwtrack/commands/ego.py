@@ -9,15 +9,23 @@ HELP = "estimate the radar's velocity over the ground from detections.csv (write
 DESCRIPTION = (
     "Fits each frame's radial velocities to the static-scenery model V_r = -(vx sin az + vy cos az)"
     " with RANSAC and least squares, smooths the result over frames (unless --no-smooth), and "
-    "writes ego.csv (frame, time, vx, vy, yaw_rate=0), usable as `fmcwtrack track --ego`. Frames "
+    "writes ego.csv (frame, time, vx, vy, yaw_rate=0), usable as 'fmcwtrack track --ego'. Frames "
     "whose fit is unreliable are counted on stderr; before the first reliable fit vx = vy = 0."
 )
 ORDER = 45
 
 
 def add_arguments(p):
-    p.add_argument("detections", metavar="detections.csv")
-    p.add_argument("-o", "--output", metavar="ego.csv", required=True)
+    p.add_argument(
+        "detections", metavar="detections.csv", help="detections of the moving radar (any frame)"
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="ego.csv",
+        required=True,
+        help="output: frame, time, vx, vy, yaw_rate (0) per frame",
+    )
     p.add_argument("--params", metavar="P.toml", help="parameter file (its [ego] table is used)")
     p.add_argument("--no-smooth", action="store_true", help="per-frame fits, no filter")
 
@@ -30,12 +38,13 @@ def run(args) -> int:
     from ..ego import EgoParams, estimate_ego_velocity
     from ..io.csv import read_detections, write_ego
     from ..params import load_params_file
+    from ._rows import read
 
     table = load_params_file(args.params).get("ego", {})
     params = EgoParams.from_mapping(table, f"{args.params}: [ego]")
     if args.no_smooth:
         params = dataclasses.replace(params, smooth=False)
-    det = read_detections(args.detections)
+    det = read(read_detections, args.detections, args)
     est = estimate_ego_velocity(det, params)
     write_ego(args.output, est)
     n = est.size

@@ -18,7 +18,9 @@ def add_arguments(p):
     sub = p.add_subparsers(dest="format", metavar="FORMAT", required=True)
 
     pc3 = sub.add_parser("ti-pc3", help="IWR6843 people-counting CSV (v6/v7/v8 rows)")
-    pc3.add_argument("input", metavar="FILE.csv")
+    pc3.add_argument(
+        "input", metavar="FILE.csv", help="TI people-counting CSV (Joybien PC3 / POS recording)"
+    )
     pc3.add_argument("-o", "--output", metavar="DIR", required=True, help="output folder")
     pc3.add_argument(
         "--snr",
@@ -30,7 +32,9 @@ def add_arguments(p):
         "--column-order",
         choices=("auto", "range,doppler", "doppler,range"),
         default="auto",
-        help="v6 column order (default: detected from the geometry)",
+        metavar="ORDER",
+        help="order of the range and Doppler columns of a v6 point record: 'range,doppler', "
+        "'doppler,range', or 'auto' (default: told apart by which column fits the geometry)",
     )
     pc3.add_argument(
         "--inside-boundary",
@@ -58,7 +62,9 @@ def add_arguments(p):
     )
 
     tlv = sub.add_parser("ti-tlv", help="TI mmWave demo UART output (binary TLV frames)")
-    tlv.add_argument("input", metavar="FILE.bin")
+    tlv.add_argument(
+        "input", metavar="FILE.bin", help="recorded UART stream of the mmWave SDK demo"
+    )
     tlv.add_argument("-o", "--output", metavar="DIR", required=True, help="output folder")
     tlv.add_argument(
         "--sdk",

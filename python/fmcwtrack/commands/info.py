@@ -37,6 +37,16 @@ def describe(cfg) -> str:
             f"{cfg.velocity_resolution_m_per_s:.4f} m/s / +-{cfg.max_velocity_m_per_s:.3f} m/s",
         ),
         ("frame size", f"{cfg.frame_bytes} bytes"),
+        (
+            "DCA1000 sample order",
+            "Q before I (I/Q swap, adcbufCfg SampleSwap 1)"
+            if cfg.iq_swap
+            else "I before Q (no I/Q swap, adcbufCfg SampleSwap 0)",
+        ),
+        (
+            "azimuth sign",
+            f"{cfg.azimuth_sign:+d}" + (" (mirrored array)" if cfg.azimuth_sign < 0 else ""),
+        ),
     ]
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)

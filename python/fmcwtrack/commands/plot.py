@@ -16,7 +16,12 @@ ORDER = 60
 
 def add_arguments(p):
     sub = p.add_subparsers(dest="kind", metavar="KIND", required=True)
-    rd = sub.add_parser("rd", help="range-Doppler map of one frame of a capture")
+    rd = sub.add_parser(
+        "rd",
+        help="range-Doppler map of one frame of a capture",
+        description="Range-Doppler map (dB) of one frame of CAPTURE, with the detector's "
+        "detections marked beside them.",
+    )
     rd.add_argument("capture", metavar="CAPTURE", help=".bin / .pcap capture, or OpenRadar .npy")
     rd.add_argument(
         "--cfg",
@@ -25,16 +30,44 @@ def add_arguments(p):
     )
     rd.add_argument("--params", metavar="P.toml", help="detector parameters ([detect] table)")
     rd.add_argument("--frame", type=int, default=0, help="frame index (default 0)")
-    rd.add_argument("--max-range", type=float, default=None, metavar="M", help="crop range [m]")
-    rd.add_argument("-o", "--output", required=True, metavar="rd.png")
-    bev = sub.add_parser("bev", help="bird's-eye view of detections / tracks / truth")
-    bev.add_argument("--detections", metavar="detections.csv")
-    bev.add_argument("--tracks", metavar="tracks.csv")
-    bev.add_argument("--truth", metavar="truth.csv")
+    rd.add_argument(
+        "--max-range",
+        type=float,
+        default=None,
+        metavar="M",
+        help="show ranges up to M metres (default: the radar's maximum range)",
+    )
+    rd.add_argument("-o", "--output", required=True, metavar="rd.png", help="output PNG")
+    bev = sub.add_parser(
+        "bev",
+        help="bird's-eye view of detections / tracks / truth",
+        description="Bird's-eye view: detections coloured by amplitude (with a colour bar), "
+        "tracks coloured by id and labelled with the truth's class where the truth gives one, a "
+        "reference tracker's tracks (crimson, ids R...), and the truth in black on top.",
+    )
+    bev.add_argument("--detections", metavar="detections.csv", help="detections to draw")
+    bev.add_argument("--tracks", metavar="tracks.csv", help="our tracks (tracks schema)")
+    bev.add_argument("--truth", metavar="truth.csv", help="ground truth: black trails (and boxes)")
+    bev.add_argument(
+        "--reference",
+        metavar="tracks.csv",
+        help="a reference tracker's tracks, drawn beside ours (e.g. ti_tracks.csv from "
+        "'fmcwtrack import ti-pc3')",
+    )
+    bev.add_argument(
+        "--reference-name",
+        default="reference",
+        metavar="NAME",
+        help="legend name of the reference tracker (default: reference)",
+    )
     bev.add_argument("--frame", type=int, default=None, help="one frame (default: all frames)")
     bev.add_argument("--world", action="store_true", help="world frame (tracks/truth)")
-    bev.add_argument("--gif", metavar="OUT.gif", help="also write an animated GIF")
-    bev.add_argument("-o", "--output", required=True, metavar="bev.png")
+    bev.add_argument(
+        "--gif",
+        metavar="OUT.gif",
+        help="also write an animated GIF (every 2nd frame at 10 images per second)",
+    )
+    bev.add_argument("-o", "--output", required=True, metavar="bev.png", help="output PNG")
 
 
 def _load_cube(path, cfg_path, frame):
@@ -84,14 +117,50 @@ def run(args) -> int:
         return 0
     if not (args.detections or args.tracks or args.truth):
         raise FmcwtrackError("plot bev needs --detections, --tracks or --truth")
+    if args.gif and not args.detections:
+        raise FmcwtrackError("--gif needs --detections")
     d = fcsv.read_detections(args.detections) if args.detections else None
     t = fcsv.read_tracks(args.tracks) if args.tracks else None
     g = fcsv.read_truth(args.truth) if args.truth else None
-    plot.bev_png(args.output, d, t, g, frame=args.frame, world=args.world)
+    r = fcsv.read_tracks(args.reference) if args.reference else None
+    plot.bev_png(
+        args.output,
+        d,
+        t,
+        g,
+        frame=args.frame,
+        world=args.world,
+        reference=r,
+        reference_name=args.reference_name,
+        title=_bev_title(args),
+    )
     print(f"fmcwtrack plot: bird's-eye view -> {args.output}")
     if args.gif:
-        if d is None:
-            raise FmcwtrackError("--gif needs --detections")
-        plot.animate_bev(args.gif, d, t, g, world=args.world, step=2)
+        from . import _progress as progress
+
+        with progress.bar(args, desc=os.path.basename(args.gif)) as gif_bar:
+
+            def tick(i, total):
+                gif_bar.total = total
+                gif_bar.n = i
+                gif_bar.refresh()
+
+            plot.animate_bev(
+                args.gif, d, t, g, world=args.world, step=2, reference=r, on_frame=tick
+            )
         print(f"fmcwtrack plot: animation -> {args.gif}")
     return 0
+
+
+def _bev_title(args) -> str:
+    """What the picture shows, with the colours of its layers."""
+    parts = []
+    if args.detections:
+        parts.append("detections (colour: amplitude)")
+    if args.reference:
+        parts.append(f"{args.reference_name} tracks (crimson)")
+    if args.tracks:
+        parts.append("tracks (colour: id)")
+    if args.truth:
+        parts.append("truth (black, on top)")
+    return ", ".join(parts)

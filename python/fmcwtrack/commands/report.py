@@ -12,7 +12,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import sys
 import time
 
 NAME = "report"
@@ -134,11 +133,11 @@ def _per_object_table(a_runs) -> str:
 
 def run(args) -> int:
     import numpy as np
-    from tqdm import tqdm
 
     from .. import experiments, plot, sim
     from ..errors import FmcwtrackError
     from ..io.atomic import atomic_write
+    from . import _progress as progress
 
     if args.seeds is not None and not 1 <= args.seeds <= 50:
         raise FmcwtrackError(f"--seeds must be in [1, 50], got {args.seeds}")
@@ -162,7 +161,7 @@ def run(args) -> int:
         jobs += [(name, s) for s in seeds]
 
     runs = []
-    bar = tqdm(jobs, desc="report", unit="run", file=sys.stderr, disable=not sys.stderr.isatty())
+    bar = progress.bar(args, jobs, desc="report", unit="run", leave=True)
     for name, seed in bar:
         bar.set_postfix_str(f"{name} seed {seed}")
         runs.append(experiments.run_adc_experiment(name, seed=seed, frames=frames))

@@ -4,7 +4,6 @@ or to a raw DCA1000 capture with its TI .cfg."""
 from __future__ import annotations
 
 import os
-import sys
 
 NAME = "simulate"
 HELP = "simulate a scenario (built-in name or TOML) to detections/truth/ego CSVs or a raw capture"
@@ -39,18 +38,11 @@ def add_arguments(p):
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
 
 
-def _progress(total, desc):
-    from tqdm import tqdm
+def _progress(args, total, desc):
+    from . import _progress as progress
 
     def wrap(it):
-        return tqdm(
-            it,
-            total=total,
-            desc=desc,
-            unit="frame",
-            file=sys.stderr,
-            disable=not sys.stderr.isatty(),
-        )
+        return progress.bar(args, it, total=total, desc=desc)
 
     return wrap
 
@@ -59,6 +51,7 @@ def run(args) -> int:
     from .. import sim
     from ..errors import FmcwtrackError
     from ..sim.output import write_run
+    from . import _progress as progress
 
     if args.frames is not None and not 1 <= args.frames <= MAX_FRAMES:
         raise FmcwtrackError(f"--frames must be between 1 and {MAX_FRAMES}, got {args.frames}")
@@ -70,8 +63,11 @@ def run(args) -> int:
         if args.frames is not None:
             scen = scen.with_(frames=args.frames)
         out = args.out if len(members) == 1 else os.path.join(args.out, member)
-        result = sim.simulate_points(scen, seed=args.seed)
-        paths = write_run(result, out, args.level, progress=_progress(scen.num_frames, scen.name))
+        with progress.status(args, f"simulating {scen.name}: {scen.num_frames} frames"):
+            result = sim.simulate_points(scen, seed=args.seed)
+        paths = write_run(
+            result, out, args.level, progress=_progress(args, scen.num_frames, scen.name)
+        )
         what = f"{len(result.detections)} detections" if args.level == "points" else "raw capture"
         print(
             f"{scen.name}: {scen.num_frames} frames, {len(scen.all_objects)} objects, seed {result.seed}: "

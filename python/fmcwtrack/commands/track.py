@@ -85,6 +85,7 @@ def run(args) -> int:
     from ..presets import load_params
     from ..presets import where as params_where
     from ..track import Tracker, TrackParams
+    from . import _progress as progress
 
     table = load_params(args.params, args.preset)
     where = params_where(args.params, args.preset)
@@ -140,12 +141,7 @@ def run(args) -> int:
     )
     empty = np.zeros(0, dtype=schema.DETECTIONS_DTYPE)
     out = []
-    try:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(order), unit="frame", file=sys.stderr, disable=not sys.stderr.isatty())
-    except ImportError:  # pragma: no cover - tqdm is a dependency
-        bar = None
+    bar = progress.bar(args, total=len(order), desc="track")
     last_time = None
     for f in order:
         if f in det_frames:
@@ -160,14 +156,15 @@ def run(args) -> int:
         last_time = t
         ego = ego_rows[f] if ego_rows is not None else None
         out.append(tracker.step(rows, t, ego, frame=f))
-        if bar is not None:
-            bar.update(1)
-    if bar is not None:
-        bar.close()
+        bar.update(1)
+    bar.close()
     tracks = np.concatenate(out) if out else np.zeros(0, dtype=schema.TRACKS_DTYPE)
     if args.moving_only:
         tracks = tracks[tracks["moving"] == 1]
-    fcsv.write_tracks(args.output, tracks)
+    with progress.status(
+        args, f"writing {args.output} ({tracks.size} rows)", when=tracks.size >= 100_000
+    ):
+        fcsv.write_tracks(args.output, tracks)
     n_ids = len(np.unique(tracks["track_id"])) if tracks.size else 0
     sys.stderr.write(
         f"fmcwtrack track: {len(order)} frames, {n_ids} tracks, {tracks.size} rows -> "

@@ -8,6 +8,9 @@ import numpy as np
 
 from ._mpl import pyplot, save
 
+#: How far left of a detection its marker sits, in points.
+MARKER_OFFSET_PT = 7.0
+
 
 def range_doppler_png(
     path: str | os.PathLike,
@@ -41,14 +44,19 @@ def range_doppler_png(
     fig.colorbar(im, ax=ax, label="power [dB]")
     if detections is not None and len(detections):
         d = detections[detections["range"] <= r_max]
+        # A small arrow head beside each detection, pointing at it from the left (offset in
+        # points, whatever the zoom): the map's cells of the target itself stay uncovered.
+        from matplotlib.transforms import offset_copy
+
         ax.scatter(
             d["velocity"],
             d["range"],
-            s=40,
-            facecolors="none",
-            edgecolors="cyan",
-            linewidths=1.0,
-            label=f"detections ({len(d)})",
+            s=22,
+            marker=">",
+            c="cyan",
+            linewidths=0,
+            transform=offset_copy(ax.transData, fig=fig, x=-MARKER_OFFSET_PT, units="points"),
+            label=f"detections ({len(d)}), marked on their left",
         )
         ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel("radial velocity [m/s] (+ receding)")
