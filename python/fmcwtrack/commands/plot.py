@@ -60,6 +60,15 @@ def add_arguments(p):
         metavar="NAME",
         help="legend name of the reference tracker (default: reference)",
     )
+    for axis in ("x", "y"):
+        bev.add_argument(
+            f"--{axis}lim",
+            type=float,
+            nargs=2,
+            metavar=("MIN", "MAX"),
+            default=None,
+            help=f"{axis} range of the picture in metres (default: the data's extent)",
+        )
     bev.add_argument("--frame", type=int, default=None, help="one frame (default: all frames)")
     bev.add_argument("--world", action="store_true", help="world frame (tracks/truth)")
     bev.add_argument(
@@ -133,6 +142,8 @@ def run(args) -> int:
         reference=r,
         reference_name=args.reference_name,
         title=_bev_title(args),
+        xlim=_limits(args.xlim, "--xlim"),
+        ylim=_limits(args.ylim, "--ylim"),
     )
     print(f"fmcwtrack plot: bird's-eye view -> {args.output}")
     if args.gif:
@@ -150,6 +161,21 @@ def run(args) -> int:
             )
         print(f"fmcwtrack plot: animation -> {args.gif}")
     return 0
+
+
+def _limits(pair, name):
+    import math
+
+    from ..errors import FmcwtrackError
+
+    if pair is None:
+        return None
+    lo, hi = pair
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise FmcwtrackError(
+            f"{name}: MIN and MAX must be finite with MIN < MAX, got {lo:g} {hi:g}"
+        )
+    return lo, hi
 
 
 def _bev_title(args) -> str:

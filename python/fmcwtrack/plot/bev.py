@@ -28,9 +28,13 @@ def _xy(arr, world):
     return arr["x"], arr["y"]
 
 
+#: tab10 without its red (the reference tracker's colour) and grey: dark enough for text.
+_TRACK_PALETTE = (0, 1, 2, 4, 5, 6, 8, 9)
+
+
 def _color(track_id: int):
     plt = pyplot()
-    return plt.get_cmap("tab10")(int(track_id) % 10)  # dark enough for text on white
+    return plt.get_cmap("tab10")(_TRACK_PALETTE[int(track_id) % len(_TRACK_PALETTE)])
 
 
 def _box(ax, x0, x1, y0, y1, **style):
@@ -230,8 +234,11 @@ def bev_png(
     title=None,
     reference=None,
     reference_name="reference",
+    xlim=None,
+    ylim=None,
 ) -> str:
-    """Writes a bird's-eye-view PNG (see :func:`draw_bev`) and returns its path."""
+    """Writes a bird's-eye-view PNG (see :func:`draw_bev`) and returns its path. ``xlim``,
+    ``ylim``: (min, max) in metres, or None for the data's extent."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.8, 7))
     points = draw_bev(
@@ -245,7 +252,12 @@ def bev_png(
         title=DEFAULT_TITLE if title is None else title,
         reference=reference,
         reference_name=reference_name,
+        adjustable="box" if xlim is not None or ylim is not None else "datalim",
     )
+    if xlim is not None:
+        ax.set_xlim(*xlim)
+    if ylim is not None:
+        ax.set_ylim(*ylim)
     if points is not None:
         _amplitude_colorbar(fig, ax, points)
     return save(fig, path)
