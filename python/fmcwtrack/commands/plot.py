@@ -12,6 +12,8 @@ DESCRIPTION = (
     "and truth CSVs (one frame or all), optionally an animated GIF."
 )
 ORDER = 60
+#: Output arguments (fmcwtrack.commands._paths).
+OUTPUTS = ("output", "gif")
 
 
 def add_arguments(p):
@@ -113,7 +115,9 @@ def run(args) -> int:
 
     if args.kind == "rd":
         from ..detect import Detector, DetectParams
+        from ..plot.range_doppler import check_max_range
 
+        check_max_range(args.max_range)
         cube, config = _load_cube(args.capture, args.cfg, args.frame)
         params = DetectParams.from_toml(args.params) if args.params else DetectParams()
         det = Detector(config, params)
