@@ -76,7 +76,7 @@ def range_doppler_png(
             c="cyan",
             linewidths=0,
             transform=offset_copy(ax.transData, fig=fig, x=-MARKER_OFFSET_PT, units="points"),
-            label=f"detections ({_shown(len(d), len(detections))}), marked on their left",
+            label=f"detections ({_shown(len(d), len(detections))})",
         )
         ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel("radial velocity [m/s] (+ receding)")
