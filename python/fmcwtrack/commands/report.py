@@ -12,7 +12,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import sys
 import time
 
 NAME = "report"
@@ -147,11 +146,11 @@ def validate(args) -> None:
 
 def run(args) -> int:
     import numpy as np
-    from tqdm import tqdm
 
     from .. import experiments, plot, sim
     from ..errors import FmcwtrackError
     from ..io.atomic import atomic_write
+    from . import _progress as progress
 
     out = args.out
     if os.path.exists(out) and not os.path.isdir(out):
@@ -171,7 +170,7 @@ def run(args) -> int:
         jobs += [(name, s) for s in seeds]
 
     runs = []
-    bar = tqdm(jobs, desc="report", unit="run", file=sys.stderr, disable=not sys.stderr.isatty())
+    bar = progress.bar(args, jobs, desc="report", unit="run", leave=True)
     for name, seed in bar:
         bar.set_postfix_str(f"{name} seed {seed}")
         runs.append(experiments.run_adc_experiment(name, seed=seed, frames=frames))
