@@ -17,7 +17,10 @@ ORDER = 20
 
 def add_arguments(p):
     p.add_argument(
-        "capture", metavar="CAPTURE", help="DCA1000 raw capture (.bin) or packet capture (.pcap)"
+        "capture",
+        metavar="CAPTURE",
+        help="DCA1000 raw capture (.bin), packet capture (.pcap) or live --mcap-raw recording "
+        "(.mcap)",
     )
     p.add_argument(
         "--cfg", metavar="RADAR.cfg", help="TI mmWave SDK CLI config (default: built-in AWR1642)"
@@ -64,7 +67,10 @@ def detect_capture(capture, config, params=None, progress: bool = False, amplitu
         disable=not progress,
         desc="detect",
     )
+    numbers = getattr(capture, "frame_numbers", None)  # recorded frame numbers (MCAP)
     for index, cube in enumerate(frames):
+        if numbers is not None:
+            index = numbers[index]
         parts.append(
             to_detections_schema(det.process(cube), index, index * config.frame_period_s, amplitude)
         )
@@ -77,7 +83,14 @@ def run(args) -> int:
     from ..io import open_capture
     from ..io.csv import write_detections
 
-    config = RadarConfig.from_ti_cfg(args.cfg) if args.cfg else RadarConfig.default()
+    if args.cfg:
+        config = RadarConfig.from_ti_cfg(args.cfg)
+    elif args.capture.lower().endswith(".mcap"):
+        from ..io.mcap import mcap_config
+
+        config = mcap_config(args.capture)  # the .cfg recorded with the raw frames
+    else:
+        config = RadarConfig.default()
     params = DetectParams.from_toml(args.params) if args.params else DetectParams()
     capture = open_capture(args.capture, config, iq_swap=args.iq_swap)
     tail = getattr(capture, "tail_bytes", 0)

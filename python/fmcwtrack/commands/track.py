@@ -27,7 +27,9 @@ ORDER = 40
 
 def add_arguments(p):
     p.add_argument(
-        "detections", metavar="detections.csv", help="detections (frame, time, x, y, ...)"
+        "detections",
+        metavar="detections.csv",
+        help="detections (frame, time, x, y, ...), or an MCAP recorded by fmcwtrack",
     )
     p.add_argument("--ego", metavar="ego.csv", help="radar ego motion per frame")
     p.add_argument(
@@ -95,7 +97,12 @@ def run(args) -> int:
 
         cluster_params = ClusterParams.from_mapping(table.get("cluster"), f"{where}: [cluster]")
 
-    dets = read(fcsv.read_detections, args.detections, args)
+    if args.detections.lower().endswith(".mcap"):  # recorded by live --mcap / export mcap
+        from ..io.mcap import read_mcap_detections
+
+        dets = read_mcap_detections(args.detections)
+    else:
+        dets = read(fcsv.read_detections, args.detections, args)
     frames = fcsv.frames_of(dets)
     det_frames = {f: (t, rows) for f, t, rows in frames}
     ego_rows = None

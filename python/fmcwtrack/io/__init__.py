@@ -8,9 +8,13 @@ from .dca1000 import Dca1000Reader, read_dca1000, write_dca1000
 
 
 def open_capture(path: str | os.PathLike, config, iq_swap: bool | None = None):
-    """Opens a raw capture by its extension: ``.bin`` (DCA1000 file) or ``.pcap`` (DCA1000 UDP
-    packets). Returns an object with ``len()`` and iteration over complex64 cubes
+    """Opens a raw capture by its extension: ``.bin`` (DCA1000 file), ``.pcap`` (DCA1000 UDP
+    packets) or ``.mcap`` (raw frames recorded by ``live --mcap-raw``). Returns an object with ``len()`` and iteration over complex64 cubes
     ``(chirp, rx, sample)``."""
+    if os.fspath(path).lower().endswith(".mcap"):
+        from .mcap import McapRawCapture
+
+        return McapRawCapture(path, config, iq_swap=iq_swap)
     if os.fspath(path).lower().endswith((".pcap", ".pcapng")):
         from .pcap import read_pcap_capture
 

@@ -214,15 +214,22 @@ def _write(path, arr, columns):
     missing = [c for c in columns if c not in names]
     if missing:
         raise FmcwtrackError(f"{path}: cannot write: array lacks field '{missing[0]}'")
+    with atomic_write(path, "w", newline="") as f:
+        f.write(",".join(columns) + "\n")
+        for line in format_rows(arr, columns):
+            f.write(line + "\n")
+
+
+def format_rows(arr, columns):
+    """The CSV lines (without newline) of ``arr``'s rows: integers as integers, strings as they
+    are, floats with 9 significant digits."""
     formats = []
     for c in columns:
         kind = arr.dtype[c].kind
         formats.append("{:d}" if kind in "iub" else "{}" if kind == "U" else "{:.9g}")
-    with atomic_write(path, "w", newline="") as f:
-        f.write(",".join(columns) + "\n")
-        cols = [arr[c].tolist() for c in columns]
-        for row in zip(*cols, strict=True):
-            f.write(",".join(fmt.format(v) for fmt, v in zip(formats, row, strict=True)) + "\n")
+    cols = [arr[c].tolist() for c in columns]
+    for row in zip(*cols, strict=True):
+        yield ",".join(fmt.format(v) for fmt, v in zip(formats, row, strict=True))
 
 
 def write_detections(path, arr) -> None:

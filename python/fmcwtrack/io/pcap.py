@@ -305,11 +305,31 @@ def iter_pcap_udp(path: str | os.PathLike) -> Iterator[tuple[int, int, bytes]]:
                 records = _pcapng_records(mm, path)
             else:
                 records = _pcap_records(mm, path)
-            for link, frame in records:
+            for link, frame, _ in records:
                 yield _udp_of(link, frame)
 
 
-def _pcap_records(view, path: str) -> Iterator[tuple[int, bytes]]:
+def iter_pcap_udp_timed(path: str | os.PathLike) -> Iterator[tuple[float, int, int, bytes]]:
+    """Like ``iter_pcap_udp`` with each record's capture time in seconds first (pcapng
+    timestamps are read at their default microsecond resolution)."""
+    path = os.fspath(path)
+    try:
+        f = open(path, "rb")
+    except OSError as e:
+        raise FmcwtrackError(f"{path}: cannot open capture: {e.strerror or e}") from None
+    with f:
+        if os.fstat(f.fileno()).st_size < 24:
+            raise FmcwtrackError(f"{path}: too short for a pcap file header")
+        with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+            if mm[:4] == b"\x0a\x0d\x0d\x0a":
+                records = _pcapng_records(mm, path)
+            else:
+                records = _pcap_records(mm, path)
+            for link, frame, ts in records:
+                yield (ts, *_udp_of(link, frame))
+
+
+def _pcap_records(view, path: str) -> Iterator[tuple[int, bytes, float]]:
     magic = bytes(view[:4])
     table = {
         b"\xd4\xc3\xb2\xa1": "<",  # microsecond, little-endian file
@@ -320,6 +340,7 @@ def _pcap_records(view, path: str) -> Iterator[tuple[int, bytes]]:
     if magic not in table:
         raise FmcwtrackError(f"{path}: not a pcap file (magic {magic.hex()})")
     e = table[magic]
+    tick = 1e-9 if magic in (b"\x4d\x3c\xb2\xa1", b"\xa1\xb2\x3c\x4d") else 1e-6
     _, _, _, _, _, link = struct.unpack_from(e + "HHiIII", view, 4)
     link &= 0x0FFFFFFF
     off = 24
@@ -330,17 +351,17 @@ def _pcap_records(view, path: str) -> Iterator[tuple[int, bytes]]:
             raise FmcwtrackError(
                 f"{path}: record {index}: truncated record header at byte {off} (file ends)"
             )
-        incl = struct.unpack_from(e + "I", view, off + 8)[0]
+        sec, frac, incl = struct.unpack_from(e + "III", view, off)
         if off + 16 + incl > n:
             raise FmcwtrackError(
                 f"{path}: record {index}: captured length {incl} runs past the end of the file"
             )
-        yield link, view[off + 16 : off + 16 + incl]
+        yield link, view[off + 16 : off + 16 + incl], sec + frac * tick
         off += 16 + incl
         index += 1
 
 
-def _pcapng_records(view, path: str) -> Iterator[tuple[int, bytes]]:
+def _pcapng_records(view, path: str) -> Iterator[tuple[int, bytes, float]]:
     n = len(view)
     off = 0
     e = "<"
@@ -359,13 +380,17 @@ def _pcapng_records(view, path: str) -> Iterator[tuple[int, bytes]]:
         if btype == 1:  # interface description
             links.append(struct.unpack_from(e + "H", body, 0)[0])
         elif btype == 6:  # enhanced packet
-            iface, _, _, cap = struct.unpack_from(e + "IIII", body, 0)
+            iface, ts_hi, ts_lo, cap = struct.unpack_from(e + "IIII", body, 0)
             if iface >= len(links):
                 raise FmcwtrackError(f"{path}: pcapng block {index}: unknown interface {iface}")
-            yield links[iface], body[20 : 20 + cap]
+            yield links[iface], body[20 : 20 + cap], ((ts_hi << 32) | ts_lo) * 1e-6
         elif btype == 3:  # simple packet (interface 0)
             orig = struct.unpack_from(e + "I", body, 0)[0]
-            yield (links[0] if links else _LINK_ETHERNET), body[4 : 4 + min(orig, len(body) - 4)]
+            yield (
+                (links[0] if links else _LINK_ETHERNET),
+                body[4 : 4 + min(orig, len(body) - 4)],
+                0.0,
+            )
         off += blen
         index += 1
     if off != n:
@@ -546,3 +571,35 @@ def decode_samples(data: bytes, iq_swap: bool) -> np.ndarray:
     raw = np.frombuffer(data, dtype="<i2")
     n = raw.size // 2
     return _core.decode_dca1000_frame(raw, 1, 1, n, iq_swap).reshape(-1)
+
+
+def write_pcap_udp(
+    path: str | os.PathLike,
+    records: Iterable[tuple[float, bytes]],
+    dst_port: int = DATA_PORT,
+    src: tuple[str, int] = ("192.168.33.180", 1024),
+    dst_ip: str = "192.168.33.30",
+) -> int:
+    """Writes ``(seconds, udp_payload)`` records as a classic microsecond pcap of Ethernet /
+    IPv4 / UDP frames (for tests and simulators), atomically. Returns the record count."""
+    import socket as _socket
+
+    from .atomic import atomic_write
+
+    s_ip, d_ip = _socket.inet_aton(src[0]), _socket.inet_aton(dst_ip)
+    n = 0
+    with atomic_write(path, "wb") as f:
+        f.write(struct.pack("<IHHiIII", 0xA1B2C3D4, 2, 4, 0, 0, 65535, _LINK_ETHERNET))
+        for t, payload in records:
+            udp = struct.pack(">HHHH", src[1], dst_port, 8 + len(payload), 0) + bytes(payload)
+            ip = struct.pack(">BBHHHBBH4s4s", 0x45, 0, 20 + len(udp), n & 0xFFFF, 0, 64, 17, 0,
+                             s_ip, d_ip)
+            eth = b"\x00\x11\x22\x33\x44\x55" + b"\x66\x77\x88\x99\xaa\xbb" + b"\x08\x00"
+            frame = eth + ip + udp
+            sec = int(t)
+            usec = int(round((t - sec) * 1e6))
+            if usec >= 1_000_000:
+                sec, usec = sec + 1, usec - 1_000_000
+            f.write(struct.pack("<IIII", sec, usec, len(frame), len(frame)) + frame)
+            n += 1
+    return n
