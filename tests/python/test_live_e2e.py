@@ -135,7 +135,10 @@ def one_frame_cfg(real_dir, tmp_path):
     frame (4 chirps x 4 RX x 256 samples x 4 B), and detect parameters for a 4-bin Doppler
     axis."""
     text = (real_dir / "xwr18xx_profile_2023_01_01T00_00_00_000.cfg").read_text()
-    for old, new in (("frameCfg 0 1 16 ", "frameCfg 0 0 4 "), ("channelCfg 15 5 0", "channelCfg 15 1 0")):
+    for old, new in (
+        ("frameCfg 0 1 16 ", "frameCfg 0 0 4 "),
+        ("channelCfg 15 5 0", "channelCfg 15 1 0"),
+    ):
         text, n = re.subn(rf"^{old}", new, text, flags=re.M)
         assert n == 1
     text = re.sub(r"^chirpCfg 1 .*\n", "", text, flags=re.M)
@@ -161,7 +164,12 @@ def test_real_pcap_replayed_live_equals_offline(real_pcap, tmp_path, capsys):
     with fake:
         args = live_args(fake, cfg, tmp_path, "--params", str(params), "--idle-timeout", "2")
         assert cli.main(args) == 0
-    assert fake.commands[:4] == [P.SYSTEM_CONNECT, P.RESET_FPGA, P.CONFIG_FPGA_GEN, P.CONFIG_PACKET_DATA]
+    assert fake.commands[:4] == [
+        P.SYSTEM_CONNECT,
+        P.RESET_FPGA,
+        P.CONFIG_FPGA_GEN,
+        P.CONFIG_PACKET_DATA,
+    ]
     assert fake.commands[-2:] == [P.RECORD_START, P.RECORD_STOP]
     det, _, counts = assert_live_equals_offline(tmp_path, pcap, cfg, params)
     assert det.size > 0 and set(det["frame"]) == {0}
@@ -227,8 +235,11 @@ def simulated_capture(tmp_path, frames=200, drop=0.01, reorder=0.01, seed=3):
     for i in sorted(swapped):
         if i + 1 not in dropped and i - 1 not in swapped:
             order[i], order[i + 1] = order[i + 1], order[i]
-    kept = [(packets[order[i]][0] if i not in swapped else packets[i][0], packets[order[i]][1])
-            for i in range(n) if order[i] not in dropped]
+    kept = [
+        (packets[order[i]][0] if i not in swapped else packets[i][0], packets[order[i]][1])
+        for i in range(n)
+        if order[i] not in dropped
+    ]
     pcap = tmp_path / "sim.pcap"
     write_pcap_udp(pcap, kept)
     return pcap, path_cfg, len(dropped), len(swapped)

@@ -40,7 +40,7 @@ def _frame_rows():
 
 async def _client(url, expect_topics, timeout=10.0):
     got = {}
-    async with websockets.connect(url, subprotocols=["foxglove.sdk.v1"]) as ws:
+    async with websockets.connect(url, subprotocols=["foxglove.sdk.v1"], close_timeout=0.5) as ws:
         channels = {}
         subscribed = False
 
@@ -56,8 +56,9 @@ async def _client(url, expect_topics, timeout=10.0):
                         if not subscribed and set(expect_topics) <= {
                             c["topic"] for c in channels.values()
                         }:
-                            subs = [{"id": i + 1, "channelId": cid} for i, cid in
-                                    enumerate(channels)]
+                            subs = [
+                                {"id": i + 1, "channelId": cid} for i, cid in enumerate(channels)
+                            ]
                             await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
                             subscribed = {s["id"]: channels[s["channelId"]] for s in subs}
                 elif msg[0] == 0x01 and subscribed:  # message data
@@ -113,14 +114,15 @@ def test_websocket_client_receives_every_channel():
 
     # The protobuf payloads decode with the schema the server advertised.
     from foxglove.messages import PointCloud  # noqa: F401
-    from mcap_protobuf.decoder import DecoderFactory
     from mcap.records import Schema
+    from mcap_protobuf.decoder import DecoderFactory
 
     pc = by_topic["/radar/points"]
     import base64
 
-    sch = Schema(id=1, name=pc["schemaName"], encoding="protobuf",
-                 data=base64.b64decode(pc["schema"]))
+    sch = Schema(
+        id=1, name=pc["schemaName"], encoding="protobuf", data=base64.b64decode(pc["schema"])
+    )
     decode = DecoderFactory().decoder_for("protobuf", sch)
     cloud = decode(got["/radar/points"])
     assert cloud.frame_id == "radar" and cloud.point_stride == 20
@@ -151,11 +153,14 @@ def test_scene_update_has_boxes_ids_arrows_and_motion_state(tmp_path):
     pub.close()
     with open(tmp_path / "s.mcap", "rb") as f:
         r = make_reader(f, decoder_factories=[DecoderFactory()])
-        (_, _, _, msg), = list(r.iter_decoded_messages(topics=["/radar/tracks"]))
+        ((_, _, _, msg),) = list(r.iter_decoded_messages(topics=["/radar/tracks"]))
     (ent,) = msg.entities
     assert ent.id == "track/7" and ent.frame_id == "radar"
     assert {kv.key: kv.value for kv in ent.metadata} == {
-        "id": "7", "status": "confirmed", "motion": "moving"}
+        "id": "7",
+        "status": "confirmed",
+        "motion": "moving",
+    }
     (cube,) = ent.cubes
     assert (cube.pose.position.x, cube.pose.position.y) == (1.5, 5.5)
     (arrow,) = ent.arrows

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from fmcwtrack.errors import FmcwtrackError
 from fmcwtrack.io.pcap import PacketReassembler, iter_pcap_udp, make_payload
 from fmcwtrack.live import protocol as P
-from fmcwtrack.live.dca1000 import Dca1000Client, DataReceiver
+from fmcwtrack.live.dca1000 import DataReceiver, Dca1000Client
 from fmcwtrack.live.fake import FakeDca1000
 
 LOOP = "127.0.0.1"
@@ -39,7 +39,7 @@ def test_real_board_responses_decode(real_data):
     """The command responses of the real DCA1000 recording decode, with status 0."""
     path = real_data / "dca1000-udp-pcap-iwr1843" / "test_cmd.pcap"
     statuses = {}
-    for _, dport, payload in iter_pcap_udp(path):
+    for _, _, payload in iter_pcap_udp(path):
         code, status = P.decode_response(payload)
         statuses[code] = status
     assert set(statuses) <= set(P.COMMAND_NAMES)
@@ -140,8 +140,11 @@ def test_board_not_answering_names_ip_and_port():
     with FakeDca1000([], (LOOP, 0), silent=True) as fake:
         with Dca1000Client(fake.address, (LOOP, 0), timeout_s=0.3) as c:
             t0 = time.monotonic()
-            with pytest.raises(FmcwtrackError, match=rf"{LOOP}:{fake.address[1]} did not answer "
-                               r"SYSTEM_CONNECT"):
+            with pytest.raises(
+                FmcwtrackError,
+                match=rf"{LOOP}:{fake.address[1]} did not answer "
+                r"SYSTEM_CONNECT",
+            ):
                 c.connect()
             assert time.monotonic() - t0 < 2
 
@@ -177,7 +180,9 @@ def _receive(payloads, frame_bytes, idle=0.3):
     rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     rx.bind((LOOP, 0))
     got = []
-    recv = DataReceiver(rx, frame_bytes, lambda f, t, inc: got.append((f, inc)), idle_timeout_s=idle)
+    recv = DataReceiver(
+        rx, frame_bytes, lambda f, t, inc: got.append((f, inc)), idle_timeout_s=idle
+    )
     recv.start()
     tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     for p in payloads:
@@ -233,3 +238,36 @@ def test_receiver_skips_garbage_with_bounded_state(rng):
 def test_payload_struct_is_little_endian():
     p = make_payload(0x01020304, 0x0000_0506_0708_090A, b"")
     assert struct.unpack("<IIH", p) == (0x01020304, 0x0708090A, 0x0506)
+
+
+def test_pipeline_drops_whole_frames_when_behind_and_never_blocks():
+    """A consumer slower than the stream: submit() returns at once, the queue stays bounded,
+    the frames that do not fit are dropped whole and counted, the rest are processed in order."""
+    from fmcwtrack.io import schema
+    from fmcwtrack.live.pipeline import Item, LivePipeline
+
+    class SlowTracker:
+        frames: list[int] = []
+
+        def step(self, det, t, frame):
+            time.sleep(0.02)
+            self.frames.append(frame)
+            return np.zeros(0, schema.TRACKS_DTYPE)
+
+    det = np.zeros(1, schema.DETECTIONS_DTYPE)
+    trk = SlowTracker()
+    pipe = LivePipeline(trk, queue_frames=2, first_index=0, quiet=True)
+    pipe.start()
+    t0 = time.perf_counter()
+    for k in range(100):
+        d = det.copy()
+        d["frame"], d["time"] = k, 0.05 * k
+        pipe.submit(Item(k, time.perf_counter(), False, detections=d))
+        assert pipe.queue.qsize() <= 2
+    submit_s = time.perf_counter() - t0
+    pipe.finish()
+    assert submit_s < 0.5  # 100 frames of 20 ms work: never waited for the consumer
+    s = pipe.summary()
+    assert s["received_frames"] == 100
+    assert s["dropped_frames"] == 100 - s["processed_frames"] and s["dropped_frames"] > 80
+    assert trk.frames == sorted(trk.frames) and s["latency"]["frames"] == s["processed_frames"]

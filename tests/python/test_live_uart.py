@@ -71,23 +71,50 @@ def test_uart_live_equals_offline_import_and_track(tmp_path, cfg, capsys):
     (tmp_path / "log.bin").write_bytes(log)
     period = RadarConfig.from_ti_cfg(cfg).frame_period_s
     with FakeMmwaveDemo(log, period, speed=4.0) as demo:
-        code = cli.main([
-            "live", "--uart", demo.cli_path, "--uart-data", demo.data_path, "--cfg", str(cfg),
-            "--detections", str(tmp_path / "live_det.csv"),
-            "--tracks", str(tmp_path / "live_trk.csv"), "--idle-timeout", "0.5",
-        ])
+        code = cli.main(
+            [
+                "live",
+                "--uart",
+                demo.cli_path,
+                "--uart-data",
+                demo.data_path,
+                "--cfg",
+                str(cfg),
+                "--detections",
+                str(tmp_path / "live_det.csv"),
+                "--tracks",
+                str(tmp_path / "live_trk.csv"),
+                "--idle-timeout",
+                "0.5",
+                "--queue",
+                "100",
+            ]
+        )
         sent = list(demo.cli.commands)
     err = capsys.readouterr().err
     assert code == 0, err
     assert sent[-1] == "sensorStop" and "sensorStart" in sent
     assert "1 bad (resynchronised)" in err
-    assert cli.main([
-        "import", "ti-tlv", str(tmp_path / "log.bin"), "-o", str(tmp_path / "off"),
-        "--frame-period", repr(period),
-    ]) == 0
-    assert cli.main([
-        "track", str(tmp_path / "off" / "detections.csv"), "-o", str(tmp_path / "off_trk.csv")
-    ]) == 0
+    assert (
+        cli.main(
+            [
+                "import",
+                "ti-tlv",
+                str(tmp_path / "log.bin"),
+                "-o",
+                str(tmp_path / "off"),
+                "--frame-period",
+                repr(period),
+            ]
+        )
+        == 0
+    )
+    assert (
+        cli.main(
+            ["track", str(tmp_path / "off" / "detections.csv"), "-o", str(tmp_path / "off_trk.csv")]
+        )
+        == 0
+    )
     live_det = (tmp_path / "live_det.csv").read_text()
     assert live_det == (tmp_path / "off" / "detections.csv").read_text()
     assert (tmp_path / "live_trk.csv").read_text() == (tmp_path / "off_trk.csv").read_text()
@@ -144,13 +171,10 @@ def _free_udp_port():
 
 
 def test_dca1000_with_radar_cli_starts_and_stops_in_order(real_data, tmp_path, capsys):
-    import re
+    from test_live_e2e import one_frame_cfg
 
     d = real_data / "dca1000-udp-pcap-iwr1843"
-    text = (d / "xwr18xx_profile_2023_01_01T00_00_00_000.cfg").read_text()
-    text = re.sub(r"^frameCfg 0 1 16 ", "frameCfg 0 1 2 ", text, flags=re.M)
-    cfg = tmp_path / "one.cfg"
-    cfg.write_text(text)
+    cfg, params = one_frame_cfg(d, tmp_path)
     events = []
     lock = threading.Lock()
 
@@ -158,22 +182,46 @@ def test_dca1000_with_radar_cli_starts_and_stops_in_order(real_data, tmp_path, c
         with lock:
             events.append(s)
 
-    fake = FakeDca1000(pcap_packets(d / "test_one_frame.pcap"), ("127.0.0.1", 0),
-                       data_port=_free_udp_port(), log=note)
+    fake = FakeDca1000(
+        pcap_packets(d / "test_one_frame.pcap"),
+        ("127.0.0.1", 0),
+        data_port=_free_udp_port(),
+        log=note,
+        speed=4,
+    )
     with fake, FakeRadarCli(on_command=lambda c: note("radar " + c.split()[0])) as radar:
-        code = cli.main([
-            "live", "--dca1000", "--radar-cli", radar.path, "--cfg", str(cfg),
-            "--fpga-ip", "127.0.0.1", "--command-port", str(fake.address[1]),
-            "--host-ip", "127.0.0.1", "--host-command-port", "0",
-            "--data-port", str(fake.data_port), "--idle-timeout", "0.5", "--quiet",
-        ])
+        code = cli.main(
+            [
+                "live",
+                "--dca1000",
+                "--radar-cli",
+                radar.path,
+                "--cfg",
+                str(cfg),
+                "--fpga-ip",
+                "127.0.0.1",
+                "--command-port",
+                str(fake.address[1]),
+                "--host-ip",
+                "127.0.0.1",
+                "--host-command-port",
+                "0",
+                "--data-port",
+                str(fake.data_port),
+                "--idle-timeout",
+                "1",
+                "--quiet",
+                "--params",
+                str(params),
+            ]
+        )
     assert code == 0, capsys.readouterr().err
     names = [e.split(" from ")[0].replace("fake DCA1000: ", "") for e in events]
     i_cfg = names.index("CONFIG_PACKET_DATA (record-packet configuration)")
     i_lvds = names.index("radar lvdsStreamCfg")
     i_rec = names.index("RECORD_START")
     i_start = names.index("radar sensorStart")
-    i_stop = names.index("radar sensorStop")
+    i_stop = len(names) - 1 - names[::-1].index("radar sensorStop")  # the .cfg starts with one
     i_rstop = names.index("RECORD_STOP")
     assert i_cfg < i_lvds < i_rec < i_start < i_stop < i_rstop
     assert names.count("radar sensorStart") == 1
@@ -181,17 +229,36 @@ def test_dca1000_with_radar_cli_starts_and_stops_in_order(real_data, tmp_path, c
 
 
 def test_radar_cli_error_stops_live_naming_line(real_data, tmp_path, capsys):
-    cfg = real_data / "dca1000-udp-pcap-iwr1843" / "xwr18xx_profile_2023_01_01T00_00_00_000.cfg"
+    from test_live_e2e import one_frame_cfg
+
+    cfg, params = one_frame_cfg(real_data / "dca1000-udp-pcap-iwr1843", tmp_path)
     lines = cfg.read_text().splitlines()
     commands = [n for n, s in enumerate(lines, 1) if s.strip() and not s.strip().startswith("%")]
     fake = FakeDca1000([], ("127.0.0.1", 0), data_port=_free_udp_port())
     with fake, FakeRadarCli(fail_line=5) as radar:
-        code = cli.main([
-            "live", "--dca1000", "--radar-cli", radar.path, "--cfg", str(cfg),
-            "--fpga-ip", "127.0.0.1", "--command-port", str(fake.address[1]),
-            "--host-ip", "127.0.0.1", "--host-command-port", "0",
-            "--data-port", str(fake.data_port), "--quiet",
-        ])
+        code = cli.main(
+            [
+                "live",
+                "--dca1000",
+                "--radar-cli",
+                radar.path,
+                "--cfg",
+                str(cfg),
+                "--fpga-ip",
+                "127.0.0.1",
+                "--command-port",
+                str(fake.address[1]),
+                "--host-ip",
+                "127.0.0.1",
+                "--host-command-port",
+                "0",
+                "--data-port",
+                str(fake.data_port),
+                "--quiet",
+                "--params",
+                str(params),
+            ]
+        )
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2
     assert len(err) == 1 and err[0].startswith(f"fmcwtrack: error: {cfg}: line {commands[4]}: ")

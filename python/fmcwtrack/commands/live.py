@@ -32,7 +32,9 @@ def add_arguments(p):
         "--dca1000", action="store_true", help="raw ADC from a DCA1000EVM over Ethernet"
     )
     src.add_argument(
-        "--uart", metavar="CLI_PORT", help="mmWave SDK demo: its CLI serial port (e.g. /dev/ttyACM0)"
+        "--uart",
+        metavar="CLI_PORT",
+        help="mmWave SDK demo: its CLI serial port (e.g. /dev/ttyACM0)",
     )
     p.add_argument(
         "--uart-data",
@@ -55,9 +57,7 @@ def add_arguments(p):
     g = p.add_argument_group("DCA1000 network (TI defaults)")
     g.add_argument("--fpga-ip", default="192.168.33.180", help="DCA1000 IP (192.168.33.180)")
     g.add_argument("--host-ip", default="192.168.33.30", help="this host's IP (192.168.33.30)")
-    g.add_argument(
-        "--command-port", type=int, default=4096, help="DCA1000 command port (4096)"
-    )
+    g.add_argument("--command-port", type=int, default=4096, help="DCA1000 command port (4096)")
     g.add_argument(
         "--host-command-port",
         type=int,
@@ -232,7 +232,7 @@ def _run_dca1000(args) -> int:
     from ..detect import DetectParams
     from ..errors import FmcwtrackError
     from ..live import protocol as P
-    from ..live.dca1000 import Dca1000Client, DataReceiver, open_data_socket
+    from ..live.dca1000 import DataReceiver, Dca1000Client, open_data_socket
     from ..live.pipeline import FrameSource, Item, LivePipeline
     from ..live.radar_cli import CLI_BAUD, RadarCli, open_serial, read_cfg_text
 
@@ -248,6 +248,8 @@ def _run_dca1000(args) -> int:
         )
     detect_params = DetectParams.from_toml(args.params) if args.params else DetectParams()
     tracker = _tracker(args)
+    # Configuration errors surface before any device is touched.
+    source = FrameSource(config, detect_params, args.iq_swap, args.amplitude)
     frame_bytes = int(config.frame_bytes)
     rate = frame_bytes / config.frame_period_s
     lanes = args.lvds_lanes or 2
@@ -293,7 +295,6 @@ def _run_dca1000(args) -> int:
             "iq_swap": str(bool(config.iq_swap if args.iq_swap is None else args.iq_swap)),
         }
         publisher, writers = _outputs(args, meta)
-        source = FrameSource(config, detect_params, args.iq_swap, args.amplitude)
         pipeline = LivePipeline(
             tracker,
             source,

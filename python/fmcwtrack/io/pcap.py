@@ -592,8 +592,9 @@ def write_pcap_udp(
         f.write(struct.pack("<IHHiIII", 0xA1B2C3D4, 2, 4, 0, 0, 65535, _LINK_ETHERNET))
         for t, payload in records:
             udp = struct.pack(">HHHH", src[1], dst_port, 8 + len(payload), 0) + bytes(payload)
-            ip = struct.pack(">BBHHHBBH4s4s", 0x45, 0, 20 + len(udp), n & 0xFFFF, 0, 64, 17, 0,
-                             s_ip, d_ip)
+            ip = struct.pack(
+                ">BBHHHBBH4s4s", 0x45, 0, 20 + len(udp), n & 0xFFFF, 0, 64, 17, 0, s_ip, d_ip
+            )
             eth = b"\x00\x11\x22\x33\x44\x55" + b"\x66\x77\x88\x99\xaa\xbb" + b"\x08\x00"
             frame = eth + ip + udp
             sec = int(t)

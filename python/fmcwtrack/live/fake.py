@@ -318,9 +318,10 @@ class FakeMmwaveDemo:
     def _on_command(self, cmd: str) -> None:
         word = cmd.split()[0]
         if word == "sensorStart" and self._stream is None:
+            self._stop.clear()
             self._stream = threading.Thread(target=self._send, name="fake-uart", daemon=True)
             self._stream.start()
-        elif word == "sensorStop":
+        elif word == "sensorStop" and self._stream is not None:  # a .cfg starts with one
             self._stop.set()
 
     def _send(self) -> None:
