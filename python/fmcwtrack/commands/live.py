@@ -209,9 +209,16 @@ def _say(args, msg):
 
 def run(args) -> int:
     _check_args(args)
-    if args.dca1000:
-        return _run_dca1000(args)
-    return _run_uart(args)
+    # Reception holds the GIL between datagrams; with Python's default 5 ms switch interval the
+    # processing thread would wait up to 5 ms each time it needs the GIL back after a C++ call.
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(0.0002)
+    try:
+        if args.dca1000:
+            return _run_dca1000(args)
+        return _run_uart(args)
+    finally:
+        sys.setswitchinterval(interval)
 
 
 def _wait(args, pipeline, receiver_alive, receiver_error):

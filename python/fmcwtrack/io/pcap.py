@@ -151,6 +151,17 @@ class PacketReassembler:
         seq, offset, adc = parse_payload(payload)
         rep = self.report
         rep.first_sequence = seq if rep.first_sequence is None else min(rep.first_sequence, seq)
+        if offset == self._committed and not self._pending:
+            # In order with nothing held: placed at once (what _drain would do, without the
+            # window bookkeeping; the common case of a live stream).
+            rep.last_sequence = seq if rep.last_sequence is None else max(rep.last_sequence, seq)
+            rep.packets += 1
+            rep.payload_bytes += len(adc)
+            self._last_seq = seq
+            out: list[Frame] = []
+            self._write(adc, len(adc), out)
+            rep.end_offset = max(rep.end_offset, self._committed)
+            return out
         end = offset + len(adc)
         if self._committed is None:  # not started: hold packets (see _drain)
             if offset in self._pending:

@@ -224,12 +224,10 @@ class DataReceiver(threading.Thread):
     def _run(self) -> None:
         sock, st, guard, r = self.sock, self.stats, self.guard, self.reassembler
         sock.settimeout(0.1)
-        buf = bytearray(65536)
-        view = memoryview(buf)
         t_open = time.perf_counter()
         while not self._stop_event.is_set():
             try:
-                n = sock.recv_into(buf)
+                payload = sock.recv(65536)
             except TimeoutError:
                 now = time.perf_counter()
                 if st.last_packet_time is None:
@@ -246,11 +244,10 @@ class DataReceiver(threading.Thread):
                 raise
             t = time.perf_counter()
             st.packets += 1
-            st.bytes += n
+            st.bytes += len(payload)
             if st.first_packet_time is None:
                 st.first_packet_time = t
             st.last_packet_time = t
-            payload = bytes(view[:n])
             if not guard.accept(payload):
                 continue
             self._emit(r.feed(payload), t)
