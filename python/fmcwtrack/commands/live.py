@@ -138,6 +138,10 @@ def _check_args(args):
         raise FmcwtrackError("--radar-cli needs --cfg RADAR.cfg")
     if args.radar_cli and not args.dca1000:
         raise FmcwtrackError("--radar-cli goes with --dca1000 (with --uart the CLI is --uart)")
+    if args.foxglove:
+        from ..live.publish import parse_ws_url
+
+        parse_ws_url(args.foxglove)
     if args.mcap_raw and not args.mcap:
         raise FmcwtrackError("--mcap-raw needs --mcap OUT.mcap")
     if args.frames is not None and args.frames < 1:
