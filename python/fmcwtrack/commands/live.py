@@ -330,6 +330,7 @@ def _run_dca1000(args) -> int:
             idle_timeout_s=args.idle_timeout,
             start_timeout_s=args.start_timeout,
         )
+        receiver.stats.rcvbuf_requested, receiver.stats.rcvbuf_granted = want, got
         pipeline.start()
         receiver.start()
         client.start()
@@ -376,6 +377,9 @@ def _run_dca1000(args) -> int:
         client.close()
         for e in stop_errors:
             sys.stderr.write(f"fmcwtrack: warning: {e}\n")
+    if pipeline is None or receiver is None:  # interrupted during start-up
+        sys.stderr.write("fmcwtrack live: interrupted during start-up\n")
+        return 130
     if pipeline.error is not None:
         raise pipeline.error
     if receiver.error is not None:
@@ -417,8 +421,8 @@ def _report_dca1000(args, receiver, pipeline, client, interrupted):
     lines.append(f"tracks: {s['tracks']} ids")
     for ev in client.event_messages():
         lines.append(f"DCA1000 {ev}")
-    if st.rcvbuf_granted:
-        pass
+    if st.rcvbuf_requested:
+        lines.append(f"receive buffer: {st.rcvbuf_granted} bytes ({st.rcvbuf_requested} asked for)")
     for line in lines:
         sys.stderr.write(f"fmcwtrack live: {line}\n")
 
@@ -528,6 +532,9 @@ def _run_uart(args) -> int:
             data_port.close()
     if state["error"] is not None:
         raise state["error"]
+    if pipeline is None:  # interrupted during start-up
+        sys.stderr.write("fmcwtrack live: interrupted during start-up\n")
+        return 130
     if pipeline.error is not None:
         raise pipeline.error
     parser.finish()
