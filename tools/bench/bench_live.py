@@ -3,7 +3,7 @@ streams a synthetic AWR1642 capture over loopback UDP (127.0.0.1) into ``fmcwtra
 (another process); the numbers are live's own end-of-run report (latency = arrival of a frame's
 last packet -> tracks out) and its resident memory sampled from /proc while it runs.
 
-Rows: the issue's AWR1642 rate (256 samples x 128 chirps x 4 RX, 512 KiB frames every 50 ms,
+Rows: an AWR1642 stream of 256 samples x 128 chirps x 4 RX (512 KiB frames every 50 ms,
 10.5 MB/s) and the built-in default config (256 x 128 loops x 2 TX x 4 RX, 1 MiB frames, 21 MB/s)
 at 1x (goals: no frame dropped for lack of CPU, median <= 10 ms, p99 <= 25 ms), and 4x (frames
 dropped and counted, memory flat). The reference, measured in the same run on the same frames,
