@@ -132,6 +132,11 @@ def _argv(command, option, value, d):
         ("demo",): ["demo", "-o", f"{out}/demo"],
         ("report",): ["report", "-o", f"{out}/report"],
         ("simulate",): ["simulate", "A", "-o", f"{out}/sim"],
+        # live/replay: a missing .cfg / recording ends them after the option checks, before
+        # any socket or serial port is opened.
+        ("live",): ["live", "--dca1000", "--cfg", f"{d}/missing.cfg"],
+        ("replay",): ["replay", f"{d}/missing.pcap"],
+        ("replay-uart",): ["replay-uart", f"{d}/missing.bin"],
     }  # fmt: skip
     if command not in base:
         raise AssertionError(f"no fuzz inputs for command {' '.join(command)}: add them here")

@@ -17,7 +17,10 @@ pytest.importorskip("foxglove")
 
 
 def one_line_error(capsys, argv, *needles):
-    code = cli.main(argv)
+    try:
+        code = cli.main(argv)
+    except SystemExit as e:  # argparse's own errors
+        code = e.code
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2, err
     assert len(err) == 1 and err[0].startswith("fmcwtrack: error: "), err

@@ -22,6 +22,7 @@ DESCRIPTION = (
     "or when the stream stops (--idle-timeout)."
 )
 ORDER = 90
+OUTPUTS = ("detections", "tracks", "mcap")
 
 SUPPORTED_BOARDS = ("awr1642boost",)
 

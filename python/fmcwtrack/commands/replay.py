@@ -16,6 +16,7 @@ DESCRIPTION = (
     "Binds 127.0.0.1 unless told otherwise; point `fmcwtrack live --dca1000 --fpga-ip` at it."
 )
 ORDER = 92
+OUTPUTS = ()
 
 
 def add_arguments(p):

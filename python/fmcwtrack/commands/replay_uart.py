@@ -15,6 +15,7 @@ DESCRIPTION = (
     "--uart-data DATA` at them. Ends after the stream when sensorStop arrives or after --linger."
 )
 ORDER = 93
+OUTPUTS = ("cli_link", "data_link")
 
 
 def add_arguments(p):
@@ -37,6 +38,10 @@ def run(args) -> int:
 
     if not (args.speed > 0 and args.speed < 1e6):
         raise FmcwtrackError(f"--speed must be in (0, 1e6), got {args.speed}")
+    for name in ("linger", "wait"):
+        v = getattr(args, name)
+        if not (v >= 0 and v < 1e7):
+            raise FmcwtrackError(f"--{name} must be in [0, 1e7) s, got {v}")
     if args.frame_period is not None:
         if not (args.frame_period > 0 and args.frame_period < 1e4):
             raise FmcwtrackError(f"--frame-period must be in (0, 1e4) s, got {args.frame_period}")
