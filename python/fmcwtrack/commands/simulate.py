@@ -4,7 +4,6 @@ or to a raw DCA1000 capture with its TI .cfg."""
 from __future__ import annotations
 
 import os
-import sys
 
 NAME = "simulate"
 HELP = "simulate a scenario (built-in name or TOML) to detections/truth/ego CSVs or a raw capture"
@@ -60,18 +59,11 @@ def validate(args) -> None:
         raise FmcwtrackError(f"--seed must be >= 0, got {args.seed}")
 
 
-def _progress(total, desc):
-    from tqdm import tqdm
+def _progress(args, total, desc):
+    from . import _progress as progress
 
     def wrap(it):
-        return tqdm(
-            it,
-            total=total,
-            desc=desc,
-            unit="frame",
-            file=sys.stderr,
-            disable=not sys.stderr.isatty(),
-        )
+        return progress.bar(args, it, total=total, desc=desc)
 
     return wrap
 
@@ -79,6 +71,7 @@ def _progress(total, desc):
 def run(args) -> int:
     from .. import sim
     from ..sim.output import write_run
+    from . import _progress as progress
 
     name = args.scenario
     is_file = name.endswith(".toml") or os.path.sep in name or os.path.isfile(name)
@@ -88,8 +81,11 @@ def run(args) -> int:
         if args.frames is not None:
             scen = scen.with_(frames=args.frames)
         out = args.out if len(members) == 1 else os.path.join(args.out, member)
-        result = sim.simulate_points(scen, seed=args.seed)
-        paths = write_run(result, out, args.level, progress=_progress(scen.num_frames, scen.name))
+        with progress.status(args, f"simulating {scen.name}: {scen.num_frames} frames"):
+            result = sim.simulate_points(scen, seed=args.seed)
+        paths = write_run(
+            result, out, args.level, progress=_progress(args, scen.num_frames, scen.name)
+        )
         what = f"{len(result.detections)} detections" if args.level == "points" else "raw capture"
         print(
             f"{scen.name}: {scen.num_frames} frames, {len(scen.all_objects)} objects, seed {result.seed}: "
