@@ -135,6 +135,11 @@ def _argv(command, option, value, d):
         ("batch",): ["batch", f"{d}/det.csv", "-o", f"{out}/batch"],
         ("sweep",): ["sweep", f"{d}/det.csv", "--space", f"{d}/space.toml", "-o", f"{out}/sw"],
         ("tune",): ["tune", f"{d}/det.csv", "--space", f"{d}/space.toml", "-o", f"{out}/tune"],
+        # live/replay: a missing .cfg / recording ends them after the option checks, before
+        # any socket or serial port is opened.
+        ("live",): ["live", "--dca1000", "--cfg", f"{d}/missing.cfg"],
+        ("replay",): ["replay", f"{d}/missing.pcap"],
+        ("replay-uart",): ["replay-uart", f"{d}/missing.bin"],
     }  # fmt: skip
     if command not in base:
         raise AssertionError(f"no fuzz inputs for command {' '.join(command)}: add them here")
