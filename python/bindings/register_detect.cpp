@@ -61,6 +61,8 @@ py::dtype detection_dtype() {
   add("range_bin", "<i4", offsetof(Detection, range_bin));
   add("doppler_bin", "<i4", offsetof(Detection, doppler_bin));
   add("angle_bin", "<i4", offsetof(Detection, angle_bin));
+  add("elevation", "<f4", offsetof(Detection, elevation_rad));
+  add("z", "<f4", offsetof(Detection, z_m));
   return py::dtype(names, formats, offsets, static_cast<py::ssize_t>(sizeof(Detection)));
 }
 

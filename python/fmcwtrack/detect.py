@@ -20,7 +20,8 @@ from .params import from_mapping, load_params_file
 
 DETECTION_DTYPE: np.dtype = _core.DETECTION_DTYPE
 """Fields of a detection: range [m], azimuth [rad], x, y [m], velocity [m/s], amplitude [dB],
-snr [dB] (float32), range_bin, doppler_bin (signed), angle_bin (int32)."""
+snr [dB] (float32), range_bin, doppler_bin (signed), angle_bin (int32), elevation [rad, up] and
+z [m] (float32; 0 without an elevated antenna row)."""
 
 _PARAM_NAMES = (
     "range_window",
@@ -203,7 +204,7 @@ def to_detections_schema(
     out = np.zeros(d.size, DETECTIONS_DTYPE)
     out["frame"] = frame
     out["time"] = time
-    for name in ("x", "y", "range", "azimuth", "velocity"):
+    for name in ("x", "y", "range", "azimuth", "velocity", "z"):
         out[name] = d[name]
     out["amplitude"] = d["snr"] if amplitude == "snr" else d["amplitude"]
     return out

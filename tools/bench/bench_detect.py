@@ -196,7 +196,49 @@ def main() -> int:
         lambda: synthesize_cube(cfg, sc50, noise_std=1.0, rng=rng), repeat=max(3, repeat // 4)
     )
 
+    # 3-TX board (AWR1843BOOST geometry: 8 azimuth + 4 elevated elements, slots TX0, TX2,
+    # TX1): 256 samples x 64 loops x 12 elements, 40 scatterers with elevation in +-20 deg.
+    from fmcwtrack.sim import radar_for_board
+
+    base3 = fmcwtrack.RadarConfig.default()
+    base3.loops_per_frame = 64
+    cfg3 = radar_for_board(base3, board="awr1843boost")
+    rng3 = np.random.default_rng(0)
+    vmax3 = cfg3.max_velocity_m_per_s
+    sc3 = scatterers(
+        rng3.uniform(1.0, 0.95 * cfg3.max_range_m, 40),
+        rng3.uniform(-0.95 * vmax3, 0.95 * vmax3, 40),
+        np.deg2rad(rng3.uniform(-60, 60, 40)),
+        10 ** rng3.uniform(-0.5, 1.0, 40) * np.exp(2j * np.pi * rng3.random(40)),
+        elevation=np.deg2rad(rng3.uniform(-20, 20, 40)),
+    )
+    cube3 = synthesize_cube(cfg3, sc3, noise_std=1.0, rng=rng3)
+    det3 = fmcwtrack.Detector(cfg3, dict(angle_method="fft"))
+    bare3 = _core.RangeDoppler(cfg3, _core.DetectorParams())
+    det3.process(cube3)
+    stats3 = det3.stats
+    t_bare3, t_fft3 = interleaved(
+        [lambda: bare3.transform(cube3), lambda: det3.process(cube3)],
+        repeat=repeat,
+        block=1 if args.quick else 10,
+    )
+
     rows = [
+        row(
+            "detect: process() 3-TX frame (azimuth + elevation)",
+            f"AWR1843BOOST geometry, 256 x 64 x 12 elements, {stats3['cfar_hits']} CFAR hits -> "
+            f"{stats3['detections']} detections",
+            t_fft3,
+            "bare windowed FFTW range+Doppler FFT (same cube)",
+            t_bare3,
+            goal="within 1.3x of the bare FFT (ratio >= 0.77)",
+            met=t_bare3["median_ms"] / t_fft3["median_ms"] >= 1 / 1.3,
+            note=(
+                f"min {t_fft3['min_ms']:.3f} ms (bare {t_bare3['min_ms']:.3f} ms); thread CPU "
+                f"time median {t_fft3['cpu_median_ms']:.3f} ms (bare "
+                f"{t_bare3['cpu_median_ms']:.3f} ms)"
+            ),
+        ),
         row(
             "detect: process() FFT beamforming",
             desc,

@@ -28,6 +28,23 @@ Status RadarConfig::validate() const {
       return Status::invalid("tx_order", "TX index must be in [0, 3]");
   }
   if (num_rx < 1 || num_rx > kMaxRx) return Status::invalid("num_rx", "must be in [1, 4]");
+  for (int r = 0; r < num_rx; ++r) {
+    const int c = rx_channels[static_cast<std::size_t>(r)];
+    if (c < 0 || c >= kMaxRx) return Status::invalid("rx_channels", "RX index must be in [0, 3]");
+    for (int q = 0; q < r; ++q)
+      if (rx_channels[static_cast<std::size_t>(q)] == c)
+        return Status::invalid("rx_channels", "an RX appears twice");
+  }
+  FMCWTRACK_RETURN_IF_ERROR(validate_geometry(antenna));
+  if (!std::isfinite(calibration.range_bias_m) || std::fabs(calibration.range_bias_m) > 100.0)
+    return Status::invalid("range_bias_m", "must be finite, within +-100 m");
+  if (calibration.num_tx < 0 || calibration.num_tx > kMaxTx)
+    return Status::invalid("calibration", "needs 0 to 4 TX rows of gains");
+  for (int i = 0; i < calibration.num_tx * kMaxRx; ++i) {
+    const auto g = calibration.gain[static_cast<std::size_t>(i)];
+    if (!std::isfinite(g.real()) || !std::isfinite(g.imag()))
+      return Status::invalid("calibration", "gains must be finite");
+  }
   if (!positive(frame_period_s)) return Status::invalid("frame_period_s", "must be positive");
   if (azimuth_sign != 1 && azimuth_sign != -1)
     return Status::invalid("azimuth_sign", "must be +1 or -1");

@@ -9,7 +9,7 @@ namespace fmcwtrack {
 
 namespace {
 
-constexpr int kMaxTokens = 24;
+constexpr int kMaxTokens = 40;
 constexpr int kMaxChirpCfg = 64;
 
 struct Line {
@@ -75,10 +75,40 @@ Status err(const char* field, const char* message, int line) {
   return Status(StatusCode::kParseError, field, message, line);
 }
 
+// compRangeBiasAndRxChanPhase <rangeBias> then (re, im) per virtual element, TX-major.
+Status parse_channel_calibration(const Line& line, int line_no, ChannelCalibration* out) {
+  ChannelCalibration c;
+  double bias = 0.0;
+  if (!number(line, 1, &bias))
+    return err("compRangeBiasAndRxChanPhase.rangeBias", "missing or not a number", line_no);
+  if (std::fabs(bias) > 100.0)
+    return err("compRangeBiasAndRxChanPhase.rangeBias", "must be within +-100 m", line_no);
+  const int values = line.count - 2;
+  if (values <= 0 || values % (2 * kMaxRx) != 0 || values > 2 * kMaxTx * kMaxRx)
+    return err("compRangeBiasAndRxChanPhase",
+               "needs 4, 8, 12 or 16 (re, im) pairs: one per virtual element, 4 RX per TX",
+               line_no);
+  for (int i = 0; i < values / 2; ++i) {
+    double re = 0.0, im = 0.0;
+    if (!number(line, 2 + 2 * i, &re) || !number(line, 3 + 2 * i, &im))
+      return err("compRangeBiasAndRxChanPhase", "a gain is not a number", line_no);
+    if (std::fabs(re) > 1e6 || std::fabs(im) > 1e6)
+      return err("compRangeBiasAndRxChanPhase", "a gain is out of range (|re|, |im| <= 1e6)",
+                 line_no);
+    c.gain[static_cast<std::size_t>(i)] =
+        std::complex<float>(static_cast<float>(re), static_cast<float>(im));
+  }
+  c.range_bias_m = bias;
+  c.num_tx = values / (2 * kMaxRx);
+  *out = c;
+  return Status::ok();
+}
+
 }  // namespace
 
-Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
+Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out, TiCfgLines* lines) {
   RadarConfig cfg;
+  TiCfgLines where;
   bool have_channel = false, have_adc = false, have_profile = false, have_frame = false;
   int profile_line = 0, frame_line = 0, channel_line = 0;
   long rx_mask = 0, tx_mask = 0, frame_chirp_start = 0, frame_chirp_end = 0, frame_loops = 0;
@@ -201,6 +231,9 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
       cfg.frame_period_s = period_ms * 1e-3;
       have_frame = true;
       frame_line = line_no;
+    } else if (token_is(line, 0, "compRangeBiasAndRxChanPhase")) {
+      FMCWTRACK_RETURN_IF_ERROR(parse_channel_calibration(line, line_no, &cfg.calibration));
+      where.comp = line_no;
     }
   }
 
@@ -211,6 +244,11 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
   if (!have_frame) return err("frameCfg", "mandatory command missing", 0);
 
   cfg.num_rx = popcount(rx_mask);
+  for (int bit = 0, r = 0; bit < kMaxRx; ++bit)
+    if ((rx_mask >> bit) & 1) cfg.rx_channels[static_cast<std::size_t>(r++)] = bit;
+  where.channel = channel_line;
+  where.tx_mask = tx_mask;
+  where.rx_mask = rx_mask;
   // TX order: the chirps of one loop, chirpStartIdx..chirpEndIdx, in transmission order.
   // end - start cannot overflow (0 <= start <= end), but + 1 could where long is 32 bits.
   if (frame_chirp_end - frame_chirp_start >= kMaxTx)
@@ -233,6 +271,7 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
     int tx = 0;
     while (((mask >> tx) & 1) == 0) ++tx;
     cfg.tx_order[static_cast<std::size_t>(idx - frame_chirp_start)] = tx;
+    where.slots[idx - frame_chirp_start] = chirp_lines[static_cast<std::size_t>(found)];
   }
   (void)channel_line;
 
@@ -240,6 +279,7 @@ Status parse_ti_cfg(const char* text, std::size_t length, RadarConfig* out) {
   if (!valid.is_ok())
     return Status(StatusCode::kParseError, valid.field(), valid.message(), profile_line);
   *out = cfg;
+  if (lines != nullptr) *lines = where;
   return Status::ok();
 }
 

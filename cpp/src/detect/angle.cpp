@@ -22,6 +22,12 @@ Status parse_angle_method(const char* name, AngleMethod* out) {
 const char* angle_method_name(AngleMethod m) { return m == AngleMethod::kFft ? "fft" : "capon"; }
 
 Status AngleEstimator::configure(int elements, const AngleParams& p) {
+  double pos[kMaxElements];
+  for (int n = 0; n < kMaxElements; ++n) pos[n] = static_cast<double>(n);
+  return configure(elements, pos, p);
+}
+
+Status AngleEstimator::configure(int elements, const double* positions, const AngleParams& p) {
   if (elements < 1 || elements > kMaxElements)
     return Status::invalid("elements", "the virtual array needs 1 to 16 elements");
   if (p.angle_bins < elements || p.angle_bins % 2 != 0 || p.angle_bins > 4096)
@@ -45,6 +51,13 @@ Status AngleEstimator::configure(int elements, const AngleParams& p) {
   } else if (ms < 2 || ms > elements) {
     return Status::invalid("capon_subarray", "must be 0 (auto) or in [2, elements]");
   }
+  if (p.angle_method == AngleMethod::kCapon) {
+    for (int n = 1; n < elements; ++n)
+      if (std::fabs(positions[n] - positions[n - 1] - 1.0) > 1e-9)
+        return Status::invalid("angle_method",
+                               "capon needs a uniform azimuth row (consecutive lambda/2 "
+                               "positions); use fft for this antenna geometry");
+  }
   V_ = elements;
   Ms_ = ms;
   params_ = p;
@@ -58,7 +71,7 @@ Status AngleEstimator::configure(int elements, const AngleParams& p) {
   for (int i = 0; i < P; ++i) {
     const double s = 2.0 * (i - P / 2) / P;
     for (int n = 0; n < V_; ++n) {
-      const double ph = kPi * n * s;
+      const double ph = kPi * positions[n] * s;
       // conj(a_i[n]) = exp(-j*pi*n*s_i), element-major
       steer_re_[static_cast<std::size_t>(n) * P + i] = static_cast<float>(std::cos(ph));
       steer_im_[static_cast<std::size_t>(n) * P + i] = static_cast<float>(-std::sin(ph));

@@ -37,7 +37,8 @@ Status Detector::configure(const RadarConfig& radar, const DetectorParams& param
   FMCWTRACK_RETURN_IF_ERROR(rd_.configure(radar, params.range_doppler));
   const RangeDopplerShape& s = rd_.shape();
   FMCWTRACK_RETURN_IF_ERROR(cfar_.configure(s.samples, s.loops, s.elements, params.cfar));
-  FMCWTRACK_RETURN_IF_ERROR(angle_.configure(s.elements, params.angle));
+  FMCWTRACK_RETURN_IF_ERROR(fmcwtrack::virtual_array(radar, &va_));
+  FMCWTRACK_RETURN_IF_ERROR(configure_array(radar, params.angle));
   radar_ = radar;
   params_ = params;
   capacity_ = capacity;
@@ -59,6 +60,33 @@ Status Detector::configure(const RadarConfig& radar, const DetectorParams& param
   min_snr_ratio_ =
       params.min_snr_db > 0.0 ? static_cast<float>(std::pow(10.0, params.min_snr_db / 10.0)) : 0.0f;
   configured_ = true;
+  return Status::ok();
+}
+
+Status Detector::configure_array(const RadarConfig& radar, const AngleParams& angle) {
+  // The azimuth row's positions relative to its first element; slots and gains per element.
+  az_count_ = va_.az_count;
+  double pos[kMaxElements] = {};
+  for (int j = 0; j < az_count_; ++j) {
+    const int n = va_.az_index[static_cast<std::size_t>(j)];
+    az_elem_[static_cast<std::size_t>(j)] = n;
+    pos[j] = va_.element[static_cast<std::size_t>(n)].az -
+             va_.element[static_cast<std::size_t>(va_.az_index[0])].az;
+  }
+  FMCWTRACK_RETURN_IF_ERROR(angle_.configure(az_count_, pos, angle));
+  const ChannelCalibration& cal = radar.calibration;
+  calibrate_ = false;
+  for (int n = 0; n < va_.count; ++n) {
+    const VirtualElement& e = va_.element[static_cast<std::size_t>(n)];
+    slot_of_[static_cast<std::size_t>(n)] = e.slot;
+    cfloat g(1.0f, 0.0f);
+    if (e.tx < cal.num_tx) g = cal.gain[static_cast<std::size_t>(e.tx * kMaxRx + e.rx)];
+    gain_[static_cast<std::size_t>(n)] = g;
+    if (g != cfloat(1.0f, 0.0f)) calibrate_ = true;
+  }
+  range_bias_ = static_cast<float>(cal.range_bias_m);
+  has_elevation_ = va_.has_elevation();
+  if (has_elevation_) FMCWTRACK_RETURN_IF_ERROR(elevation_.configure(va_));
   return Status::ok();
 }
 
@@ -161,7 +189,7 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
   FMCWTRACK_RETURN_IF_ERROR(rd_.process(cube, count, &bad));
   st.nonfinite_samples = static_cast<std::uint32_t>(bad);
   const RangeDopplerShape& s = rd_.shape();
-  const int N = s.samples, L = s.loops, V = s.elements, R = s.num_rx, T = s.num_tx;
+  const int N = s.samples, L = s.loops, V = s.elements, T = s.num_tx, M = az_count_;
   const float* power = rd_.power();
   const std::size_t nhits = cfar_.process(power, hit_.data(), noise_.data(), hit_index_.data());
   st.cfar_hits = static_cast<std::uint32_t>(nhits);
@@ -201,6 +229,8 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
   const bool capon = params_.angle.angle_method == AngleMethod::kCapon;
   const float az_sign = radar_.azimuth_sign < 0 ? -1.0f : 1.0f;
   cfloat comp[kMaxTx];
+  cfloat cz[kMaxElements];  // per cube element: TDM compensation of its slot, times its gain
+  cfloat z[kMaxElements];   // compensated snapshot of every element (elevation)
   cfloat y[kMaxElements];
   cfloat Rc[kMaxElements * kMaxElements];
   AnglePeak ap[16];
@@ -225,7 +255,11 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
           params_.tdm_compensation ? -2.0 * kPi * t * sd / (static_cast<double>(L) * T) : 0.0;
       comp[t] = cfloat(static_cast<float>(std::cos(ph)), static_cast<float>(std::sin(ph)));
     }
-    int nang;
+    for (int n = 0; n < V; ++n) {
+      cz[n] = comp[slot_of_[static_cast<std::size_t>(n)]];
+      if (calibrate_) cz[n] *= gain_[static_cast<std::size_t>(n)];
+    }
+    int nang = 0;
     if (capon) {
       cfloat local[kMaxElements * kMaxElements];
       const int span = params_.angle.capon_doppler_span;
@@ -235,17 +269,26 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
       } else {
         Rk = covariance(k);
       }
-      for (int i = 0; i < V; ++i)
-        for (int j = 0; j < V; ++j)
-          Rc[i * V + j] = Rk[i * V + j] * comp[i / R] * std::conj(comp[j / R]);
+      for (int i = 0; i < M; ++i) {
+        const int a = az_elem_[static_cast<std::size_t>(i)];
+        for (int j = 0; j < M; ++j) {
+          const int b = az_elem_[static_cast<std::size_t>(j)];
+          Rc[i * M + j] = Rk[a * V + b] * cz[a] * std::conj(cz[b]);
+        }
+      }
       nang = angle_.estimate_capon(Rc, ap, 16);
       if (nang == 0) ++st.capon_failures;
-    } else {
+    }
+    if (!capon || has_elevation_) {
       const cfloat* Y = rd_.spectrum() + static_cast<std::size_t>(k) * V * L;
-      for (int n = 0; n < V; ++n) y[n] = Y[static_cast<std::size_t>(n) * L + d] * comp[n / R];
+      for (int n = 0; n < V; ++n) z[n] = Y[static_cast<std::size_t>(n) * L + d] * cz[n];
+    }
+    if (!capon) {
+      for (int j = 0; j < M; ++j) y[j] = z[az_elem_[static_cast<std::size_t>(j)]];
       nang = angle_.estimate_fft(y, ap, 16);
     }
-    const float range = (static_cast<float>(k) + dk) * static_cast<float>(range_res_);
+    float range = (static_cast<float>(k) + dk) * static_cast<float>(range_res_);
+    if (range_bias_ != 0.0f) range -= range_bias_;
     const float vel = sd * static_cast<float>(vel_res_);
     const float noise_db = p.noise > 0.0f ? 10.0f * std::log10(p.noise) : kFloorDb;
     bool full = false;
@@ -253,10 +296,22 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
       Detection det;
       det.range_m = range;
       // No angle measured (one virtual element): azimuth exactly 0, so x = 0 and y = range.
-      det.azimuth_rad = ap[a].bin == kNoAngleBin
-                            ? 0.0f
-                            : az_sign * std::asin(std::clamp(ap[a].sin_az, -1.0f, 1.0f));
-      polar_to_xy(range, det.azimuth_rad, &det.x_m, &det.y_m);
+      if (has_elevation_ && ap[a].bin != kNoAngleBin) {
+        // The azimuth row measures u = sin(az) cos(el); the rows give sin(el).
+        float su = ap[a].sin_az;
+        float se = elevation_.estimate_sin(z, su);
+        elevation_.refine(z, &su, &se);
+        det.elevation_rad = std::asin(se);
+        const float ce = std::cos(det.elevation_rad);
+        const float sa = ce > 1e-6f ? su / ce : 0.0f;
+        det.azimuth_rad = az_sign * std::asin(std::clamp(sa, -1.0f, 1.0f));
+        spherical_to_xyz(range, det.azimuth_rad, det.elevation_rad, &det.x_m, &det.y_m, &det.z_m);
+      } else {
+        det.azimuth_rad = ap[a].bin == kNoAngleBin
+                              ? 0.0f
+                              : az_sign * std::asin(std::clamp(ap[a].sin_az, -1.0f, 1.0f));
+        polar_to_xy(range, det.azimuth_rad, &det.x_m, &det.y_m);
+      }
       det.velocity_mps = vel;
       det.amplitude_db = cell_db + ap[a].rel_db;
       det.snr_db = cell_db - noise_db;

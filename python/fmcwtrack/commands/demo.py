@@ -28,6 +28,9 @@ def add_arguments(p):
         "--seed", type=int, default=None, help="simulation seed (default: the scenario's)"
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG/GIF figures")
+    from ._radar import add_board_arguments
+
+    add_board_arguments(p, cfg=False)
 
 
 def _bar(total, desc):
@@ -62,6 +65,10 @@ def run(args) -> int:
     scenario = sim.load_scenario(args.scenario)
     if args.frames is not None:
         scenario = scenario.with_(frames=args.frames)
+    if args.board is not None or args.antenna is not None:
+        scenario = scenario.with_(
+            radar=sim.radar_for_board(scenario.radar, board=args.board, antenna=args.antenna)
+        )
     result = sim.simulate_points(scenario, seed=args.seed)
     config = scenario.radar
     n = result.num_frames
@@ -115,7 +122,11 @@ def run(args) -> int:
     detections = np.concatenate(detections)
     tracks = np.concatenate(tracks)
     timings["detect"], timings["track"] = t_detect, t_track
-    fcsv.write_detections(os.path.join(out, "detections.csv"), detections)
+    fcsv.write_detections(
+        os.path.join(out, "detections.csv"),
+        detections,
+        with_z=config.virtual_array()["has_elevation"],
+    )
     fcsv.write_tracks(os.path.join(out, "tracks.csv"), tracks)
 
     # 4. Evaluate against the simulator's truth.

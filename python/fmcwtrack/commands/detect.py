@@ -16,12 +16,17 @@ ORDER = 20
 
 
 def add_arguments(p):
+    from ._radar import add_board_arguments
+
     p.add_argument(
-        "capture", metavar="CAPTURE", help="DCA1000 raw capture (.bin) or packet capture (.pcap)"
+        "capture",
+        metavar="CAPTURE",
+        nargs="+",
+        help="DCA1000 raw capture (.bin) or packet capture (.pcap); a directory or a quoted glob "
+        "of .bin files, or mmWave Studio's adc_data_Raw_0.bin (its _Raw_1, _Raw_2... parts "
+        "follow), is read as one stream",
     )
-    p.add_argument(
-        "--cfg", metavar="RADAR.cfg", help="TI mmWave SDK CLI config (default: built-in AWR1642)"
-    )
+    add_board_arguments(p)
     p.add_argument("--params", metavar="P.toml", help="parameter file; its [detect] table is used")
     p.add_argument("-o", "--output", metavar="detections.csv", required=True, help="output CSV")
     swap = p.add_mutually_exclusive_group()
@@ -72,24 +77,36 @@ def detect_capture(capture, config, params=None, progress: bool = False, amplitu
 
 
 def run(args) -> int:
-    from ..config import RadarConfig
     from ..detect import DetectParams
     from ..io import open_capture
     from ..io.csv import write_detections
+    from ._radar import load_radar
 
-    config = RadarConfig.from_ti_cfg(args.cfg) if args.cfg else RadarConfig.default()
+    config = load_radar(args)
     params = DetectParams.from_toml(args.params) if args.params else DetectParams()
-    capture = open_capture(args.capture, config, iq_swap=args.iq_swap)
+    if len(args.capture) == 1:
+        capture = open_capture(args.capture[0], config, iq_swap=args.iq_swap)
+    else:  # a glob the shell expanded: one stream, in natural order
+        from ..io.mmwave_studio import MultiFileCapture, _natural_key
+
+        capture = MultiFileCapture(
+            sorted(args.capture, key=_natural_key), config, iq_swap=args.iq_swap
+        )
+    source = (
+        args.capture[0]
+        if len(args.capture) == 1
+        else f"{args.capture[0]} (+{len(args.capture) - 1} files)"
+    )
     tail = getattr(capture, "tail_bytes", 0)
     if tail:
         sys.stderr.write(
-            f"fmcwtrack: warning: {args.capture}: {tail} bytes after the last whole frame "
+            f"fmcwtrack: warning: {source}: {tail} bytes after the last whole frame "
             f"(truncated capture?) are ignored\n"
         )
     detections = detect_capture(
         capture, config, params, progress=sys.stderr.isatty(), amplitude=args.amplitude
     )
-    write_detections(args.output, detections)
+    write_detections(args.output, detections, with_z=config.virtual_array()["has_elevation"])
     n_frames = len(capture)
     print(f"{args.output}: {detections.size} detections in {n_frames} frames", file=sys.stderr)
     return 0

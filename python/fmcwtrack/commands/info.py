@@ -8,9 +8,59 @@ ORDER = 90
 
 
 def add_arguments(p):
-    p.add_argument(
-        "--cfg", metavar="RADAR.cfg", help="TI mmWave SDK CLI config (default: built-in AWR1642)"
+    from ._radar import add_board_arguments
+
+    add_board_arguments(p)
+
+
+def _pos(v: float) -> str:
+    return f"{v:g}"
+
+
+def describe_array(cfg) -> list[tuple[str, str]]:
+    """Rows for the board and its virtual array (slot: TX -> positions, in half wavelengths)."""
+    va = cfg.virtual_array()
+    if cfg.has_board_geometry:
+        board = cfg.board
+    elif cfg.num_tx == 2:
+        board = f"{cfg.board} (the default for a 2-TX config; --board or --antenna for another)"
+    else:
+        board = f"{cfg.board} (the default)"
+    rows = [("board", board)]
+    n_rx = cfg.num_rx
+    for slot, tx in enumerate(cfg.tx_order):
+        els = range(slot * n_rx, (slot + 1) * n_rx)
+        pos = " ".join(
+            f"({_pos(va['az'][n])},{_pos(va['el'][n])})" + ("" if va["used"][n] else "dup")
+            for n in els
+        )
+        rows.append((f"slot {slot}: TX{tx} x RX{list(cfg.rx_channels)}", pos))
+    n_az = sum(va["azimuth_row"])
+    rows.append(
+        (
+            "virtual array",
+            f"{sum(va['used'])} distinct of {len(va['az'])} elements (az, el in lambda/2); "
+            f"azimuth row {n_az} elements"
+            + ("" if va["azimuth_uniform"] else " (non-uniform: fft only)")
+            + (", elevation: yes" if va["has_elevation"] else ", elevation: no"),
+        )
     )
+    if cfg.calibration_tx_count or cfg.range_bias_m:
+        import numpy as np
+
+        g = np.asarray(cfg.channel_gains)
+        rows.append(
+            (
+                "calibration",
+                f"range bias {cfg.range_bias_m:g} m, {len(g)} channel gains"
+                + (
+                    f" (phase {np.degrees(np.angle(g)).min():.1f}..{np.degrees(np.angle(g)).max():.1f} deg)"
+                    if len(g)
+                    else ""
+                ),
+            )
+        )
+    return rows
 
 
 def describe(cfg) -> str:
@@ -38,13 +88,17 @@ def describe(cfg) -> str:
         ),
         ("frame size", f"{cfg.frame_bytes} bytes"),
     ]
+    try:
+        rows += describe_array(cfg)
+    except ValueError as e:  # no virtual array without a board: say so
+        rows.append(("board", str(e)))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
 
 
 def run(args) -> int:
-    from ..config import RadarConfig
+    from ._radar import load_radar
 
-    cfg = RadarConfig.from_ti_cfg(args.cfg) if args.cfg else RadarConfig.default()
+    cfg = load_radar(args)
     print(describe(cfg))
     return 0

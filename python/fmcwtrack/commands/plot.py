@@ -23,6 +23,9 @@ def add_arguments(p):
         metavar="RADAR.cfg",
         help="TI config (default: built-in, or the OpenRadar AWR1642 config for .npy files)",
     )
+    from ._radar import add_board_arguments
+
+    add_board_arguments(rd, cfg=False)
     rd.add_argument("--params", metavar="P.toml", help="detector parameters ([detect] table)")
     rd.add_argument("--frame", type=int, default=0, help="frame index (default 0)")
     rd.add_argument("--max-range", type=float, default=None, metavar="M", help="crop range [m]")
@@ -37,10 +40,11 @@ def add_arguments(p):
     bev.add_argument("-o", "--output", required=True, metavar="bev.png")
 
 
-def _load_cube(path, cfg_path, frame):
+def _load_cube(path, cfg_path, frame, args=None):
     from ..config import RadarConfig
     from ..errors import FmcwtrackError
     from ..io import open_capture
+    from ._radar import load_radar
 
     if path.lower().endswith(".npy"):
         from ..io.openradar_npy import load_openradar_cube, openradar_awr1642_config
@@ -54,7 +58,7 @@ def _load_cube(path, cfg_path, frame):
         if frame != 0:
             raise FmcwtrackError(f"{path}: an OpenRadar array holds one frame (--frame 0)")
         return cube, config
-    config = RadarConfig.from_ti_cfg(cfg_path) if cfg_path else RadarConfig.default()
+    config = load_radar(args) if args is not None else RadarConfig.default()
     capture = open_capture(path, config)
     if not 0 <= frame < len(capture):
         raise FmcwtrackError(f"{path}: --frame {frame} out of range (capture has {len(capture)})")
@@ -72,7 +76,7 @@ def run(args) -> int:
     if args.kind == "rd":
         from ..detect import Detector, DetectParams
 
-        cube, config = _load_cube(args.capture, args.cfg, args.frame)
+        cube, config = _load_cube(args.capture, args.cfg, args.frame, args)
         params = DetectParams.from_toml(args.params) if args.params else DetectParams()
         det = Detector(config, params)
         d = det.process(cube)

@@ -37,6 +37,9 @@ def add_arguments(p):
         help="number of frames (default: the scenario's duration)",
     )
     p.add_argument("-o", "--out", required=True, metavar="DIR", help="output folder")
+    from ._radar import add_board_arguments
+
+    add_board_arguments(p, cfg=False)
 
 
 def _progress(total, desc):
@@ -69,6 +72,10 @@ def run(args) -> int:
         scen = sim.load_scenario(member)
         if args.frames is not None:
             scen = scen.with_(frames=args.frames)
+        if args.board is not None or args.antenna is not None:
+            scen = scen.with_(
+                radar=sim.radar_for_board(scen.radar, board=args.board, antenna=args.antenna)
+            )
         out = args.out if len(members) == 1 else os.path.join(args.out, member)
         result = sim.simulate_points(scen, seed=args.seed)
         paths = write_run(result, out, args.level, progress=_progress(scen.num_frames, scen.name))

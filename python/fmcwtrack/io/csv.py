@@ -27,7 +27,7 @@ from .atomic import atomic_write
 
 # Columns that may be absent on input, with how they are filled.
 _OPTIONAL = {
-    "detections": {"x", "y", "range", "azimuth"},  # one of the pairs (x, y), (range, azimuth)
+    "detections": {"x", "y", "range", "azimuth", "z"},  # (x, y) or (range, azimuth); z = 0
     "truth": {"world_x", "world_y"},  # default: the radar-frame x, y
     "tracks": {"world_x", "world_y"},
     "ego": {"yaw_rate"},  # default 0
@@ -225,8 +225,14 @@ def _write(path, arr, columns):
             f.write(",".join(fmt.format(v) for fmt, v in zip(formats, row, strict=True)) + "\n")
 
 
-def write_detections(path, arr) -> None:
-    _write(path, arr, schema.DETECTIONS_COLUMNS)
+def write_detections(path, arr, with_z: bool | None = None) -> None:
+    """Writes detections.csv; the ``z`` column only when ``with_z`` (default: when the array has
+    a z field with a non-zero value)."""
+    arr = np.asarray(arr)
+    if with_z is None:
+        with_z = "z" in (arr.dtype.names or ()) and bool(np.any(arr["z"] != 0))
+    cols = schema.DETECTIONS_COLUMNS
+    _write(path, arr, cols if with_z else tuple(c for c in cols if c != "z"))
 
 
 def write_ego(path, arr) -> None:

@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
-DETECTIONS_COLUMNS = ("frame", "time", "x", "y", "range", "azimuth", "velocity", "amplitude")
+DETECTIONS_COLUMNS = ("frame", "time", "x", "y", "range", "azimuth", "velocity", "amplitude", "z")
+# Height above the radar [m]: optional on input (absent = 0) and written only when measured (a
+# board with an elevated antenna row).
+DETECTIONS_OPTIONAL_Z = "z"
 EGO_COLUMNS = ("frame", "time", "vx", "vy", "yaw_rate")
 TRUTH_COLUMNS = (
     "frame",

@@ -1,12 +1,15 @@
 """Raw ADC cubes from point scatterers: numpy implementation of the library's reference model.
 
-A scatterer at range R, radial velocity v, azimuth az and complex amplitude a adds to sample s
-of chirp m (transmission order within the frame), RX r, sent by TX slot t = m mod num_tx::
+A scatterer at range R, radial velocity v, azimuth az, elevation el and complex amplitude a adds
+to sample s of chirp m (transmission order within the frame), RX r, sent by TX slot
+t = m mod num_tx::
 
-    a * exp(j*2*pi*(S*2R/c)*s/fs) * exp(j*4*pi*f0*(R + v*m*Tc)/c) * exp(j*pi*(t*num_rx + r)*sin(az))
+    a * exp(j*2*pi*(S*2R/c)*s/fs) * exp(j*4*pi*f0*(R + v*m*Tc)/c)
+      * exp(j*pi*(x_n*sin(az)*cos(el) + z_n*sin(el)))
 
-with Tc = idle + ramp end time (``config.chirp_period_s``); virtual element n = t*num_rx + r
-sits at n*lambda/2. For a mirrored board (``config.azimuth_sign = -1``) the array phase uses
+with Tc = idle + ramp end time (``config.chirp_period_s``) and (x_n, z_n) the position of
+virtual element n = t*num_rx + r in half wavelengths, from the config's antenna geometry
+(``config.virtual_array()``; without a board, x_n = n and z_n = 0). For a mirrored board (``config.azimuth_sign = -1``) the array phase uses
 -az, so that the detector, which multiplies its azimuths by the sign, reports ``az`` again.
 
 Noise: circular complex Gaussian with E|n|^2 = noise_std**2 per sample, so the per-sample SNR of
@@ -22,17 +25,24 @@ import numpy as np
 from ..conventions import SPEED_OF_LIGHT
 
 SCATTERER_DTYPE = np.dtype(
-    [("range", "f8"), ("velocity", "f8"), ("azimuth", "f8"), ("amplitude", "c16")]
+    [
+        ("range", "f8"),
+        ("velocity", "f8"),
+        ("azimuth", "f8"),
+        ("amplitude", "c16"),
+        ("elevation", "f8"),
+    ]
 )
 
 
-def scatterers(range, velocity, azimuth, amplitude=1.0) -> np.ndarray:  # noqa: A002
-    """Builds a structured scatterer array (broadcasting the four fields)."""
-    r, v, az, a = np.broadcast_arrays(
+def scatterers(range, velocity, azimuth, amplitude=1.0, elevation=0.0) -> np.ndarray:  # noqa: A002
+    """Builds a structured scatterer array (broadcasting the fields; elevation [rad], up)."""
+    r, v, az, a, el = np.broadcast_arrays(
         np.asarray(range, float),
         np.asarray(velocity, float),
         np.asarray(azimuth, float),
         np.asarray(amplitude, complex),
+        np.asarray(elevation, float),
     )
     out = np.empty(r.size, SCATTERER_DTYPE)
     out["range"], out["velocity"], out["azimuth"], out["amplitude"] = (
@@ -41,6 +51,7 @@ def scatterers(range, velocity, azimuth, amplitude=1.0) -> np.ndarray:  # noqa: 
         az.ravel(),
         a.ravel(),
     )
+    out["elevation"] = el.ravel()
     return out
 
 
@@ -61,19 +72,25 @@ def _fields(scat):
         a = np.atleast_1d(np.asarray(get("amplitude"), complex))
     except (KeyError, ValueError) as e:
         raise ValueError(f"scatterers: missing field {e}") from None
-    r, v, az, a = np.broadcast_arrays(r, v, az, a)
-    return r.ravel(), v.ravel(), az.ravel(), a.ravel()
+    names = scat.keys() if isinstance(scat, Mapping) else scat.dtype.names
+    el = np.atleast_1d(np.asarray(get("elevation"), float)) if "elevation" in names else 0.0
+    r, v, az, a, el = np.broadcast_arrays(r, v, az, a, el)
+    return r.ravel(), v.ravel(), az.ravel(), a.ravel(), el.ravel()
 
 
-def synthesize_cube(config, scatterers, noise_std: float = 0.0, rng=None) -> np.ndarray:
+def synthesize_cube(
+    config, scatterers, noise_std: float = 0.0, rng=None, channel_gain=None
+) -> np.ndarray:
     """A complex64 cube ``(chirp, rx, sample)`` for one frame of ``config``.
 
     ``scatterers``: a structured array or dict of arrays ``range`` [m], ``velocity`` [m/s,
-    positive receding], ``azimuth`` [rad, toward +x], ``amplitude`` (complex or real).
-    ``noise_std``: per-sample complex noise standard deviation; ``rng``: a numpy Generator
-    (or seed) for the noise.
+    positive receding], ``azimuth`` [rad, toward +x], ``amplitude`` (complex or real), and
+    optionally ``elevation`` [rad, up]. ``noise_std``: per-sample complex noise standard
+    deviation; ``rng``: a numpy Generator (or seed) for the noise. ``channel_gain``: optional
+    complex (4, 4) array [tx][rx] by physical antennas, the receive chain's gain/phase errors
+    each virtual element's signal is multiplied by (what compRangeBiasAndRxChanPhase undoes).
     """
-    r, v, az, a = _fields(scatterers)
+    r, v, az, a, el = _fields(scatterers)
     n_tx, n_rx = int(config.num_tx), int(config.num_rx)
     n_s, n_l = int(config.samples_per_chirp), int(config.loops_per_frame)
     n_chirps = n_tx * n_l
@@ -86,11 +103,24 @@ def synthesize_cube(config, scatterers, noise_std: float = 0.0, rng=None) -> np.
     fast = np.exp(2j * np.pi * beat[:, None] * s[None, :])  # (K, S)
     m = np.arange(n_chirps)
     t = m % n_tx
-    elem = t[:, None] * n_rx + np.arange(n_rx)[None, :]  # (M, R)
+    va = config.virtual_array()
+    pos_az = np.asarray(va["az"], float).reshape(n_tx, n_rx)
+    pos_el = np.asarray(va["el"], float).reshape(n_tx, n_rx)
+    elem = pos_az[t]  # (M, R): azimuth position of each chirp's elements
     phase_slow = (4.0 * np.pi * f0 / SPEED_OF_LIGHT) * (r[:, None] + v[:, None] * (m * tc)[None, :])
     slow = a[:, None] * np.exp(1j * phase_slow)  # (K, M)
-    spatial = np.exp(1j * np.pi * sign * np.sin(az)[:, None, None] * elem[None, :, :])  # (K, M, R)
+    u = np.sin(az) * np.cos(el)  # azimuth spatial frequency (el = 0: exactly sin(az))
+    spatial = np.exp(1j * np.pi * sign * u[:, None, None] * elem[None, :, :])  # (K, M, R)
+    if np.any(pos_el != 0.0) and np.any(el != 0.0):
+        spatial = spatial * np.exp(1j * np.pi * np.sin(el)[:, None, None] * pos_el[t][None, :, :])
     chirp_rx = slow[:, :, None] * spatial  # (K, M, R)
+    if channel_gain is not None:
+        g = np.asarray(channel_gain, complex)
+        if g.shape != (4, 4):
+            raise ValueError("channel_gain must be a complex (4, 4) array [tx][rx]")
+        txs = np.asarray(va["tx"]).reshape(n_tx, n_rx)
+        rxs = np.asarray(va["rx"]).reshape(n_tx, n_rx)
+        chirp_rx = chirp_rx * g[txs, rxs][t][None, :, :]
     k = r.size
     if k:
         cube = (chirp_rx.reshape(k, -1).T @ fast).reshape(n_chirps, n_rx, n_s)

@@ -8,6 +8,7 @@ heading ``ego.heading_deg``; the output *world frame* is the radar frame at the 
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import os
@@ -481,9 +482,14 @@ def _radar(data, where, base_dir):
         cfg = RadarConfig.from_ti_cfg(path)
     else:
         cfg = RadarConfig.default()
+    board = data.pop("board", None)
+    if board is not None:
+        if not isinstance(board, str) or board not in RadarConfig.board_names():
+            raise _err(f"{where}.board", f"must be one of {', '.join(RadarConfig.board_names())}")
+        cfg.set_board(board)
     for k, v in data.items():
         if k not in _RADAR_KEYS:
-            raise _err(f"{where}.{k}", f"unknown key (known: cfg, {', '.join(_RADAR_KEYS)})")
+            raise _err(f"{where}.{k}", f"unknown key (known: cfg, board, {', '.join(_RADAR_KEYS)})")
         default = getattr(cfg, k)
         if k == "tx_order":
             if not (isinstance(v, list) and all(isinstance(i, int) for i in v)):
@@ -598,6 +604,8 @@ def scenario_to_toml(s: Scenario) -> str:
     if s.runs:
         out.append(f"runs = {_toml_value(list(s.runs))}")
     out.append("\n[radar]")
+    if s.radar.has_board_geometry and s.radar.board in type(s.radar).board_names():
+        out.append(f"board = {_toml_value(s.radar.board)}")
     for k in _RADAR_KEYS:
         v = getattr(s.radar, k)
         out.append(f"{k} = {_toml_value(list(v) if k == 'tx_order' else v)}")
@@ -629,16 +637,47 @@ def scenario_to_toml(s: Scenario) -> str:
     return "\n".join(out) + "\n"
 
 
+#: TDM slot order used for a board's simulated chirps: TI's xwr18xx/xwr68xx profiles send TX0,
+#: TX2 (the azimuth pair) and then TX1.
+def radar_for_board(cfg, board: str | None = None, antenna=None):
+    """``cfg`` with a board's geometry (or an antenna TOML) and its chirp slots: all its TX,
+    in the order TI's demo profiles use (TX0, TX2, TX1 for 3 TX)."""
+    from ..config import RadarConfig, _apply_antenna, load_antenna
+
+    out = copy.copy(cfg)
+    if board is not None:
+        if board not in RadarConfig.board_names():
+            raise FmcwtrackError(
+                f"unknown board {board!r} (boards: {', '.join(RadarConfig.board_names())})"
+            )
+        out.set_board(board)
+    elif antenna is not None:
+        _apply_antenna(out, load_antenna(antenna), str(antenna))
+    else:
+        return out
+    n_tx = out.antenna_tx_count
+    out.rx_channels = list(range(out.antenna_rx_count))
+    out.tx_order = [0, 2, 1] if n_tx == 3 else list(range(n_tx))
+    return out
+
+
 def radar_to_ti_cfg(cfg) -> str:
     """A TI mmWave SDK CLI .cfg for a RadarConfig (16-bit complex, TDM); parse_ti_cfg reads it
     back to the same parameters."""
-    rx_mask = (1 << int(cfg.num_rx)) - 1
+    rx_mask = 0
+    for ch in cfg.rx_channels:
+        rx_mask |= 1 << int(ch)
     order = list(cfg.tx_order)
     tx_mask = 0
     for t in order:
         tx_mask |= 1 << t
     lines = [
-        "% written by fmcwtrack simulate",
+        "% written by fmcwtrack simulate"
+        + (
+            f" for board {cfg.board} (read it with --board {cfg.board})"
+            if cfg.has_board_geometry
+            else ""
+        ),
         "sensorStop",
         "flushCfg",
         "dfeDataOutputMode 1",
@@ -652,5 +691,9 @@ def radar_to_ti_cfg(cfg) -> str:
     lines.append(
         f"frameCfg 0 {len(order) - 1} {int(cfg.loops_per_frame)} 0 {cfg.frame_period_s * 1e3:.6g} 1 0"
     )
+    if cfg.calibration_tx_count or cfg.range_bias_m:
+        gains = list(cfg.channel_gains) or [1.0] * 4
+        values = " ".join(f"{g.real:.6g} {g.imag:.6g}" for g in gains)
+        lines.append(f"compRangeBiasAndRxChanPhase {cfg.range_bias_m:.6g} {values}")
     lines.append("sensorStart")
     return "\n".join(lines) + "\n"

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 
+#include "fmcwtrack/config/antenna_geometry.hpp"
 #include "fmcwtrack/core/status.hpp"
 #include "fmcwtrack/core/units_and_frames.hpp"
 
@@ -28,6 +29,11 @@ struct RadarConfig {
   double frame_period_s = 0.05;                    // frame period
   int azimuth_sign = 1;                            // +1, or -1 for boards whose array is mirrored
   bool iq_swap = false;  // DCA1000 sample order: Q before I (adcbufCfg SampleSwap = 1)
+  std::array<int, kMaxRx> rx_channels{{0, 1, 2, 3}};  // physical RX of cube channel r
+  // Antenna geometry of the board (none: the default 2-TX line, see antenna_geometry.hpp) and
+  // the compRangeBiasAndRxChanPhase calibration.
+  AntennaGeometry antenna;
+  ChannelCalibration calibration;
 
   // Derived quantities.
   double wavelength_m() const { return kSpeedOfLight / start_freq_hz; }

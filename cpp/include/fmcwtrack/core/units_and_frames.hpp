@@ -21,6 +21,15 @@ inline void polar_to_xy(float range_m, float azimuth_rad, float* x_m, float* y_m
   *y_m = range_m * std::cos(azimuth_rad);
 }
 
+// Range, azimuth and elevation (up positive) to x, y, z.
+inline void spherical_to_xyz(float range_m, float azimuth_rad, float elevation_rad, float* x_m,
+                             float* y_m, float* z_m) noexcept {
+  const float ground = range_m * std::cos(elevation_rad);
+  *x_m = ground * std::sin(azimuth_rad);
+  *y_m = ground * std::cos(azimuth_rad);
+  *z_m = range_m * std::sin(elevation_rad);
+}
+
 inline void xy_to_polar(float x_m, float y_m, float* range_m, float* azimuth_rad) noexcept {
   *range_m = std::hypot(x_m, y_m);
   *azimuth_rad = std::atan2(x_m, y_m);

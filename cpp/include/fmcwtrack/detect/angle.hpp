@@ -60,6 +60,9 @@ struct AnglePeak {
 class AngleEstimator {
  public:
   Status configure(int elements, const AngleParams& params);
+  // Elements at `positions` [half wavelengths along the azimuth axis, relative to the first]
+  // instead of 0, 1, ..., elements - 1. Capon needs them consecutive (a lambda/2 ULA).
+  Status configure(int elements, const double* positions, const AngleParams& params);
 
   // FFT beamforming of snapshot y[0..elements). Returns the number of peaks written (<= max).
   int estimate_fft(const cfloat* y, AnglePeak* out, int max_out) noexcept;

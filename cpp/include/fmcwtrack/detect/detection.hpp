@@ -24,6 +24,10 @@ struct Detection {
   // Angle grid bin (angle_bins/2 = boresight); -1 (kNoAngleBin) = azimuth not measured (a
   // single virtual element): azimuth 0, x = 0, y = range.
   std::int32_t angle_bin = 0;
+  // Boards with an elevated row: elevation (up positive) and height z = r sin(el); x and y are
+  // then r cos(el) sin(az) and r cos(el) cos(az). 0 on single-row arrays.
+  float elevation_rad = 0.0f;
+  float z_m = 0.0f;
 };
 
 struct DetectionStats {

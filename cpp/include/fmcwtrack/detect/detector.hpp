@@ -7,6 +7,7 @@
 //   det.process(cube, count, &frame);                // per frame, no allocation
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "fmcwtrack/detect/angle.hpp"
 #include "fmcwtrack/detect/cfar.hpp"
 #include "fmcwtrack/detect/detection.hpp"
+#include "fmcwtrack/detect/elevation.hpp"
 #include "fmcwtrack/detect/pooling.hpp"
 #include "fmcwtrack/detect/range_doppler.hpp"
 
@@ -63,6 +65,7 @@ class Detector {
   const DetectorParams& params() const noexcept { return params_; }
   const RadarConfig& radar() const noexcept { return radar_; }
   AngleEstimator& angle() noexcept { return angle_; }
+  const VirtualArray& virtual_array() const noexcept { return va_; }
   std::size_t cube_size() const noexcept { return rd_.shape().cube_size(); }
 
  private:
@@ -72,6 +75,7 @@ class Detector {
     std::int32_t k = 0, d = 0;
   };
   static bool stronger(const Peak& a, const Peak& b) noexcept;
+  Status configure_array(const RadarConfig& radar, const AngleParams& angle);
   const cfloat* covariance(int k) noexcept;  // [V][V] of range bin k (cached per frame)
   // [V][V] over Doppler bins d-span..d+span of range bin k, into out.
   void local_covariance(int k, int d, int span, cfloat* out) const noexcept;
@@ -82,6 +86,16 @@ class Detector {
   RangeDoppler rd_;
   Cfar cfar_;
   AngleEstimator angle_;
+  ElevationEstimator elevation_;
+  // Virtual array (configure): the angle stage's elements, each element's slot and calibration.
+  VirtualArray va_;
+  int az_count_ = 0;
+  std::array<int, kMaxElements> az_elem_{};  // cube element of azimuth-row element j
+  std::array<int, kMaxElements> slot_of_{};  // TDM slot of cube element n
+  std::array<cfloat, kMaxElements> gain_{};  // calibration gain of cube element n
+  bool calibrate_ = false;                   // apply gain_ (not all unity)
+  bool has_elevation_ = false;
+  float range_bias_ = 0.0f;  // compRangeBiasAndRxChanPhase range bias [m]
   std::vector<std::uint8_t> hit_;
   std::vector<float> noise_;
   std::vector<std::uint32_t> hit_index_;  // flat indices of this frame's CFAR hits, in order

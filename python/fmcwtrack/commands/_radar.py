@@ -1,0 +1,43 @@
+"""The radar options every command that reads a TI .cfg shares: --cfg, --board, --antenna."""
+
+from __future__ import annotations
+
+
+def add_board_arguments(p, cfg: bool = True) -> None:
+    """Adds --board NAME / --antenna FILE.toml (mutually exclusive), and --cfg if ``cfg``."""
+    from ..config import RadarConfig
+
+    if cfg:
+        p.add_argument(
+            "--cfg",
+            metavar="RADAR.cfg",
+            help="TI mmWave SDK CLI config, or mmWave Studio *.mmwave.json / *.setup.json "
+            "(default: built-in AWR1642)",
+        )
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--board",
+        metavar="NAME",
+        help="antenna geometry of a TI board: " + ", ".join(RadarConfig.board_names()),
+    )
+    g.add_argument(
+        "--antenna",
+        metavar="FILE.toml",
+        help="antenna geometry file of a custom board ([antenna] tx = [[az, el], ...], rx = ...)",
+    )
+
+
+def load_radar(args, default=None):
+    """The RadarConfig of --cfg (or ``default``, or the built-in one) with --board/--antenna
+    applied; checks that the virtual array is defined (a 3-TX config needs a board)."""
+    from ..config import RadarConfig, check_virtual_array
+
+    board = getattr(args, "board", None)
+    antenna = getattr(args, "antenna", None)
+    path = getattr(args, "cfg", None)
+    if path:
+        cfg = RadarConfig.from_ti_cfg(path, board=board, antenna=antenna)
+        check_virtual_array(cfg, str(path))
+        return cfg
+    cfg = default if default is not None else RadarConfig.default()
+    return RadarConfig.with_board(cfg, board=board, antenna=antenna, source="built-in radar")
