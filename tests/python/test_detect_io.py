@@ -169,7 +169,7 @@ def test_synthesizer_matches_the_reference_model_loop_by_loop():
         t = m % cfg.num_tx
         for r in range(cfg.num_rx):
             for s in range(cfg.samples_per_chirp):
-                for R, v, az, a in sc:
+                for R, v, az, a, _el in sc:
                     ref[m, r, s] += (
                         a
                         * np.exp(2j * np.pi * (s_ * 2 * R / c) * s / fs)
@@ -182,7 +182,7 @@ def test_synthesizer_matches_the_reference_model_loop_by_loop():
         cfg, {"range": [3.0], "velocity": [1.2], "azimuth": [0.3], "amplitude": [1.0]}
     )
     np.testing.assert_allclose(d, synthesize_cube(cfg, sc[:1]) / (1.0 + 0.5j), atol=1e-5)
-    assert SCATTERER_DTYPE.names == ("range", "velocity", "azimuth", "amplitude")
+    assert SCATTERER_DTYPE.names == ("range", "velocity", "azimuth", "amplitude", "elevation")
 
 
 def test_synthesizer_noise_has_the_requested_power(radar):

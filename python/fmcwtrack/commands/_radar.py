@@ -29,7 +29,8 @@ def add_board_arguments(p, cfg: bool = True) -> None:
 
 def load_radar(args, default=None):
     """The RadarConfig of --cfg (or ``default``, or the built-in one) with --board/--antenna
-    applied; checks that the virtual array is defined (a 3-TX config needs a board)."""
+    applied; checks that the virtual array is defined (a 3-TX config needs a board). Without
+    --cfg, a board runs the built-in chirp on all its TX."""
     from ..config import RadarConfig, check_virtual_array
 
     board = getattr(args, "board", None)
@@ -40,4 +41,11 @@ def load_radar(args, default=None):
         check_virtual_array(cfg, str(path))
         return cfg
     cfg = default if default is not None else RadarConfig.default()
-    return RadarConfig.with_board(cfg, board=board, antenna=antenna, source="built-in radar")
+    if board is None and antenna is None:
+        return cfg
+    # No .cfg: the built-in chirp on every TX of the board, in TI's slot order (TX0, TX2, TX1).
+    from ..sim.scenario import radar_for_board
+
+    out = radar_for_board(cfg, board=board, antenna=antenna)
+    check_virtual_array(out, str(antenna) if antenna else f"board {board}")
+    return out

@@ -34,7 +34,14 @@ class ElevationEstimator {
   std::array<int, kGeometryMaxElements> row_of_{};  // -1: element not used
   std::array<double, kGeometryMaxElements> az_{};   // relative to the smallest az
   std::array<double, kGeometryMaxElements> el_{};   // relative to the lowest row
-  double beam(const cfloat* z, double u, double w) const noexcept;
+  // p_n = exp(-j pi (a_n u + e_n w)) for every element (integer positions: by powers of two
+  // phasors, no per-element sincos).
+  void phasors(double u, double w, double* pr, double* pi) const noexcept;
+  bool integer_ = false;
+  int max_a_ = 0, max_e_ = 0;
+  std::array<int, kGeometryMaxElements> ai_{}, ei_{};
+  // exp(-j pi a_n hu) and exp(-j pi e_n hw): the refinement's neighbour offsets.
+  std::array<double, kGeometryMaxElements> qu_re_{}, qu_im_{}, qw_re_{}, qw_im_{};
   std::vector<float> steer_re_, steer_im_;  // [row][i] exp(-j pi e_row w_i)
 };
 
