@@ -189,22 +189,23 @@ def estimate_angles(data: np.ndarray, params: DetectParams | None = None) -> lis
 
 
 def to_detections_schema(
-    d: np.ndarray, frame: int, time: float, amplitude: str = "snr"
+    d: np.ndarray, frame: int, time: float, amplitude: str = "snr", with_z: bool = False
 ) -> np.ndarray:
     """One frame of ``Detector.process`` output as rows of the detections CSV schema.
 
     ``amplitude="snr"`` (default) writes the detection's SNR in dB into the ``amplitude``
     column, so amplitude thresholds downstream (clustering's A_thres, the tracker's S_amp) do
     not depend on receiver gain or ADC scaling; ``"power"`` writes the integrated power in dB.
+    ``with_z`` adds the ``z`` column (boards with an elevated antenna row).
     """
-    from .io.schema import DETECTIONS_DTYPE
+    from .io.schema import DETECTIONS_DTYPE, DETECTIONS_Z_DTYPE
 
     if amplitude not in ("snr", "power"):
         raise FmcwtrackError(f"amplitude must be 'snr' or 'power', not {amplitude!r}")
-    out = np.zeros(d.size, DETECTIONS_DTYPE)
+    out = np.zeros(d.size, DETECTIONS_Z_DTYPE if with_z else DETECTIONS_DTYPE)
     out["frame"] = frame
     out["time"] = time
-    for name in ("x", "y", "range", "azimuth", "velocity", "z"):
+    for name in ("x", "y", "range", "azimuth", "velocity", *(("z",) if with_z else ())):
         out[name] = d[name]
     out["amplitude"] = d["snr"] if amplitude == "snr" else d["amplitude"]
     return out

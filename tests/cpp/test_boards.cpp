@@ -112,6 +112,7 @@ TEST(Boards, AzimuthAndElevationForAnySlotOrder) {
       const RadarConfig c = board_radar("awr1843boost", order, 3);
       DetectorParams p;
       p.angle.angle_method = m;
+      p.pooling.pool_range = 3;  // one detection per point reflector
       Detector det;
       ASSERT_TRUE(det.configure(c, p, DetectorCapacity{}).is_ok());
       DetectionFrame f;

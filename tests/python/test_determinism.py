@@ -71,12 +71,12 @@ def read_dump(path: Path):
     buf = memoryview(path.read_bytes())
     pos, res = 0, []
     dt = fmcwtrack.detect.DETECTION_DTYPE
-    assert dt.itemsize == 40
+    assert dt.itemsize == 48
     for _ in range(FRAMES):
         nd = int(np.frombuffer(buf, np.uint32, 1, pos)[0])
         pos += 4
         dets = np.frombuffer(buf, dt, nd, pos).copy()
-        pos += 40 * nd
+        pos += 48 * nd
         nt = int(np.frombuffer(buf, np.uint32, 1, pos)[0])
         pos += 4
         ids = np.frombuffer(buf, np.uint64, nt, pos).copy()

@@ -102,6 +102,7 @@ def run(args) -> int:
 
     # 2. Detect, 3. cluster + track, frame by frame from the capture file.
     det = Detector(config)
+    with_z = bool(config.virtual_array()["has_elevation"])
     tracker = Tracker()
     detections, tracks = [], []
     rd_frame, rd_map, rd_dets = n // 2, None, None
@@ -110,7 +111,7 @@ def run(args) -> int:
         for k, cube in enumerate(open_capture(capture_path, config)):
             t = k * config.frame_period_s
             a = time.perf_counter()
-            d = to_detections_schema(det.process(cube), k, t)
+            d = to_detections_schema(det.process(cube), k, t, with_z=with_z)
             if k == rd_frame:
                 rd_map, rd_dets = np.array(det.range_doppler_map()), d.copy()
             b = time.perf_counter()
@@ -122,11 +123,7 @@ def run(args) -> int:
     detections = np.concatenate(detections)
     tracks = np.concatenate(tracks)
     timings["detect"], timings["track"] = t_detect, t_track
-    fcsv.write_detections(
-        os.path.join(out, "detections.csv"),
-        detections,
-        with_z=config.virtual_array()["has_elevation"],
-    )
+    fcsv.write_detections(os.path.join(out, "detections.csv"), detections)
     fcsv.write_tracks(os.path.join(out, "tracks.csv"), tracks)
 
     # 4. Evaluate against the simulator's truth.

@@ -52,14 +52,16 @@ def add_arguments(p):
 
 
 def detect_capture(capture, config, params=None, progress: bool = False, amplitude: str = "snr"):
-    """Runs the detector over every frame of ``capture``; returns a DETECTIONS_DTYPE array."""
+    """Runs the detector over every frame of ``capture``; returns a DETECTIONS_DTYPE array
+    (DETECTIONS_Z_DTYPE, with z, when the board has an elevated antenna row)."""
     import numpy as np
     from tqdm import tqdm
 
     from ..detect import Detector, to_detections_schema
-    from ..io.schema import DETECTIONS_DTYPE
+    from ..io.schema import DETECTIONS_DTYPE, DETECTIONS_Z_DTYPE
 
     det = Detector(config, params)
+    with_z = bool(config.virtual_array()["has_elevation"])
     parts = []
     frames = tqdm(
         capture,
@@ -71,9 +73,12 @@ def detect_capture(capture, config, params=None, progress: bool = False, amplitu
     )
     for index, cube in enumerate(frames):
         parts.append(
-            to_detections_schema(det.process(cube), index, index * config.frame_period_s, amplitude)
+            to_detections_schema(
+                det.process(cube), index, index * config.frame_period_s, amplitude, with_z
+            )
         )
-    return np.concatenate(parts) if parts else np.zeros(0, DETECTIONS_DTYPE)
+    empty = DETECTIONS_Z_DTYPE if with_z else DETECTIONS_DTYPE
+    return np.concatenate(parts) if parts else np.zeros(0, empty)
 
 
 def run(args) -> int:
@@ -106,7 +111,7 @@ def run(args) -> int:
     detections = detect_capture(
         capture, config, params, progress=sys.stderr.isatty(), amplitude=args.amplitude
     )
-    write_detections(args.output, detections, with_z=config.virtual_array()["has_elevation"])
+    write_detections(args.output, detections)
     n_frames = len(capture)
     print(f"{args.output}: {detections.size} detections in {n_frames} frames", file=sys.stderr)
     return 0

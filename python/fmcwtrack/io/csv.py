@@ -27,7 +27,7 @@ from .atomic import atomic_write
 
 # Columns that may be absent on input, with how they are filled.
 _OPTIONAL = {
-    "detections": {"x", "y", "range", "azimuth", "z"},  # (x, y) or (range, azimuth); z = 0
+    "detections": {"x", "y", "range", "azimuth"},  # one of the pairs (x, y), (range, azimuth)
     "truth": {"world_x", "world_y"},  # default: the radar-frame x, y
     "tracks": {"world_x", "world_y"},
     "ego": {"yaw_rate"},  # default 0
@@ -144,12 +144,23 @@ def _result(out, skipped, skip_bad_rows):
     return (out, skipped) if skip_bad_rows else out
 
 
+def _has_column(path, name: str) -> bool:
+    try:
+        with open(path, newline="", encoding="utf-8", errors="replace") as f:
+            header = next(csv.reader(f), [])
+    except (OSError, csv.Error):
+        return False  # _read reports it
+    return name in (h.strip() for h in header)
+
+
 def read_detections(path, skip_bad_rows: bool = False):
-    """detections.csv -> array of ``schema.DETECTIONS_DTYPE``; derives (x, y) or (range, azimuth).
+    """detections.csv -> array of ``schema.DETECTIONS_DTYPE`` (``DETECTIONS_Z_DTYPE`` when the file
+    has the optional ``z`` column); derives (x, y) or (range, azimuth).
     With ``skip_bad_rows``: ``(array, SkippedRows)``."""
-    out, present, path, skipped = _read(
-        path, schema.DETECTIONS_COLUMNS, "detections", schema.DETECTIONS_DTYPE, skip_bad_rows
-    )
+    cols, dt = schema.DETECTIONS_COLUMNS, schema.DETECTIONS_DTYPE
+    if _has_column(path, "z"):
+        cols, dt = schema.DETECTIONS_Z_COLUMNS, schema.DETECTIONS_Z_DTYPE
+    out, present, path, skipped = _read(path, cols, "detections", dt, skip_bad_rows)
     has_xy = {"x", "y"} <= present
     has_polar = {"range", "azimuth"} <= present
     if not has_xy and not has_polar:
@@ -227,12 +238,11 @@ def _write(path, arr, columns):
 
 def write_detections(path, arr, with_z: bool | None = None) -> None:
     """Writes detections.csv; the ``z`` column only when ``with_z`` (default: when the array has
-    a z field with a non-zero value)."""
+    a z field, i.e. it came from a board with an elevated row)."""
     arr = np.asarray(arr)
     if with_z is None:
-        with_z = "z" in (arr.dtype.names or ()) and bool(np.any(arr["z"] != 0))
-    cols = schema.DETECTIONS_COLUMNS
-    _write(path, arr, cols if with_z else tuple(c for c in cols if c != "z"))
+        with_z = "z" in (arr.dtype.names or ())
+    _write(path, arr, schema.DETECTIONS_Z_COLUMNS if with_z else schema.DETECTIONS_COLUMNS)
 
 
 def write_ego(path, arr) -> None:

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
-DETECTIONS_COLUMNS = ("frame", "time", "x", "y", "range", "azimuth", "velocity", "amplitude", "z")
-# Height above the radar [m]: optional on input (absent = 0) and written only when measured (a
-# board with an elevated antenna row).
-DETECTIONS_OPTIONAL_Z = "z"
+DETECTIONS_COLUMNS = ("frame", "time", "x", "y", "range", "azimuth", "velocity", "amplitude")
+# Height above the radar [m]: an optional last column, written only when measured (a board with
+# an elevated antenna row); arrays then have DETECTIONS_Z_DTYPE. Absent = 0 (detection_z).
+DETECTIONS_Z_COLUMNS = (*DETECTIONS_COLUMNS, "z")
 EGO_COLUMNS = ("frame", "time", "vx", "vy", "yaw_rate")
 TRUTH_COLUMNS = (
     "frame",
@@ -68,6 +68,15 @@ def dtype_for(columns) -> np.dtype:
 
 
 DETECTIONS_DTYPE = dtype_for(DETECTIONS_COLUMNS)
+DETECTIONS_Z_DTYPE = dtype_for(DETECTIONS_Z_COLUMNS)
+
+
+def detection_z(arr) -> np.ndarray:
+    """The z column of a detections array, or zeros when it has none."""
+    names = arr.dtype.names or ()
+    return np.asarray(arr["z"]) if "z" in names else np.zeros(len(arr))
+
+
 EGO_DTYPE = dtype_for(EGO_COLUMNS)
 TRUTH_DTYPE = dtype_for(TRUTH_COLUMNS)
 TRACKS_DTYPE = dtype_for(TRACKS_COLUMNS)

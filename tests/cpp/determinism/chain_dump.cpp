@@ -7,10 +7,11 @@
 //   chain_dump SAMPLES LOOPS FRAMES FRAME_PERIOD_S IN.c64 OUT.bin
 //
 // IN: FRAMES cubes of complex64 (chirp, rx, sample), default radar with SAMPLES samples per
-// chirp and LOOPS loops. OUT, per frame: uint32 n_det, n_det Detection records (40 bytes:
+// chirp and LOOPS loops. OUT, per frame: uint32 n_det, n_det Detection records (48 bytes:
 // range, azimuth, x, y, velocity, amplitude, snr as float32; range_bin, doppler_bin, angle_bin as
-// int32), uint32 n_tracks, n_tracks uint64 ids, n_tracks x 8 float32 states, n_tracks x 64
-// float32 covariances. Frame f is at time f * FRAME_PERIOD_S. Exit 1 on any error.
+// int32, elevation, z as float32), uint32 n_tracks, n_tracks uint64 ids, n_tracks x 8 float32
+// states, n_tracks x 64 float32 covariances. Frame f is at time f * FRAME_PERIOD_S. Exit 1 on any
+// error.
 #include <complex>
 #include <cstdint>
 #include <cstdio>
@@ -28,7 +29,7 @@ bool put(std::FILE* f, const void* p, std::size_t n) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  static_assert(sizeof(fmcwtrack::Detection) == 40, "Detection record layout");
+  static_assert(sizeof(fmcwtrack::Detection) == 48, "Detection record layout");
   if (argc != 7) {
     std::fprintf(stderr, "usage: chain_dump SAMPLES LOOPS FRAMES FRAME_PERIOD_S IN.c64 OUT.bin\n");
     return 1;
