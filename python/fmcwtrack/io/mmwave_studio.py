@@ -58,7 +58,7 @@ def capture_files(path: str | os.PathLike) -> list[str]:
             glob.glob(os.path.join(glob.escape(name), "*.bin")), key=_natural_key
         )
         if not files:
-            raise FmcwtrackError(f"{name}: directory has no .bin capture files")
+            raise FmcwtrackError(f"{name}: is a directory with no .bin capture files")
         return files
     if any(c in name for c in "*?[") and not os.path.exists(name):
         files = sorted((f for f in glob.glob(name) if os.path.isfile(f)), key=_natural_key)
