@@ -18,6 +18,9 @@ def open_capture(path: str | os.PathLike, config, iq_swap: bool | None = None):
     if os.fspath(path).lower().endswith((".pcap", ".pcapng")):
         from .pcap import read_pcap_capture
 
+        if os.path.isdir(path):
+            raise FmcwtrackError(f"{os.fspath(path)}: is a directory, expected a capture file")
+
         return read_pcap_capture(path, config, iq_swap=iq_swap)
     files = capture_files(path)
     if len(files) == 1 and os.fspath(files[0]) == os.fspath(path):
