@@ -32,6 +32,9 @@ def add_arguments(p):
         "--seed", type=int, default=None, help="simulation seed (default: the scenario's)"
     )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG/GIF figures")
+    from ._radar import add_board_arguments
+
+    add_board_arguments(p, cfg=False)
     p.add_argument(
         "--keep-capture",
         action=argparse.BooleanOptionalAction,
@@ -73,6 +76,10 @@ def run(args) -> int:
     scenario = sim.load_scenario(args.scenario)
     if args.frames is not None:
         scenario = scenario.with_(frames=args.frames)
+    if args.board is not None or args.antenna is not None:
+        scenario = scenario.with_(
+            radar=sim.radar_for_board(scenario.radar, board=args.board, antenna=args.antenna)
+        )
     result = sim.simulate_points(scenario, seed=args.seed)
     config = scenario.radar
     n = result.num_frames
@@ -112,6 +119,7 @@ def run(args) -> int:
 
     # 2. Detect, 3. cluster + track, frame by frame from the capture file.
     det = Detector(config)
+    with_z = bool(config.virtual_array()["has_elevation"])
     tracker = Tracker()
     detections, tracks = [], []
     rd_frame, rd_map, rd_dets = n // 2, None, None
@@ -120,7 +128,7 @@ def run(args) -> int:
         for k, cube in enumerate(open_capture(capture_path, config)):
             t = k * config.frame_period_s
             a = time.perf_counter()
-            d = to_detections_schema(det.process(cube), k, t)
+            d = to_detections_schema(det.process(cube), k, t, with_z=with_z)
             if k == rd_frame:
                 rd_map, rd_dets = np.array(det.range_doppler_map()), d.copy()
             b = time.perf_counter()

@@ -16,15 +16,17 @@ ORDER = 20
 
 
 def add_arguments(p):
+    from ._radar import add_board_arguments
+
     p.add_argument(
         "capture",
         metavar="CAPTURE",
+        nargs="+",
         help="DCA1000 raw capture (.bin), packet capture (.pcap) or live --mcap-raw recording "
-        "(.mcap)",
+        "(.mcap); a directory or a quoted glob of .bin files, or mmWave Studio's "
+        "adc_data_Raw_0.bin (its _Raw_1, _Raw_2... parts follow), is read as one stream",
     )
-    p.add_argument(
-        "--cfg", metavar="RADAR.cfg", help="TI mmWave SDK CLI config (default: built-in AWR1642)"
-    )
+    add_board_arguments(p)
     p.add_argument("--params", metavar="P.toml", help="parameter file; its [detect] table is used")
     p.add_argument("-o", "--output", metavar="detections.csv", required=True, help="output CSV")
     swap = p.add_mutually_exclusive_group()
@@ -50,14 +52,16 @@ def add_arguments(p):
 
 
 def detect_capture(capture, config, params=None, progress: bool = False, amplitude: str = "snr"):
-    """Runs the detector over every frame of ``capture``; returns a DETECTIONS_DTYPE array."""
+    """Runs the detector over every frame of ``capture``; returns a DETECTIONS_DTYPE array
+    (DETECTIONS_Z_DTYPE, with z, when the board has an elevated antenna row)."""
     import numpy as np
     from tqdm import tqdm
 
     from ..detect import Detector, to_detections_schema
-    from ..io.schema import DETECTIONS_DTYPE
+    from ..io.schema import DETECTIONS_DTYPE, DETECTIONS_Z_DTYPE
 
     det = Detector(config, params)
+    with_z = bool(config.virtual_array()["has_elevation"])
     parts = []
     frames = tqdm(
         capture,
@@ -74,32 +78,45 @@ def detect_capture(capture, config, params=None, progress: bool = False, amplitu
         if numbers is not None:
             index = numbers[index]
         parts.append(
-            to_detections_schema(det.process(cube), index, index * config.frame_period_s, amplitude)
+            to_detections_schema(
+                det.process(cube), index, index * config.frame_period_s, amplitude, with_z
+            )
         )
-    return np.concatenate(parts) if parts else np.zeros(0, DETECTIONS_DTYPE)
+    empty = DETECTIONS_Z_DTYPE if with_z else DETECTIONS_DTYPE
+    return np.concatenate(parts) if parts else np.zeros(0, empty)
 
 
 def run(args) -> int:
-    from ..config import RadarConfig
     from ..detect import DetectParams
     from ..io import open_capture
     from ..io.csv import write_detections
     from . import _progress as progress
+    from ._radar import load_radar
 
-    if args.cfg:
-        config = RadarConfig.from_ti_cfg(args.cfg)
-    elif args.capture.lower().endswith(".mcap"):
+    if not args.cfg and len(args.capture) == 1 and args.capture[0].lower().endswith(".mcap"):
         from ..io.mcap import mcap_config
 
-        config = mcap_config(args.capture)  # the .cfg recorded with the raw frames
+        config = load_radar(args, default=mcap_config(args.capture[0]))  # the recorded .cfg
     else:
-        config = RadarConfig.default()
+        config = load_radar(args)
     params = DetectParams.from_toml(args.params) if args.params else DetectParams()
-    capture = open_capture(args.capture, config, iq_swap=args.iq_swap)
+    if len(args.capture) == 1:
+        capture = open_capture(args.capture[0], config, iq_swap=args.iq_swap)
+    else:  # a glob the shell expanded: one stream, in natural order
+        from ..io.mmwave_studio import MultiFileCapture, _natural_key
+
+        capture = MultiFileCapture(
+            sorted(args.capture, key=_natural_key), config, iq_swap=args.iq_swap
+        )
+    source = (
+        args.capture[0]
+        if len(args.capture) == 1
+        else f"{args.capture[0]} (+{len(args.capture) - 1} files)"
+    )
     tail = getattr(capture, "tail_bytes", 0)
     if tail:
         sys.stderr.write(
-            f"fmcwtrack: warning: {args.capture}: {tail} bytes after the last whole frame "
+            f"fmcwtrack: warning: {source}: {tail} bytes after the last whole frame "
             f"(truncated capture?) are ignored\n"
         )
     detections = detect_capture(
