@@ -120,19 +120,29 @@ def read_dump(path: pathlib.Path) -> list[tuple[int, dict[str, np.ndarray]]]:
     return frames
 
 
+def _flatten(prefix: str, v, arrays: dict[str, np.ndarray]) -> None:
+    """Numbers, arrays and (nested) dicts of them as named arrays; nothing else."""
+    if isinstance(v, dict):
+        for k in sorted(v):
+            _flatten(f"{prefix}.{k}" if prefix else str(k), v[k], arrays)
+        return
+    a = np.asarray(v)
+    if a.dtype.kind not in "biufc?":
+        raise TypeError(f"dump_tracks: {prefix}: cannot dump a {a.dtype} value")
+    arrays[prefix] = a
+
+
 def _frame_arrays(out: dict, diag: dict | None) -> dict[str, np.ndarray]:
-    arrays = {}
+    arrays: dict[str, np.ndarray] = {}
     for k, v in out.items():
         if k == "stats":
             keys = sorted(v)
             arrays["stats"] = np.array([int(v[s]) for s in keys], np.int64)
             arrays["stats_names"] = np.frombuffer(",".join(keys).encode(), np.uint8)
-        elif isinstance(v, np.ndarray):
-            arrays[k] = v
         else:
-            arrays[k] = np.asarray(v)
+            _flatten(k, v, arrays)
     for k, v in (diag or {}).items():
-        arrays["diag." + k] = np.asarray(v)
+        _flatten("diag." + k, v, arrays)
     return arrays
 
 
@@ -318,7 +328,10 @@ def _describe(a: pathlib.Path, b: pathlib.Path) -> str:
         ba, bb = a.read_bytes(), b.read_bytes()
         i = next((k for k in range(min(len(ba), len(bb))) if ba[k] != bb[k]), min(len(ba), len(bb)))
         return f"sizes {len(ba)} / {len(bb)} bytes, first difference at byte {i}"
-    fa, fb = read_dump(a), read_dump(b)
+    try:
+        fa, fb = read_dump(a), read_dump(b)
+    except (ValueError, struct.error) as e:
+        return f"not readable as a dump ({e})"
     if len(fa) != len(fb):
         return f"{len(fa)} / {len(fb)} frames"
     worst: dict[str, float] = {}

@@ -126,10 +126,10 @@ Status to_cpp(const fmcw_config& c, fmcwtrack::RadarPipelineConfig* out) noexcep
   cfg.cluster.min_pts = c.cluster.min_pts;
   cfg.cluster.amplitude_threshold_db = c.cluster.amplitude_threshold_db;
   cfg.cluster.velocity_threshold_mps = c.cluster.velocity_threshold_mps;
-  cfg.track.confirm_hits = c.track.confirm_hits;
-  cfg.track.confirm_window = c.track.confirm_window;
-  cfg.track.delete_misses = c.track.delete_misses;
-  cfg.track.max_coast_s = c.track.max_coast_s;
+  cfg.track.management.confirm_hits = c.track.confirm_hits;
+  cfg.track.management.confirm_window = c.track.confirm_window;
+  cfg.track.management.delete_misses = c.track.delete_misses;
+  cfg.track.management.max_coast_s = c.track.max_coast_s;
   if (c.plot_amplitude != FMCW_PLOT_AMPLITUDE_SNR && c.plot_amplitude != FMCW_PLOT_AMPLITUDE_POWER)
     return Status::invalid("plot_amplitude", "must be FMCW_PLOT_AMPLITUDE_SNR or _POWER");
   cfg.plot_amplitude = c.plot_amplitude == FMCW_PLOT_AMPLITUDE_SNR
@@ -170,10 +170,10 @@ void fmcw_default_config(fmcw_config* config) {
   c.cluster.min_pts = d.cluster.min_pts;
   c.cluster.amplitude_threshold_db = d.cluster.amplitude_threshold_db;
   c.cluster.velocity_threshold_mps = d.cluster.velocity_threshold_mps;
-  c.track.confirm_hits = d.track.confirm_hits;
-  c.track.confirm_window = d.track.confirm_window;
-  c.track.delete_misses = d.track.delete_misses;
-  c.track.max_coast_s = d.track.max_coast_s;
+  c.track.confirm_hits = d.track.management.confirm_hits;
+  c.track.confirm_window = d.track.management.confirm_window;
+  c.track.delete_misses = d.track.management.delete_misses;
+  c.track.max_coast_s = d.track.management.max_coast_s;
   c.plot_amplitude = FMCW_PLOT_AMPLITUDE_SNR;
   *config = c;
 }

@@ -26,6 +26,8 @@ _CAP = _core.TrackerCapacity()
 WEIGHTS = ("w_distance", "w_velocity", "w_area", "w_overlap", "w_amplitude")
 ASSOCIATORS = ("weighted_similarity", "mahalanobis_gnn")
 SOLVERS = ("optimal", "greedy")
+#: ``[track] preset = NAME``: the TrackParams constructor each name starts from.
+PRESETS = {"paper": "paper"}
 #: Reasons reported by :meth:`Tracker.diagnostics` (C++ MatchReason, by value).
 MATCH_REASONS = (
     "matched",
@@ -122,6 +124,18 @@ class TrackParams:
     containment_weight: float = _d("containment_weight")
     containment_min_area_m2: float = _d("containment_min_area_m2")
     containment_moving_only: bool = _d("containment_moving_only")
+    # Each extended-object rule on or off (off: the rule's "0 = off"; paper() turns all off).
+    box_centre_enabled: bool = _d("box_centre_enabled")
+    extent_memory_enabled: bool = _d("extent_memory_enabled")
+    extent_match_enabled: bool = _d("extent_match_enabled")
+    containment_enabled: bool = _d("containment_enabled")
+    fragments_enabled: bool = _d("fragments_enabled")
+    static_merge_enabled: bool = _d("static_merge_enabled")
+    moving_merge_enabled: bool = _d("moving_merge_enabled")
+    hold_out_enabled: bool = _d("hold_out_enabled")
+    duplicates_enabled: bool = _d("duplicates_enabled")
+    birth_exclusion_enabled: bool = _d("birth_exclusion_enabled")
+    merged_coast_enabled: bool = _d("merged_coast_enabled")
     # Capacity (sizes fixed when the tracker is built).
     max_tracks: int = _CAP.max_tracks
     max_clusters: int = _CAP.max_clusters
@@ -175,8 +189,28 @@ class TrackParams:
         return cap, self._core_params()
 
     @classmethod
+    def paper(cls, **overrides) -> TrackParams:
+        """The paper's Algorithm 2 alone (C++ ``TrackerParams::paper()``): the defaults with every
+        extended-object rule disabled; keyword arguments override fields."""
+        core = _core.TrackerParams.paper()
+        names = [f.name for f in dataclasses.fields(cls) if f.name.endswith("_enabled")]
+        flags = {name: getattr(core, name) for name in names}
+        return cls(**{**flags, **overrides})
+
+    @classmethod
     def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "[track]") -> TrackParams:
-        return from_mapping(cls, mapping, where)
+        """From a ``[track]`` table; ``preset = "paper"`` starts from :meth:`paper`, the other
+        keys override it."""
+        mapping = dict(mapping or {})
+        if "preset" not in mapping:
+            return from_mapping(cls, mapping, where)
+        preset = mapping.pop("preset")
+        if preset not in PRESETS:
+            raise FmcwtrackError(
+                f"{where}: preset = {preset!r}: must be one of {', '.join(sorted(PRESETS))}"
+            )
+        keys = from_mapping(cls, mapping, where)  # types and values checked, named
+        return getattr(cls, PRESETS[preset])(**{k: getattr(keys, k) for k in mapping})
 
     @classmethod
     def from_file(cls, path: str | os.PathLike | None) -> TrackParams:

@@ -7,6 +7,7 @@
 #include <limits>
 #include <numeric>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -214,7 +215,7 @@ TEST(Measurement, CrossRangeNoiseAddsRSigmaAlongUt) {
   EXPECT_NEAR(ut.dot(V1 * ut) / ut.dot(V0 * ut), (vp + vc) / vp, 1e-3f);
   EXPECT_TRUE(TrackFilter::is_positive_definite(R1));
   TrackerParams p;
-  p.meas_azimuth_sigma_rad = -0.1f;
+  p.filter.meas_azimuth_sigma_rad = -0.1f;
   EXPECT_STREQ(p.validate().field(), "meas_azimuth_sigma_rad");
 }
 
@@ -393,52 +394,91 @@ TEST(Similarity, ContainedViewsScoreTheContainmentRatio) {
   EXPECT_EQ(similarity(small, big, p).overlap, half.overlap);
 }
 
+TEST(TrackerParams, FlatNamesReachEveryFieldOnce) {
+  std::size_t n = 0;
+  const TrackerParamField* fields = tracker_param_fields(&n);
+  ASSERT_EQ(n, 64u);  // 53 values and 11 enabled flags
+  TrackerParams p;
+  std::vector<const void*> seen;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < i; ++j) EXPECT_STRNE(fields[i].name, fields[j].name);
+    const void* ref = fields[i].ref(p);
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), ref), 0) << fields[i].name;
+    seen.push_back(ref);
+    EXPECT_GE(static_cast<const char*>(ref), reinterpret_cast<const char*>(&p));
+    EXPECT_LT(static_cast<const char*>(ref), reinterpret_cast<const char*>(&p + 1));
+  }
+  // A bad value set through a flat name is reported under that name.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (fields[i].kind != TrackerParamField::kFloat) continue;
+    TrackerParams q;
+    *static_cast<float*>(fields[i].ref(q)) = std::numeric_limits<float>::quiet_NaN();
+    const Status s = q.validate();
+    EXPECT_FALSE(s.is_ok()) << fields[i].name;
+    const std::string field = s.field();
+    EXPECT_NE(field.find(fields[i].name), std::string::npos) << fields[i].name << " -> " << field;
+  }
+}
+
+TEST(TrackerParams, PaperDisablesEveryExtendedRuleOnly) {
+  const TrackerParams p = TrackerParams::paper(), d;
+  EXPECT_TRUE(p.validate().is_ok());
+  for (bool on : {p.box_centre.enabled, p.extent_memory.enabled, p.extent_match.enabled,
+                  p.containment.enabled, p.fragments.enabled, p.static_merge.enabled,
+                  p.moving_merge.enabled, p.hold_out.enabled, p.duplicates.enabled,
+                  p.birth_exclusion.enabled, p.merged_coast.enabled})
+    EXPECT_FALSE(on);
+  EXPECT_EQ(p.association.w_distance, d.association.w_distance);
+  EXPECT_EQ(p.management.confirm_hits, d.management.confirm_hits);
+  EXPECT_EQ(p.filter.xi, d.filter.xi);
+}
+
 TEST(TrackerParams, RejectsBadWeightsAndFields) {
   TrackerParams p;
   EXPECT_TRUE(p.validate().is_ok());
-  p.w_area = 0.2f;
+  p.association.w_area = 0.2f;
   EXPECT_STREQ(p.validate().field(), "w_distance+w_velocity+w_area+w_overlap+w_amplitude");
   p = TrackerParams();
-  p.w_overlap = -0.1f;
-  p.w_amplitude = 0.4f;
+  p.association.w_overlap = -0.1f;
+  p.association.w_amplitude = 0.4f;
   EXPECT_STREQ(p.validate().field(), "w_overlap");
   p = TrackerParams();
-  p.xi = 1.5f;
+  p.filter.xi = 1.5f;
   EXPECT_STREQ(p.validate().field(), "xi");
   p = TrackerParams();
-  p.confirm_window = 2;
+  p.management.confirm_window = 2;
   EXPECT_STREQ(p.validate().field(), "confirm_window");
   p = TrackerParams();
-  p.box_centre_weight = 1.5f;
+  p.box_centre.weight = 1.5f;
   EXPECT_STREQ(p.validate().field(), "box_centre_weight");
   p = TrackerParams();
-  p.extent_memory_s = -1.0f;
+  p.extent_memory.memory_s = -1.0f;
   EXPECT_STREQ(p.validate().field(), "extent_memory_s");
   p = TrackerParams{};
-  p.containment_weight = 1.5f;
+  p.containment.weight = 1.5f;
   EXPECT_STREQ(p.validate().field(), "containment_weight");
-  p.containment_weight = -0.1f;
+  p.containment.weight = -0.1f;
   EXPECT_STREQ(p.validate().field(), "containment_weight");
   p = TrackerParams{};
-  p.containment_min_area_m2 = -1.0f;
+  p.containment.min_area_m2 = -1.0f;
   EXPECT_STREQ(p.validate().field(), "containment_min_area_m2");
   p = TrackerParams();
-  p.static_merge_margin_m = -1.0f;
+  p.static_merge.margin_m = -1.0f;
   EXPECT_STREQ(p.validate().field(), "static_merge_margin_m");
   p = TrackerParams();
-  p.moving_merge_margin_m = -1.0f;
+  p.moving_merge.margin_m = -1.0f;
   EXPECT_STREQ(p.validate().field(), "moving_merge_margin_m");
   p = TrackerParams();
-  p.moving_merge_speed_mps = std::numeric_limits<float>::quiet_NaN();
+  p.moving_merge.speed_mps = std::numeric_limits<float>::quiet_NaN();
   EXPECT_STREQ(p.validate().field(), "moving_merge_speed_mps");
   p = TrackerParams();
-  p.moving_duplicate_max_hits = -1;
+  p.moving_merge.duplicate_max_hits = -1;
   EXPECT_STREQ(p.validate().field(), "moving_duplicate_max_hits");
   p = TrackerParams();
-  p.extent_match_min_area_m2 = -1.0f;
+  p.extent_match.min_area_m2 = -1.0f;
   EXPECT_STREQ(p.validate().field(), "extent_match_min_area_m2");
   p = TrackerParams();
-  p.confirm_window = 2;
+  p.management.confirm_window = 2;
   Tracker tr;
   EXPECT_FALSE(tr.configure(TrackerCapacity{}, p).is_ok());
 }
@@ -471,7 +511,7 @@ TEST(Tracker, SingleTargetConfirmsWithinNAndKeepsOneId) {
     const TrackRecord& r = rig.frame.tracks[0];
     if (k == 0) id = r.id;
     EXPECT_EQ(r.id, id);
-    if (k + 1 >= p.confirm_hits) {
+    if (k + 1 >= p.management.confirm_hits) {
       EXPECT_EQ(r.status, TrackStatus::kConfirmed) << k;
     }
   }
@@ -488,9 +528,9 @@ TEST(Tracker, CoastsThenDeletesAfterKMisses) {
   for (int k = 0; k < 10; ++k, t += 0.05)
     ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, t).is_ok());
   const std::uint64_t id = rig.frame.tracks[0].id;
-  for (int k = 1; k <= p.delete_misses; ++k, t += 0.05) {
+  for (int k = 1; k <= p.management.delete_misses; ++k, t += 0.05) {
     ASSERT_TRUE(rig.step({}, t).is_ok());
-    if (k < p.delete_misses) {
+    if (k < p.management.delete_misses) {
       ASSERT_EQ(rig.frame.tracks.size(), 1u);
       EXPECT_EQ(rig.frame.tracks[0].status, TrackStatus::kCoasting);
       EXPECT_EQ(rig.frame.tracks[0].misses, k);
@@ -568,12 +608,13 @@ std::vector<ClusterFeatures> scene(std::mt19937& rng, int targets, int clutter, 
 TEST(Tracker, StepDoesNotAllocate) {
   for (int mode = 0; mode < 4; ++mode) {
     TrackerParams p;
-    p.associator = mode & 1 ? Associator::kMahalanobisGnn : Associator::kWeightedSimilarity;
-    p.solver = mode & 2 ? AssignmentSolver::kGreedy : AssignmentSolver::kOptimal;
-    if (mode == 1) p.static_merge_margin_m = 2.5f;    // the optional static merging path too
-    if (mode == 2) p.meas_azimuth_sigma_rad = 0.02f;  // and the cross-range noise
-    if (mode == 2) p.containment_weight = 1.0f;       // and the contained-views similarity
-    if (mode == 3) p.merged_coast_s = 1.0f;           // and the merged-coast rule
+    p.association.associator =
+        mode & 1 ? Associator::kMahalanobisGnn : Associator::kWeightedSimilarity;
+    p.association.solver = mode & 2 ? AssignmentSolver::kGreedy : AssignmentSolver::kOptimal;
+    if (mode == 1) p.static_merge.margin_m = 2.5f;           // the optional static merging path too
+    if (mode == 2) p.filter.meas_azimuth_sigma_rad = 0.02f;  // and the cross-range noise
+    if (mode == 2) p.containment.weight = 1.0f;              // and the contained-views similarity
+    if (mode == 3) p.merged_coast.coast_s = 1.0f;            // and the merged-coast rule
     TrackerCapacity cap;
     cap.diagnostics = mode == 0;
     Rig rig(p, cap);
@@ -649,10 +690,10 @@ TEST(Tracker, MergedCoastKeepsATrackHiddenInAnotherTracksCluster) {
   // K misses.
   for (const float merged_coast_s : {0.0f, 1.0f}) {
     TrackerParams p;
-    p.merged_coast_s = merged_coast_s;
+    p.merged_coast.coast_s = merged_coast_s;
     // Off here: 1.2 m apart with radial velocities 0.6 m/s apart, the two young tracks would be
     // one rigid object for the rigid-body duplicate rule (see RigidBody* below).
-    p.moving_merge_margin_m = 0.0f;
+    p.moving_merge.margin_m = 0.0f;
     Rig rig(p);
     std::vector<std::uint64_t> ids_before, ids_after;
     for (int k = 0; k < 36; ++k) {
@@ -691,15 +732,15 @@ TEST(Tracker, MergedCoastKeepsATrackHiddenInAnotherTracksCluster) {
     }
   }
   TrackerParams bad;
-  bad.merged_coast_s = -1.0f;
+  bad.merged_coast.coast_s = -1.0f;
   EXPECT_STREQ(bad.validate().field(), "merged_coast_s");
 }
 
 TEST(TrackManager, FieldOfViewMatchesAtan2) {
   TrackerParams p;
-  p.fov_min_range_m = 1.0f;
-  p.fov_max_range_m = 50.0f;
-  p.fov_max_azimuth_rad = 1.0f;
+  p.management.fov_min_range_m = 1.0f;
+  p.management.fov_max_range_m = 50.0f;
+  p.management.fov_max_azimuth_rad = 1.0f;
   TrackManager m;
   m.configure(p);
   std::mt19937 rng(2);
@@ -750,13 +791,13 @@ TEST(TrackManager, MovingNeedsASignificantSpeedAndHasHysteresis) {
   set_sigma(0.001f, 0.001f, 0.0f);
   m.update_moving(&t, 0.45f, 0.0f);  // below the threshold, however certain
   EXPECT_FALSE(t.moving);
-  p.moving_significance = 0.0f;  // off: the speed alone decides
+  p.management.moving_significance = 0.0f;  // off: the speed alone decides
   m.configure(p);
   set_sigma(10.0f, 10.0f, 0.0f);
   m.update_moving(&t, 0.7f, 0.0f);
   EXPECT_TRUE(t.moving);
   TrackerParams bad;
-  bad.moving_significance = -1.0f;
+  bad.management.moving_significance = -1.0f;
   EXPECT_STREQ(bad.validate().field(), "moving_significance");
 }
 
@@ -772,7 +813,7 @@ TEST(Tracker, DiagnosticsExplainMatches) {
   EXPECT_EQ(d.track_reason[0], MatchReason::kMatched);
   EXPECT_EQ(d.cluster_reason[0], MatchReason::kMatched);
   EXPECT_EQ(d.cluster_reason[1], MatchReason::kNoCandidate);
-  EXPECT_NEAR(d.distance[0], 1.0f - 0.1f / TrackerParams().d_thres_m, 0.02f);
+  EXPECT_NEAR(d.distance[0], 1.0f - 0.1f / TrackerParams().association.d_thres_m, 0.02f);
   EXPECT_EQ(d.gated[1], 0);
 }
 
@@ -782,7 +823,7 @@ TEST(Tracker, ExtentMemoryKeepsTheHiddenSide) {
   float depth[2] = {0.0f, 0.0f}, centre[2] = {0.0f, 0.0f};
   for (int m = 0; m < 2; ++m) {
     TrackerParams p;
-    p.extent_memory_s = m == 0 ? 0.0f : 0.5f;
+    p.extent_memory.memory_s = m == 0 ? 0.0f : 0.5f;
     Rig rig(p);
     for (int k = 0; k < 40; ++k) {
       ClusterFeatures c = make_cluster(0.0f, 10.5f, 0.0f, 20.0f, 0.5f);
@@ -812,8 +853,8 @@ TEST(Tracker, ContainedViewsMatchAFaceTrackToTheWholeObject) {
   // The paper's similarity (~0.54) is below the 0.6 gate; the contained view (~0.77) is not.
   for (int m = 0; m < 2; ++m) {
     TrackerParams p;
-    p.containment_weight = m == 0 ? 0.0f : 1.0f;
-    p.extent_memory_s = 0.0f;
+    p.containment.weight = m == 0 ? 0.0f : 1.0f;
+    p.extent_memory.memory_s = 0.0f;
     Rig rig(p);
     ClusterFeatures face = make_cluster(0.0f, 10.3f, 0.0f, 20.0f, 1.0f);
     face.by_min_m = 10.0f;
@@ -841,9 +882,9 @@ TEST(Tracker, ContainedViewsMatchAFaceTrackToTheWholeObject) {
   }
   // containment_moving_only: the face track is static (vr 0, not moving): the paper's terms.
   TrackerParams p;
-  p.containment_weight = 1.0f;
-  p.containment_moving_only = true;
-  p.extent_memory_s = 0.0f;
+  p.containment.weight = 1.0f;
+  p.containment.moving_only = true;
+  p.extent_memory.memory_s = 0.0f;
   Rig rig(p);
   ClusterFeatures face = make_cluster(0.0f, 10.3f, 0.0f, 20.0f, 1.0f);
   face.by_min_m = 10.0f;
@@ -887,7 +928,7 @@ TEST(Tracker, RigidBodyFragmentsJoinAMovingTrack) {
   // radial velocity 1.5 m/s off the car's, or with the rule off, it seeds a track of its own.
   for (int m = 0; m < 3; ++m) {
     TrackerParams p;
-    if (m == 2) p.moving_merge_margin_m = 0.0f;
+    if (m == 2) p.moving_merge.margin_m = 0.0f;
     TrackerCapacity cap;
     cap.diagnostics = true;
     Rig rig(p, cap);
@@ -928,7 +969,7 @@ TEST(Tracker, RigidBodyDuplicatesAreRemovedWhileYoung) {
   // velocity, so it goes; with the limit at 0 both stay.
   for (int m = 0; m < 2; ++m) {
     TrackerParams p;
-    if (m == 1) p.moving_duplicate_max_hits = 0;
+    if (m == 1) p.moving_merge.duplicate_max_hits = 0;
     Rig rig(p);
     std::size_t most = 0;
     for (int k = 0; k < 40; ++k) {
@@ -948,8 +989,8 @@ TEST(Tracker, RigidBodyRuleKeepsTwoMaturePedestriansCrossing) {
   // guards off the younger track goes as a duplicate.
   for (int m = 0; m < 4; ++m) {
     TrackerParams p;
-    if (m & 1) p.moving_duplicate_max_hits = 1000;
-    if (m & 2) p.moving_merge_min_doppler_mps = 0.0f;
+    if (m & 1) p.moving_merge.duplicate_max_hits = 1000;
+    if (m & 2) p.moving_merge.min_doppler_mps = 0.0f;
     Rig rig(p);
     std::size_t fewest = 99;
     for (int k = 0; k < 90; ++k) {
@@ -1005,7 +1046,7 @@ TEST(Tracker, ExtentMatchKeepsAFaceOnTheWholeCarTrack) {
   };
   TrackerParams p;
   EXPECT_EQ(matched_after_partial_view(p, view, 10, false), 0);
-  p.extent_match_min_area_m2 = 0.0f;
+  p.extent_match.min_area_m2 = 0.0f;
   EXPECT_EQ(matched_after_partial_view(p, view, 10, false), -1);
 }
 
@@ -1023,7 +1064,7 @@ TEST(Tracker, ExtentMatchAnchorsAFastTracksPieceOnThePrediction) {
   };
   TrackerParams p;
   EXPECT_EQ(matched_after_partial_view(p, view, 10, true), 0);
-  p.extent_match_anchor_speed_mps = 0.0f;
+  p.extent_match.anchor_speed_mps = 0.0f;
   EXPECT_EQ(matched_after_partial_view(p, view, 10, true), -1);
 }
 
@@ -1037,7 +1078,7 @@ TEST(Tracker, ExtentMatchSkipsSlowMovers) {
   };
   TrackerParams p;
   EXPECT_EQ(matched_after_partial_view(p, view, 20, true), -1);
-  p.extent_match_min_speed_mps = 0.0f;
+  p.extent_match.min_speed_mps = 0.0f;
   EXPECT_EQ(matched_after_partial_view(p, view, 20, true), 0);
 }
 
@@ -1050,7 +1091,7 @@ TEST(Tracker, MovingTrackHoldsOutAStaticLookingNeighbour) {
   // With the rule off (the default) it is merged as a fragment.
   for (int m = 0; m < 2; ++m) {
     TrackerParams p;
-    if (m == 0) p.hold_out_max_speed_mps = 2.0f;
+    if (m == 0) p.hold_out.max_speed_mps = 2.0f;
     TrackerCapacity cap;
     cap.diagnostics = true;
     Rig rig(p, cap);

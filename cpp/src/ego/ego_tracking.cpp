@@ -131,8 +131,7 @@ Status EgoTracking::finish(const EgoFrame& ef, const Plot* plots, const std::int
       if (!identity) to_world(pose, x[kPx], x[kPy], &rec.world_x_m, &rec.world_y_m);
       if (!still) {
         // Relative rate in the radar frame -> velocity over the ground, radar axes.
-        x[kVx] += ego.vx_mps - ego.yaw_rate_rad_per_s * x[kPy];
-        x[kVy] += ego.vy_mps + ego.yaw_rate_rad_per_s * x[kPx];
+        ground_velocity(&ego, x[kPx], x[kPy], x[kVx], x[kVy], &x[kVx], &x[kVy]);
       }
     }
   }

@@ -39,7 +39,7 @@ bool TrackManager::should_delete(const Track& t, double time_s, bool hidden) con
     return window_hits(t) + (left > 0 ? left : 0) < p_.confirm_hits;
   }
   if (hidden && t.misses > 0)
-    return time_s - t.last_centroid.time_s > static_cast<double>(p_.merged_coast_s);
+    return time_s - t.last_centroid.time_s > static_cast<double>(merged_coast_s_);
   if (t.misses >= p_.delete_misses) return true;
   return t.misses > 0 && time_s - t.last_centroid.time_s > static_cast<double>(p_.max_coast_s);
 }

@@ -8,10 +8,82 @@ namespace fmcwtrack {
 
 namespace {
 bool finite(float v) { return std::isfinite(v); }
-}  // namespace
 
-Status TrackerParams::validate() const noexcept {
-  const float w[5] = {w_distance, w_velocity, w_area, w_overlap, w_amplitude};
+// One table row: flat name, kind, the field of a TrackerParams.
+#define FMCWTRACK_FIELD(name, kind, member)                                              \
+  {                                                                                      \
+#name, TrackerParamField::kind, [](TrackerParams & p) -> void* { return &p.member; } \
+  }
+
+const TrackerParamField kFields[] = {
+    FMCWTRACK_FIELD(w_distance, kFloat, association.w_distance),
+    FMCWTRACK_FIELD(w_velocity, kFloat, association.w_velocity),
+    FMCWTRACK_FIELD(w_area, kFloat, association.w_area),
+    FMCWTRACK_FIELD(w_overlap, kFloat, association.w_overlap),
+    FMCWTRACK_FIELD(w_amplitude, kFloat, association.w_amplitude),
+    FMCWTRACK_FIELD(d_thres_m, kFloat, association.d_thres_m),
+    FMCWTRACK_FIELD(v_thres_mps, kFloat, association.v_thres_mps),
+    FMCWTRACK_FIELD(area_thres_m2, kFloat, association.area_thres_m2),
+    FMCWTRACK_FIELD(acceptance_gate, kFloat, association.acceptance_gate),
+    FMCWTRACK_FIELD(associator, kAssociator, association.associator),
+    FMCWTRACK_FIELD(solver, kSolver, association.solver),
+    FMCWTRACK_FIELD(gnn_gate_chi2, kFloat, association.gnn_gate_chi2),
+    FMCWTRACK_FIELD(accel_psd_m2_per_s3, kFloat, filter.accel_psd_m2_per_s3),
+    FMCWTRACK_FIELD(shape_psd_m2_per_s, kFloat, filter.shape_psd_m2_per_s),
+    FMCWTRACK_FIELD(meas_pos_sigma_m, kFloat, filter.meas_pos_sigma_m),
+    FMCWTRACK_FIELD(meas_vr_sigma_mps, kFloat, filter.meas_vr_sigma_mps),
+    FMCWTRACK_FIELD(meas_box_sigma_m, kFloat, filter.meas_box_sigma_m),
+    FMCWTRACK_FIELD(tangential_prior_sigma_mps, kFloat, filter.tangential_prior_sigma_mps),
+    FMCWTRACK_FIELD(xi, kFloat, filter.xi),
+    FMCWTRACK_FIELD(meas_azimuth_sigma_rad, kFloat, filter.meas_azimuth_sigma_rad),
+    FMCWTRACK_FIELD(init_pos_sigma_m, kFloat, filter.init_pos_sigma_m),
+    FMCWTRACK_FIELD(init_box_sigma_m, kFloat, filter.init_box_sigma_m),
+    FMCWTRACK_FIELD(amplitude_alpha, kFloat, filter.amplitude_alpha),
+    FMCWTRACK_FIELD(confirm_hits, kInt, management.confirm_hits),
+    FMCWTRACK_FIELD(confirm_window, kInt, management.confirm_window),
+    FMCWTRACK_FIELD(delete_misses, kInt, management.delete_misses),
+    FMCWTRACK_FIELD(max_coast_s, kFloat, management.max_coast_s),
+    FMCWTRACK_FIELD(fov_min_range_m, kFloat, management.fov_min_range_m),
+    FMCWTRACK_FIELD(fov_max_range_m, kFloat, management.fov_max_range_m),
+    FMCWTRACK_FIELD(fov_max_azimuth_rad, kFloat, management.fov_max_azimuth_rad),
+    FMCWTRACK_FIELD(moving_speed_mps, kFloat, management.moving_speed_mps),
+    FMCWTRACK_FIELD(moving_hysteresis_mps, kFloat, management.moving_hysteresis_mps),
+    FMCWTRACK_FIELD(moving_significance, kFloat, management.moving_significance),
+    FMCWTRACK_FIELD(box_centre_enabled, kBool, box_centre.enabled),
+    FMCWTRACK_FIELD(box_centre_weight, kFloat, box_centre.weight),
+    FMCWTRACK_FIELD(extent_memory_enabled, kBool, extent_memory.enabled),
+    FMCWTRACK_FIELD(extent_memory_s, kFloat, extent_memory.memory_s),
+    FMCWTRACK_FIELD(extent_match_enabled, kBool, extent_match.enabled),
+    FMCWTRACK_FIELD(extent_match_min_area_m2, kFloat, extent_match.min_area_m2),
+    FMCWTRACK_FIELD(extent_match_min_speed_mps, kFloat, extent_match.min_speed_mps),
+    FMCWTRACK_FIELD(extent_match_anchor_speed_mps, kFloat, extent_match.anchor_speed_mps),
+    FMCWTRACK_FIELD(containment_enabled, kBool, containment.enabled),
+    FMCWTRACK_FIELD(containment_weight, kFloat, containment.weight),
+    FMCWTRACK_FIELD(containment_moving_only, kBool, containment.moving_only),
+    FMCWTRACK_FIELD(containment_min_area_m2, kFloat, containment.min_area_m2),
+    FMCWTRACK_FIELD(fragments_enabled, kBool, fragments.enabled),
+    FMCWTRACK_FIELD(fragment_margin_m, kFloat, fragments.margin_m),
+    FMCWTRACK_FIELD(static_merge_enabled, kBool, static_merge.enabled),
+    FMCWTRACK_FIELD(static_merge_margin_m, kFloat, static_merge.margin_m),
+    FMCWTRACK_FIELD(static_merge_speed_mps, kFloat, static_merge.speed_mps),
+    FMCWTRACK_FIELD(moving_merge_enabled, kBool, moving_merge.enabled),
+    FMCWTRACK_FIELD(moving_merge_margin_m, kFloat, moving_merge.margin_m),
+    FMCWTRACK_FIELD(moving_merge_speed_mps, kFloat, moving_merge.speed_mps),
+    FMCWTRACK_FIELD(moving_duplicate_max_hits, kInt, moving_merge.duplicate_max_hits),
+    FMCWTRACK_FIELD(moving_merge_min_doppler_mps, kFloat, moving_merge.min_doppler_mps),
+    FMCWTRACK_FIELD(hold_out_enabled, kBool, hold_out.enabled),
+    FMCWTRACK_FIELD(hold_out_max_speed_mps, kFloat, hold_out.max_speed_mps),
+    FMCWTRACK_FIELD(duplicates_enabled, kBool, duplicates.enabled),
+    FMCWTRACK_FIELD(duplicate_speed_mps, kFloat, duplicates.speed_mps),
+    FMCWTRACK_FIELD(birth_exclusion_enabled, kBool, birth_exclusion.enabled),
+    FMCWTRACK_FIELD(birth_exclusion_m, kFloat, birth_exclusion.radius_m),
+    FMCWTRACK_FIELD(merged_coast_enabled, kBool, merged_coast.enabled),
+    FMCWTRACK_FIELD(merged_coast_s, kFloat, merged_coast.coast_s),
+};
+#undef FMCWTRACK_FIELD
+
+Status check_association(const AssociationParams& a) noexcept {
+  const float w[5] = {a.w_distance, a.w_velocity, a.w_area, a.w_overlap, a.w_amplitude};
   const char* names[5] = {"w_distance", "w_velocity", "w_area", "w_overlap", "w_amplitude"};
   double sum = 0.0;
   for (int i = 0; i < 5; ++i) {
@@ -21,91 +93,159 @@ Status TrackerParams::validate() const noexcept {
   if (std::fabs(sum - 1.0) > 1e-4)
     return Status::invalid("w_distance+w_velocity+w_area+w_overlap+w_amplitude",
                            "weights must sum to 1");
-  if (!finite(d_thres_m) || d_thres_m <= 0.0f) return Status::invalid("d_thres_m", "must be > 0");
-  if (!finite(v_thres_mps) || v_thres_mps <= 0.0f)
+  if (!finite(a.d_thres_m) || a.d_thres_m <= 0.0f)
+    return Status::invalid("d_thres_m", "must be > 0");
+  if (!finite(a.v_thres_mps) || a.v_thres_mps <= 0.0f)
     return Status::invalid("v_thres_mps", "must be > 0");
-  if (!finite(area_thres_m2) || area_thres_m2 <= 0.0f)
+  if (!finite(a.area_thres_m2) || a.area_thres_m2 <= 0.0f)
     return Status::invalid("area_thres_m2", "must be > 0");
-  if (!finite(acceptance_gate) || acceptance_gate <= 0.0f || acceptance_gate > 1.0f)
+  if (!finite(a.acceptance_gate) || a.acceptance_gate <= 0.0f || a.acceptance_gate > 1.0f)
     return Status::invalid("acceptance_gate", "must be in (0, 1]");
-  if (associator != Associator::kWeightedSimilarity && associator != Associator::kMahalanobisGnn)
+  if (a.associator != Associator::kWeightedSimilarity &&
+      a.associator != Associator::kMahalanobisGnn)
     return Status::invalid("associator", "unknown associator");
-  if (solver != AssignmentSolver::kOptimal && solver != AssignmentSolver::kGreedy)
+  if (a.solver != AssignmentSolver::kOptimal && a.solver != AssignmentSolver::kGreedy)
     return Status::invalid("solver", "unknown solver");
-  if (!finite(gnn_gate_chi2) || gnn_gate_chi2 <= 0.0f)
+  if (!finite(a.gnn_gate_chi2) || a.gnn_gate_chi2 <= 0.0f)
     return Status::invalid("gnn_gate_chi2", "must be > 0");
-  if (!finite(accel_psd_m2_per_s3) || accel_psd_m2_per_s3 <= 0.0f)
+  return Status::ok();
+}
+
+Status check_filter(const FilterParams& f) noexcept {
+  if (!finite(f.accel_psd_m2_per_s3) || f.accel_psd_m2_per_s3 <= 0.0f)
     return Status::invalid("accel_psd_m2_per_s3", "must be > 0");
-  if (!finite(shape_psd_m2_per_s) || shape_psd_m2_per_s < 0.0f)
+  if (!finite(f.shape_psd_m2_per_s) || f.shape_psd_m2_per_s < 0.0f)
     return Status::invalid("shape_psd_m2_per_s", "must be >= 0");
-  const float pos[] = {meas_pos_sigma_m,           meas_vr_sigma_mps, meas_box_sigma_m,
-                       tangential_prior_sigma_mps, init_pos_sigma_m,  init_box_sigma_m};
+  const float pos[] = {f.meas_pos_sigma_m,           f.meas_vr_sigma_mps, f.meas_box_sigma_m,
+                       f.tangential_prior_sigma_mps, f.init_pos_sigma_m,  f.init_box_sigma_m};
   const char* pos_names[] = {"meas_pos_sigma_m",           "meas_vr_sigma_mps", "meas_box_sigma_m",
                              "tangential_prior_sigma_mps", "init_pos_sigma_m",  "init_box_sigma_m"};
   for (int i = 0; i < 6; ++i)
     if (!finite(pos[i]) || pos[i] <= 0.0f) return Status::invalid(pos_names[i], "must be > 0");
-  if (!finite(xi) || xi < 0.0f || xi > 1.0f) return Status::invalid("xi", "must be in [0, 1]");
-  if (!finite(meas_azimuth_sigma_rad) || meas_azimuth_sigma_rad < 0.0f ||
-      meas_azimuth_sigma_rad > 1.0f)
+  if (!finite(f.xi) || f.xi < 0.0f || f.xi > 1.0f)
+    return Status::invalid("xi", "must be in [0, 1]");
+  if (!finite(f.meas_azimuth_sigma_rad) || f.meas_azimuth_sigma_rad < 0.0f ||
+      f.meas_azimuth_sigma_rad > 1.0f)
     return Status::invalid("meas_azimuth_sigma_rad", "must be in [0, 1]");
-  if (confirm_hits < 1) return Status::invalid("confirm_hits", "must be >= 1");
-  if (confirm_window < confirm_hits || confirm_window > 32)
+  return Status::ok();
+}
+
+Status check_management(const ManagementParams& m) noexcept {
+  if (m.confirm_hits < 1) return Status::invalid("confirm_hits", "must be >= 1");
+  if (m.confirm_window < m.confirm_hits || m.confirm_window > 32)
     return Status::invalid("confirm_window", "must be in [confirm_hits, 32]");
-  if (delete_misses < 1) return Status::invalid("delete_misses", "must be >= 1");
-  if (!finite(max_coast_s) || max_coast_s <= 0.0f)
+  if (m.delete_misses < 1) return Status::invalid("delete_misses", "must be >= 1");
+  if (!finite(m.max_coast_s) || m.max_coast_s <= 0.0f)
     return Status::invalid("max_coast_s", "must be > 0");
-  if (!finite(merged_coast_s) || merged_coast_s < 0.0f || merged_coast_s > 60.0f)
-    return Status::invalid("merged_coast_s", "must be in [0, 60]");
-  if (!finite(fov_min_range_m) || fov_min_range_m < 0.0f)
+  return Status::ok();
+}
+
+Status check_fov_and_moving(const ManagementParams& m) noexcept {
+  if (!finite(m.fov_min_range_m) || m.fov_min_range_m < 0.0f)
     return Status::invalid("fov_min_range_m", "must be >= 0");
-  if (!finite(fov_max_range_m) || fov_max_range_m <= fov_min_range_m)
+  if (!finite(m.fov_max_range_m) || m.fov_max_range_m <= m.fov_min_range_m)
     return Status::invalid("fov_max_range_m", "must be > fov_min_range_m");
-  if (!finite(fov_max_azimuth_rad) || fov_max_azimuth_rad <= 0.0f ||
-      fov_max_azimuth_rad > static_cast<float>(kPi))
+  if (!finite(m.fov_max_azimuth_rad) || m.fov_max_azimuth_rad <= 0.0f ||
+      m.fov_max_azimuth_rad > static_cast<float>(kPi))
     return Status::invalid("fov_max_azimuth_rad", "must be in (0, pi]");
-  if (!finite(moving_speed_mps) || moving_speed_mps < 0.0f)
+  if (!finite(m.moving_speed_mps) || m.moving_speed_mps < 0.0f)
     return Status::invalid("moving_speed_mps", "must be >= 0");
-  if (!finite(moving_significance) || moving_significance < 0.0f)
+  if (!finite(m.moving_significance) || m.moving_significance < 0.0f)
     return Status::invalid("moving_significance", "must be >= 0 and finite");
-  if (!finite(moving_hysteresis_mps) || moving_hysteresis_mps < 0.0f ||
-      moving_hysteresis_mps > moving_speed_mps)
+  if (!finite(m.moving_hysteresis_mps) || m.moving_hysteresis_mps < 0.0f ||
+      m.moving_hysteresis_mps > m.moving_speed_mps)
     return Status::invalid("moving_hysteresis_mps", "must be in [0, moving_speed_mps]");
-  if (!finite(amplitude_alpha) || amplitude_alpha <= 0.0f || amplitude_alpha > 1.0f)
+  return Status::ok();
+}
+
+// A value >= 0 (finite); `upper` > 0 also bounds it.
+Status non_negative(float v, const char* name, float upper = 0.0f) noexcept {
+  if (upper > 0.0f) {
+    if (!finite(v) || v < 0.0f || v > upper) {
+      return Status::invalid(name, upper == 1.0f    ? "must be in [0, 1]"
+                                   : upper == 60.0f ? "must be in [0, 60]"
+                                                    : "out of range");
+    }
+    return Status::ok();
+  }
+  if (!finite(v) || v < 0.0f) return Status::invalid(name, "must be >= 0");
+  return Status::ok();
+}
+
+}  // namespace
+
+const TrackerParamField* tracker_param_fields(std::size_t* count) noexcept {
+  *count = sizeof(kFields) / sizeof(kFields[0]);
+  return kFields;
+}
+
+Status TrackerCapacity::validate() const noexcept {
+  constexpr std::size_t kMaxElements = std::size_t{1} << 26;
+  if (max_tracks < 1) return Status::invalid("max_tracks", "must be >= 1");
+  if (max_clusters < 1) return Status::invalid("max_clusters", "must be >= 1");
+  // Division, not a product: no overflow with a 32-bit size_t.
+  if (max_tracks > 65536 || max_clusters > 65536 || max_tracks > kMaxElements / max_clusters)
+    return Status::invalid("max_tracks", "max_tracks * max_clusters exceeds 2^26");
+  return Status::ok();
+}
+
+TrackerParams TrackerParams::paper() noexcept {
+  TrackerParams p;
+  p.box_centre.enabled = false;
+  p.extent_memory.enabled = false;
+  p.extent_match.enabled = false;
+  p.containment.enabled = false;
+  p.fragments.enabled = false;
+  p.static_merge.enabled = false;
+  p.moving_merge.enabled = false;
+  p.hold_out.enabled = false;
+  p.duplicates.enabled = false;
+  p.birth_exclusion.enabled = false;
+  p.merged_coast.enabled = false;
+  return p;
+}
+
+Status TrackerParams::validate() const noexcept {
+  FMCWTRACK_RETURN_IF_ERROR(check_association(association));
+  FMCWTRACK_RETURN_IF_ERROR(check_filter(filter));
+  FMCWTRACK_RETURN_IF_ERROR(check_management(management));
+  FMCWTRACK_RETURN_IF_ERROR(non_negative(merged_coast.coast_s, "merged_coast_s", 60.0f));
+  FMCWTRACK_RETURN_IF_ERROR(check_fov_and_moving(management));
+  if (!finite(filter.amplitude_alpha) || filter.amplitude_alpha <= 0.0f ||
+      filter.amplitude_alpha > 1.0f)
     return Status::invalid("amplitude_alpha", "must be in (0, 1]");
-  if (!finite(birth_exclusion_m) || birth_exclusion_m < 0.0f)
-    return Status::invalid("birth_exclusion_m", "must be >= 0");
-  if (!finite(duplicate_speed_mps) || duplicate_speed_mps < 0.0f)
-    return Status::invalid("duplicate_speed_mps", "must be >= 0");
-  if (!finite(fragment_margin_m) || fragment_margin_m < 0.0f)
-    return Status::invalid("fragment_margin_m", "must be >= 0");
-  if (!finite(box_centre_weight) || box_centre_weight < 0.0f || box_centre_weight > 1.0f)
-    return Status::invalid("box_centre_weight", "must be in [0, 1]");
-  if (!finite(static_merge_margin_m) || static_merge_margin_m < 0.0f)
-    return Status::invalid("static_merge_margin_m", "must be >= 0");
-  if (!finite(moving_merge_margin_m) || moving_merge_margin_m < 0.0f)
-    return Status::invalid("moving_merge_margin_m", "must be >= 0");
-  if (!finite(moving_merge_speed_mps) || moving_merge_speed_mps < 0.0f)
-    return Status::invalid("moving_merge_speed_mps", "must be >= 0");
-  if (!finite(moving_merge_min_doppler_mps) || moving_merge_min_doppler_mps < 0.0f)
-    return Status::invalid("moving_merge_min_doppler_mps", "must be >= 0");
-  if (!finite(hold_out_max_speed_mps) || hold_out_max_speed_mps < 0.0f)
-    return Status::invalid("hold_out_max_speed_mps", "must be >= 0");
-  if (moving_duplicate_max_hits < 0)
+  const struct {
+    float v;
+    const char* name;
+    float upper;
+  } rules[] = {
+      {birth_exclusion.radius_m, "birth_exclusion_m", 0.0f},
+      {duplicates.speed_mps, "duplicate_speed_mps", 0.0f},
+      {fragments.margin_m, "fragment_margin_m", 0.0f},
+      {box_centre.weight, "box_centre_weight", 1.0f},
+      {static_merge.margin_m, "static_merge_margin_m", 0.0f},
+      {moving_merge.margin_m, "moving_merge_margin_m", 0.0f},
+      {moving_merge.speed_mps, "moving_merge_speed_mps", 0.0f},
+      {moving_merge.min_doppler_mps, "moving_merge_min_doppler_mps", 0.0f},
+      {hold_out.max_speed_mps, "hold_out_max_speed_mps", 0.0f},
+  };
+  for (const auto& r : rules) FMCWTRACK_RETURN_IF_ERROR(non_negative(r.v, r.name, r.upper));
+  if (moving_merge.duplicate_max_hits < 0)
     return Status::invalid("moving_duplicate_max_hits", "must be >= 0");
-  if (!finite(extent_match_min_area_m2) || extent_match_min_area_m2 < 0.0f)
-    return Status::invalid("extent_match_min_area_m2", "must be >= 0");
-  if (!finite(extent_match_min_speed_mps) || extent_match_min_speed_mps < 0.0f)
-    return Status::invalid("extent_match_min_speed_mps", "must be >= 0");
-  if (!finite(extent_match_anchor_speed_mps) || extent_match_anchor_speed_mps < 0.0f)
-    return Status::invalid("extent_match_anchor_speed_mps", "must be >= 0");
-  if (!finite(static_merge_speed_mps) || static_merge_speed_mps < 0.0f)
-    return Status::invalid("static_merge_speed_mps", "must be >= 0");
-  if (!finite(extent_memory_s) || extent_memory_s < 0.0f)
-    return Status::invalid("extent_memory_s", "must be >= 0");
-  if (!finite(containment_weight) || containment_weight < 0.0f || containment_weight > 1.0f)
-    return Status::invalid("containment_weight", "must be in [0, 1]");
-  if (!finite(containment_min_area_m2) || containment_min_area_m2 < 0.0f)
-    return Status::invalid("containment_min_area_m2", "must be >= 0");
+  const struct {
+    float v;
+    const char* name;
+    float upper;
+  } more[] = {
+      {extent_match.min_area_m2, "extent_match_min_area_m2", 0.0f},
+      {extent_match.min_speed_mps, "extent_match_min_speed_mps", 0.0f},
+      {extent_match.anchor_speed_mps, "extent_match_anchor_speed_mps", 0.0f},
+      {static_merge.speed_mps, "static_merge_speed_mps", 0.0f},
+      {extent_memory.memory_s, "extent_memory_s", 0.0f},
+      {containment.weight, "containment_weight", 1.0f},
+      {containment.min_area_m2, "containment_min_area_m2", 0.0f},
+  };
+  for (const auto& r : more) FMCWTRACK_RETURN_IF_ERROR(non_negative(r.v, r.name, r.upper));
   return Status::ok();
 }
 

@@ -103,6 +103,30 @@ class ScopedStageTimer {
 #endif
 };
 
+// Consecutive laps of one function: mark(id) adds the ticks since the previous mark (or the
+// construction) to timings->ticks[id] and one to calls[id]. Off (no clock read) when the clock
+// has no tick source or `timings` is null.
+class StageLaps {
+ public:
+  StageLaps(const StageClock& clock, StageTimings* timings) noexcept
+      : clock_(clock.enabled() && timings != nullptr ? &clock : nullptr),
+        timings_(timings),
+        last_(clock_ != nullptr ? clock_->now(clock_->context) : 0) {}
+  void mark(StageId id) noexcept {
+    if (clock_ == nullptr) return;
+    const std::uint64_t now = clock_->now(clock_->context);
+    const std::size_t i = static_cast<std::size_t>(id);
+    timings_->ticks[i] += now - last_;
+    timings_->calls[i] += 1;
+    last_ = now;
+  }
+
+ private:
+  const StageClock* clock_;
+  StageTimings* timings_;
+  std::uint64_t last_;
+};
+
 // A host tick source: std::chrono::steady_clock in nanoseconds. On an MCU, pass a cycle counter
 // instead (see examples/firmware/main.cpp).
 std::uint64_t steady_clock_ns(void* context) noexcept;

@@ -18,16 +18,10 @@
 // a constant one. The state is kept in double: poses accumulate over long drives.
 #pragma once
 
+#include "fmcwtrack/core/motion.hpp"  // EgoMotion, Pose2, integrate_twist
 #include "fmcwtrack/core/status.hpp"
-#include "fmcwtrack/ego/ego_motion_state.hpp"
 
 namespace fmcwtrack {
-
-struct Pose2 {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double yaw_rad = 0.0;
-};
 
 // Point in the radar frame at `pose` -> world frame, and back.
 void to_world(const Pose2& pose, float x_m, float y_m, float* wx_m, float* wy_m) noexcept;
@@ -45,9 +39,6 @@ void velocity_to_world(const Pose2& pose, const EgoMotion& ego, float x_m, float
 // The inverse: a world velocity of a target at radar-frame (x, y) -> its rate in the radar frame.
 void velocity_to_radar(const Pose2& pose, const EgoMotion& ego, float x_m, float y_m, float wvx_mps,
                        float wvy_mps, float* vx_rel_mps, float* vy_rel_mps) noexcept;
-
-// Pose after moving with the constant twist `ego` for dt seconds from `pose` (above).
-Pose2 integrate_twist(const Pose2& pose, const EgoMotion& ego, double dt_s) noexcept;
 
 class PoseIntegrator {
  public:

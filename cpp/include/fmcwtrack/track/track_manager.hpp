@@ -13,8 +13,9 @@ namespace fmcwtrack {
 class TrackManager {
  public:
   void configure(const TrackerParams& p) noexcept {
-    p_ = p;
-    cos_max_azimuth_ = std::cos(p.fov_max_azimuth_rad);
+    p_ = p.management;
+    merged_coast_s_ = p.merged_coast.coast_s;
+    cos_max_azimuth_ = std::cos(p_.fov_max_azimuth_rad);
   }
 
   // Bookkeeping for a frame in which the track was matched (hit) or not (miss).
@@ -35,7 +36,8 @@ class TrackManager {
 
  private:
   int window_hits(const Track& t) const noexcept;
-  TrackerParams p_;
+  ManagementParams p_;
+  float merged_coast_s_ = 0.0f;
   float cos_max_azimuth_ = 0.0f;
 };
 

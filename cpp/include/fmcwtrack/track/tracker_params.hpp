@@ -1,13 +1,19 @@
 // Sizes (TrackerCapacity) and tunables (TrackerParams) of the Tracker, with their defaults.
 // Defaults are tuned for automotive scenes at 20 Hz: pedestrians, bicycles and cars at 2-40 m,
 // amplitudes in dB as SNR (docs/track.md explains the tuning).
+//
+// TrackerParams is nested by the stage that reads it (docs/track.md): the paper's similarity and
+// gate, the measurement and filter noise, track management, and one struct per extended-object
+// rule, each with an `enabled` flag (a disabled rule acts as its documented "0 = off").
+// TrackerParams::paper() turns off every rule that is not in the paper. Every field also has a
+// flat name (the TOML/Python name: the comment's first word), listed by tracker_param_fields().
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
+#include "fmcwtrack/core/motion.hpp"  // EgoMotion (one definition, shared)
 #include "fmcwtrack/core/status.hpp"
-#include "fmcwtrack/ego/ego_motion_state.hpp"  // EgoMotion (one definition, shared)
 
 namespace fmcwtrack {
 
@@ -15,6 +21,8 @@ struct TrackerCapacity {
   std::size_t max_tracks = 256;    // live tracks; when full, new clusters seed no track
   std::size_t max_clusters = 512;  // clusters per frame; extra clusters are ignored (counted)
   bool diagnostics = false;        // preallocate and fill the per-frame similarity diagnostics
+  // Both >= 1, at most 65536 each and max_tracks * max_clusters <= 2^26.
+  Status validate() const noexcept;
 };
 
 enum class Associator : std::uint8_t {
@@ -27,128 +35,197 @@ enum class AssignmentSolver : std::uint8_t {
   kGreedy = 1,   // best pair first
 };
 
-struct TrackerParams {
-  // --- Similarity, eqs. (2)-(7). Weights >= 0 summing to 1.
-  float w_distance = 0.30f;      // w1, S_dis
-  float w_velocity = 0.30f;      // w2, S_vel
-  float w_area = 0.10f;          // w3, S_area
-  float w_overlap = 0.15f;       // w4, S_overlap (box IoU)
-  float w_amplitude = 0.15f;     // w5, S_amp
-  float d_thres_m = 2.5f;        // eq. (3); also a hard gate: pairs farther apart never match
-  float v_thres_mps = 1.5f;      // eq. (4)
-  float area_thres_m2 = 8.0f;    // eq. (5)
-  float acceptance_gate = 0.6f;  // Algorithm 2 step 4: minimum Sim to associate
-  Associator associator = Associator::kWeightedSimilarity;
-  AssignmentSolver solver = AssignmentSolver::kOptimal;
-  float gnn_gate_chi2 = 9.21f;  // baseline: squared Mahalanobis gate (99 %, 2 dof)
+// --- The paper: association (eqs. 2-7, Algorithm 2 steps 3-4). Weights >= 0 summing to 1.
+struct AssociationParams {
+  float w_distance = 0.30f;      // w_distance: w1, S_dis
+  float w_velocity = 0.30f;      // w_velocity: w2, S_vel
+  float w_area = 0.10f;          // w_area: w3, S_area
+  float w_overlap = 0.15f;       // w_overlap: w4, S_overlap (box IoU)
+  float w_amplitude = 0.15f;     // w_amplitude: w5, S_amp
+  float d_thres_m = 2.5f;        // d_thres_m: eq. (3); also a hard gate on the centroid distance
+  float v_thres_mps = 1.5f;      // v_thres_mps: eq. (4)
+  float area_thres_m2 = 8.0f;    // area_thres_m2: eq. (5)
+  float acceptance_gate = 0.6f;  // acceptance_gate: Algorithm 2 step 4, minimum Sim to associate
+  Associator associator = Associator::kWeightedSimilarity;  // associator
+  AssignmentSolver solver = AssignmentSolver::kOptimal;     // solver
+  float gnn_gate_chi2 = 9.21f;  // gnn_gate_chi2: baseline squared Mahalanobis gate (99 %, 2 dof)
+};
 
-  // --- Kalman filter (Algorithm 2, eqs. 8-10).
-  float accel_psd_m2_per_s3 = 0.05f;        // white-acceleration spectral density per axis
-  float shape_psd_m2_per_s = 0.05f;         // random walk of each box edge
-  float meas_pos_sigma_m = 0.25f;           // cluster centroid noise
-  float meas_vr_sigma_mps = 0.25f;          // cluster radial velocity noise
-  float meas_box_sigma_m = 0.4f;            // box edge noise
-  float tangential_prior_sigma_mps = 3.0f;  // typical tangential speed (init and xi < 1)
-  float xi = 1.0f;                          // eqs. (9)-(10), in [0, 1]
-  float meas_azimuth_sigma_rad = 0.0f;  // cross-range noise r * sigma_az (0 = off; measurement.hpp)
-  float init_pos_sigma_m = 0.5f;        // initial P of a new track
-  float init_box_sigma_m = 0.5f;
+// --- The paper: Kalman filter, eqs. (8)-(10), and the measurement noise.
+struct FilterParams {
+  float accel_psd_m2_per_s3 = 0.05f;        // accel_psd_m2_per_s3: white-acceleration PSD per axis
+  float shape_psd_m2_per_s = 0.05f;         // shape_psd_m2_per_s: random walk of each box edge
+  float meas_pos_sigma_m = 0.25f;           // meas_pos_sigma_m: cluster centroid noise
+  float meas_vr_sigma_mps = 0.25f;          // meas_vr_sigma_mps: cluster radial velocity noise
+  float meas_box_sigma_m = 0.4f;            // meas_box_sigma_m: box edge noise
+  float tangential_prior_sigma_mps = 3.0f;  // tangential_prior_sigma_mps: typical tangential
+                                            // speed (init and xi < 1)
+  float xi = 1.0f;                          // xi: eqs. (9)-(10), in [0, 1]
+  float meas_azimuth_sigma_rad = 0.0f;  // meas_azimuth_sigma_rad: cross-range noise r * sigma_az
+                                        // (0 = off; measurement.hpp)
+  float init_pos_sigma_m = 0.5f;        // init_pos_sigma_m: initial P of a new track
+  float init_box_sigma_m = 0.5f;        // init_box_sigma_m
+  float amplitude_alpha = 0.3f;  // amplitude_alpha: smoothing weight of a new amplitude, (0, 1]
+};
 
-  // --- Track management.
-  int confirm_hits = 4;      // M: confirmed after M hits ...
-  int confirm_window = 5;    // N: ... within N frames; a tentative that cannot make it is deleted
-  int delete_misses = 6;     // K: consecutive misses that delete a confirmed track
-  float max_coast_s = 0.5f;  // also deleted when unmatched for this long (dropped frames)
-  float merged_coast_s = 0.0f;  // an unmatched confirmed track inside another track's matched
-                                // cluster (+ fragment_margin_m) survives this long after its
-                                // last hit instead of K / max_coast_s (0 = off)
-  float fov_min_range_m = 0.0f;
-  float fov_max_range_m = 100.0f;
-  float fov_max_azimuth_rad = 1.40f;  // |azimuth| limit of the field of view (80 deg)
+// --- The paper: track management (M/N/K, field of view) and the moving flag. The capacities
+// are TrackerCapacity.
+struct ManagementParams {
+  int confirm_hits = 4;            // confirm_hits: M, confirmed after M hits ...
+  int confirm_window = 5;          // confirm_window: N, ... within N frames (else deleted)
+  int delete_misses = 6;           // delete_misses: K consecutive misses delete a confirmed track
+  float max_coast_s = 0.5f;        // max_coast_s: also deleted when unmatched this long
+  float fov_min_range_m = 0.0f;    // fov_min_range_m
+  float fov_max_range_m = 100.0f;  // fov_max_range_m
+  float fov_max_azimuth_rad = 1.40f;  // fov_max_azimuth_rad: |azimuth| limit (80 deg)
   // Moving when the ground speed exceeds moving_speed_mps, static again below moving_speed_mps
   // - moving_hysteresis_mps. Turning on also needs the speed to be significant: above
   // moving_significance standard deviations of the filter's speed estimate (its velocity
   // covariance projected on the velocity direction; 0 = off). A young track of a static extended
   // object (a post, a rail) estimates up to ~0.7 m/s from centroid jitter with a large
   // covariance; the test keeps such tracks static without raising the speed threshold.
-  float moving_speed_mps = 0.5f;
-  float moving_hysteresis_mps = 0.2f;
-  float moving_significance = 3.0f;
-  float amplitude_alpha = 0.3f;    // smoothing weight of a new amplitude, in (0, 1]
-  float birth_exclusion_m = 2.0f;  // unassigned clusters this close to an unmatched
-                                   // track's prediction seed no new track (0 = off)
+  float moving_speed_mps = 0.5f;       // moving_speed_mps
+  float moving_hysteresis_mps = 0.2f;  // moving_hysteresis_mps
+  float moving_significance = 3.0f;    // moving_significance
+};
 
-  float fragment_margin_m = 0.75f;  // fragments: inside a matched track's box + this margin
-                                    // join its measurement (0 = off, also no duplicate removal)
+// --- Extended-object rules (docs/tuning.md), one struct each.
 
-  float duplicate_speed_mps = 0.5f;  // tracks with overlapping (grown) boxes and velocities
-                                     // closer than this are one object: the younger goes
+// The position the tracker measures from a cluster is (1 - w) * plot mean + w * box centre. The
+// radar sees only the sides of an object that face it, and those sides hold most of the plots;
+// the box of the visible sides is centred much nearer the object's centre than their plot mean
+// (a car seen from the front: ~0.4 m instead of ~1.1 m). Applied to every cluster (also in the
+// similarity) and again to a track's merged measurement. Off: the paper's mean (eq. 1).
+struct BoxCentreRule {
+  bool enabled = true;  // box_centre_enabled
+  float weight = 1.0f;  // box_centre_weight: w in [0, 1] (0 = off)
+};
 
-  // --- Extended targets (docs/tuning.md). The position the tracker measures from a cluster is
-  // (1 - w) * plot mean + w * box centre, w = box_centre_weight in [0, 1]. The radar sees only
-  // the sides of an object that face it, and those sides hold most of the plots; the box of the
-  // visible sides is centred much nearer the object's centre than their plot mean (a car seen
-  // from the front: ~0.4 m instead of ~1.1 m). Applied to every cluster (also in the
-  // similarity) and again to a track's merged measurement. 0 = the paper's mean (eq. 1).
-  float box_centre_weight = 1.0f;
-  // A long static object (a guard rail, a fence) returns separate groups of plots metres apart.
-  // For a static track (ground speed below static_merge_speed_mps), an unassigned cluster within
-  // its box grown by static_merge_margin_m whose radial velocity agrees with the track's (within
-  // duplicate_speed_mps) is a fragment; two static tracks whose boxes come this close are
-  // duplicates. 0 = off (then fragment_margin_m applies to static tracks too).
-  float static_merge_margin_m = 0.0f;
-  float static_merge_speed_mps = 0.5f;
-  // A moving extended object splits too: a car's visible side has gaps wider than the clustering
-  // epsilon, and across a crossing car the radial velocity varies (~0.25 m/s per metre at 20 m),
-  // so it often arrives as two or three clusters. For a track flagged moving, an unassigned
-  // cluster within its predicted box grown by moving_merge_margin_m whose radial velocity is the
-  // one the track's velocity gives at that cluster's position (rigid-body Doppler, v . u_r, within
-  // moving_merge_speed_mps) is a fragment, and seeds no track. Two moving tracks whose boxes come
-  // within moving_merge_margin_m, each of whose velocities gives the other's radial velocity
-  // within moving_merge_speed_mps, are one object while the younger has fewer than
-  // moving_duplicate_max_hits hits (the younger goes). 0 = off.
-  float moving_merge_margin_m = 3.0f;
-  float moving_merge_speed_mps = 1.0f;
-  int moving_duplicate_max_hits = 10;
-  // Both rules use only clusters and tracks whose radial velocity differs from a static point's
-  // by at least this: Doppler evidence that they move. A crossing object at broadside shows none
-  // (v . u_r ~ 0), and there the Doppler test cannot tell a post beside a pedestrian, or a piece
-  // of a guard rail, from a piece of the object.
-  float moving_merge_min_doppler_mps = 0.25f;
-  // A moving track slower than this (a pedestrian) holds out a cluster within fragment_margin_m
-  // that looks static (within moving_merge_min_doppler_mps of a static point's radial velocity)
-  // while the track's velocity predicts a radial velocity there that differs from the cluster's
-  // by at least as much: a post beside a pedestrian. It is not merged and seeds no track while
-  // it is near. 0 = off (the default: it helps the pedestrian next to a post but costs the demo
-  // scene, docs/tuning.md); also off with moving_merge_margin_m = 0.
-  float hold_out_max_speed_mps = 0.0f;
-  // Extent match: for a track whose predicted box has at least this area, the similarity compares
-  // a cluster after completing its hidden side with the track's remembered extent, as the update
-  // does (extent_memory_s). A car tracked as a whole and then seen by its front face alone still
-  // matches. Small objects keep the paper's comparison. 0 = off.
-  float extent_match_min_area_m2 = 4.0f;
-  // ... but not for a track flagged moving slower than this (pedestrians): a track that spans a
-  // pedestrian and a post beside it would keep matching both. 0 = every track.
-  float extent_match_min_speed_mps = 2.0f;
-  // ... and for a track faster than this, a third reading: completed along x toward the
-  // predicted box instead of away from the radar (a piece of a crossing car's side may be any
-  // part of it). 0 = off.
-  float extent_match_anchor_speed_mps = 2.5f;
-  // Extent memory: an object seen from one side shows only part of its extent, and which part
-  // varies from frame to frame. When a measured box is smaller along an axis than the track's
-  // predicted box times exp(-dt / extent_memory_s), it is extended to that size on its far side
-  // from the radar (the hidden side), keeping the edge nearest the radar. The prior: the visible
-  // edge nearest the radar is the object's edge, the hidden part lies behind it. 0 = off.
-  float extent_memory_s = 0.5f;
-  // Contained views (docs/tuning.md, similarity.hpp): weight c in [0, 1] that moves S_area and
-  // S_overlap from the area difference and IoU towards the containment |A n B| / min(|A|, |B|),
-  // so a track that saw one face of an object still matches the cluster of the whole object (and
-  // the reverse). 0 = off (the paper's eqs. 5-6).
-  float containment_weight = 0.0f;
-  bool containment_moving_only = false;  // ... only for tracks flagged moving
-  float containment_min_area_m2 = 0.0f;  // ... only if the larger box has this area (0 = all)
-  // Validates every field; the Status names the first bad one.
+// Extent memory: an object seen from one side shows only part of its extent, and which part
+// varies from frame to frame. When a measured box is smaller along an axis than the track's
+// predicted box times exp(-dt / memory_s), it is extended to that size on its far side from the
+// radar (the hidden side), keeping the edge nearest the radar.
+struct ExtentMemoryRule {
+  bool enabled = true;    // extent_memory_enabled
+  float memory_s = 0.5f;  // extent_memory_s (0 = off)
+};
+
+// Extent match: for a track whose predicted box has at least min_area_m2, the similarity compares
+// a cluster after completing its hidden side with the track's remembered extent (as the update
+// does, extent memory). A car tracked as a whole and then seen by its front face alone still
+// matches. Small objects keep the paper's comparison.
+struct ExtentMatchRule {
+  bool enabled = true;            // extent_match_enabled
+  float min_area_m2 = 4.0f;       // extent_match_min_area_m2 (0 = off)
+  float min_speed_mps = 2.0f;     // extent_match_min_speed_mps: not for a track flagged moving
+                                  // slower than this (pedestrians; 0 = every track)
+  float anchor_speed_mps = 2.5f;  // extent_match_anchor_speed_mps: faster tracks also try the
+                                  // completion along x toward the predicted box (0 = off)
+};
+
+// Contained views (similarity.hpp): weight c in [0, 1] that moves S_area and S_overlap from the
+// area difference and IoU towards the containment |A n B| / min(|A|, |B|).
+struct ContainmentRule {
+  bool enabled = true;       // containment_enabled
+  float weight = 0.0f;       // containment_weight (0 = off, the paper's eqs. 5-6)
+  bool moving_only = false;  // containment_moving_only: only for tracks flagged moving
+  float min_area_m2 = 0.0f;  // containment_min_area_m2: only if the larger box has this area
+};
+
+// Fragments: an unassigned cluster inside a matched track's predicted box grown by margin_m joins
+// its measurement and seeds nothing (an extended object split by the clustering).
+struct FragmentRule {
+  bool enabled = true;     // fragments_enabled
+  float margin_m = 0.75f;  // fragment_margin_m (0 = off, also no duplicate removal)
+};
+
+// A long static object (a guard rail, a fence) returns separate groups of plots metres apart.
+// For a static track (ground speed below speed_mps), an unassigned cluster within its box grown
+// by margin_m whose radial velocity agrees with the track's (within duplicate_speed_mps) is a
+// fragment; two static tracks whose boxes come this close are duplicates.
+struct StaticMergeRule {
+  bool enabled = true;     // static_merge_enabled
+  float margin_m = 0.0f;   // static_merge_margin_m (0 = off: fragment_margin_m applies)
+  float speed_mps = 0.5f;  // static_merge_speed_mps
+};
+
+// A moving extended object splits too (a car's visible side has gaps wider than the clustering
+// epsilon). For a track flagged moving, an unassigned cluster within its predicted box grown by
+// margin_m whose radial velocity is the one the track's velocity gives at that position
+// (rigid-body Doppler, within speed_mps) is a fragment. Two moving tracks whose boxes come within
+// margin_m, each of whose velocities gives the other's radial velocity within speed_mps, are one
+// object while the younger has fewer than duplicate_max_hits hits. Both use only clusters and
+// tracks whose radial velocity differs from a static point's by at least min_doppler_mps.
+struct MovingMergeRule {
+  bool enabled = true;            // moving_merge_enabled
+  float margin_m = 3.0f;          // moving_merge_margin_m (0 = off)
+  float speed_mps = 1.0f;         // moving_merge_speed_mps
+  int duplicate_max_hits = 10;    // moving_duplicate_max_hits
+  float min_doppler_mps = 0.25f;  // moving_merge_min_doppler_mps
+};
+
+// A moving track slower than max_speed_mps (a pedestrian) holds out a cluster within
+// fragment_margin_m that looks static while the track's velocity predicts a radial velocity there
+// that differs from the cluster's: a post beside a pedestrian. It is not merged and seeds no
+// track while it is near. Needs the moving merge rule.
+struct HoldOutRule {
+  bool enabled = true;         // hold_out_enabled
+  float max_speed_mps = 0.0f;  // hold_out_max_speed_mps (0 = off, the default)
+};
+
+// Duplicates: a track whose grown box overlaps an older confirmed track's, moving alike (velocity
+// difference below speed_mps), is the same object; the younger goes. The boxes are grown by the
+// fragment / static / moving margins.
+struct DuplicateRule {
+  bool enabled = true;     // duplicates_enabled
+  float speed_mps = 0.5f;  // duplicate_speed_mps
+};
+
+// Birth exclusion: unassigned clusters this close to an unmatched track's prediction seed no new
+// track (most likely that track's object on a poor-similarity frame).
+struct BirthExclusionRule {
+  bool enabled = true;    // birth_exclusion_enabled
+  float radius_m = 2.0f;  // birth_exclusion_m (0 = off)
+};
+
+// Merged coast: an unmatched confirmed track inside another track's matched cluster (grown by
+// fragment_margin_m) survives coast_s after its last hit instead of K / max_coast_s.
+struct MergedCoastRule {
+  bool enabled = true;   // merged_coast_enabled
+  float coast_s = 0.0f;  // merged_coast_s (0 = off)
+};
+
+struct TrackerParams {
+  AssociationParams association;
+  FilterParams filter;
+  ManagementParams management;
+  BoxCentreRule box_centre;
+  ExtentMemoryRule extent_memory;
+  ExtentMatchRule extent_match;
+  ContainmentRule containment;
+  FragmentRule fragments;
+  StaticMergeRule static_merge;
+  MovingMergeRule moving_merge;
+  HoldOutRule hold_out;
+  DuplicateRule duplicates;
+  BirthExclusionRule birth_exclusion;
+  MergedCoastRule merged_coast;
+
+  // The paper's Algorithm 2 alone: the defaults with every extended-object rule disabled.
+  static TrackerParams paper() noexcept;
+
+  // Validates every field; the Status names the first bad one by its flat name.
   Status validate() const noexcept;
 };
+
+// The flat names: one entry per field, in declaration order. `kind` tells which accessor is set.
+struct TrackerParamField {
+  enum Kind : std::uint8_t { kFloat, kInt, kBool, kAssociator, kSolver };
+  const char* name;
+  Kind kind;                       // the type behind ref: float, int, bool or one of the enums
+  void* (*ref)(TrackerParams& p);  // the field of p
+};
+// The table of every flat name (static storage) and its length.
+const TrackerParamField* tracker_param_fields(std::size_t* count) noexcept;
 
 }  // namespace fmcwtrack

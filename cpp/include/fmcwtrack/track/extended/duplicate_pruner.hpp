@@ -1,0 +1,44 @@
+// DuplicatePruner (DuplicateRule): two tracks of one object, the younger goes. A track whose box
+// (grown by fragment_margin_m, or for two static tracks by half of static_merge_margin_m, or for
+// two moving ones by half of moving_merge_margin_m, if larger) overlaps the grown box of an older
+// confirmed track is its duplicate when their velocities differ by less than duplicate_speed_mps,
+// or (rigid-body duplicates, MovingMergeRule) when both move, the younger has fewer than
+// moving_duplicate_max_hits hits, each velocity gives the other's radial velocity within
+// moving_merge_speed_mps and both show Doppler of their own. Off when no margin is set.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "fmcwtrack/core/motion.hpp"
+#include "fmcwtrack/core/span.hpp"
+#include "fmcwtrack/track/track.hpp"
+#include "fmcwtrack/track/tracker_params.hpp"
+
+namespace fmcwtrack {
+
+class DuplicatePruner {
+ public:
+  void configure(std::size_t max_tracks, const TrackerParams& p);  // allocates
+  // Marks the duplicates among tracks (in id order); `is_static`: FragmentMerger's flags.
+  void run(Span<const Track> tracks, Span<const std::uint8_t> is_static,
+           const EgoMotion* ego) noexcept;
+  bool duplicate(std::size_t t) const noexcept { return duplicate_[t] != 0; }
+
+ private:
+  struct KeyIndex {
+    float key;
+    std::int32_t index;
+  };
+  bool on_ = false;
+  float fragment_m_ = 0.0f, static_m_ = 0.0f, moving_m_ = 0.0f;
+  float speed_ = 0.0f, moving_tol_ = 0.0f, min_doppler_ = 0.0f;
+  int max_hits_ = 0;
+  std::vector<std::uint8_t> duplicate_;
+  std::vector<KeyIndex> keys_;       // per track: (px, index), sorted
+  std::vector<std::int32_t> order_;  // track indices by px
+  std::vector<float> sorted_px_;     // track px in order_
+};
+
+}  // namespace fmcwtrack

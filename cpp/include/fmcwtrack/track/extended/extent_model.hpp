@@ -1,0 +1,55 @@
+// ExtentModel: what the tracker knows of an extended object's extent beyond the cluster of one
+// frame. Three rules (tracker_params.hpp), each off when disabled:
+//  - box centre (BoxCentreRule): the measured position is (1 - w) plot mean + w box centre;
+//  - extent memory (ExtentMemoryRule): a measured box smaller than the predicted one times
+//    keep = exp(-dt / memory_s) is completed on its hidden side (away from the radar);
+//  - extent match (ExtentMatchRule): per track, how many completed readings of a cluster the
+//    similarity also tries (0, 1 = the radar-side completion, 2 = also toward the prediction).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "fmcwtrack/cluster/features.hpp"
+#include "fmcwtrack/core/span.hpp"
+#include "fmcwtrack/track/track.hpp"
+#include "fmcwtrack/track/tracker_params.hpp"
+
+namespace fmcwtrack {
+
+class ExtentModel {
+ public:
+  void configure(std::size_t max_tracks, const TrackerParams& p);  // allocates
+
+  // The measurement point of a cluster, in place (box centre rule).
+  void centre(ClusterFeatures* c) const noexcept {
+    if (box_weight_ <= 0.0f) return;
+    const float bx = 0.5f * (c->bx_max_m + c->bx_min_m), by = 0.5f * (c->by_max_m + c->by_min_m);
+    c->px_m += box_weight_ * (bx - c->px_m);
+    c->py_m += box_weight_ * (by - c->py_m);
+  }
+
+  // Once per frame, before the tracks: the memory factor keep of this frame's dt.
+  void begin_frame(float dt_s) noexcept;
+  // Predict stage, per track: its extent-match readings.
+  void prepare_track(std::size_t t, const Track& track, const ClusterFeatures& predicted) noexcept;
+  std::uint8_t reads(std::size_t t) const noexcept { return reads_[t]; }
+
+  // A completed reading of `m` against the predicted box `p` (extent match), then centred.
+  // toward_prediction: along x toward the predicted box instead of away from the radar.
+  void complete(const ClusterFeatures& p, ClusterFeatures* m,
+                bool toward_prediction = false) const noexcept;
+  // The update's measurement: completed when the memory rule is on.
+  void remember(const ClusterFeatures& p, ClusterFeatures* m) const noexcept {
+    if (memory_s_ > 0.0f) complete(p, m);
+  }
+
+ private:
+  float box_weight_ = 0.0f, memory_s_ = 0.0f;
+  float match_min_area_ = 0.0f, match_min_speed_ = 0.0f, match_anchor_speed_ = 0.0f;
+  float keep_ = 0.0f;
+  std::vector<std::uint8_t> reads_;  // per track
+};
+
+}  // namespace fmcwtrack
