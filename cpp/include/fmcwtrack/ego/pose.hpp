@@ -40,7 +40,9 @@ void velocity_to_world(const Pose2& pose, const EgoMotion& ego, float x_m, float
 void velocity_to_radar(const Pose2& pose, const EgoMotion& ego, float x_m, float y_m, float wvx_mps,
                        float wvy_mps, float* vx_rel_mps, float* vy_rel_mps) noexcept;
 
-class PoseIntegrator {
+// Dead reckoning: the radar's pose in the world frame, integrating its ego twist frame by frame
+// (integrate_twist, core/motion.hpp, over the mean twist of two frames).
+class DeadReckoner {
  public:
   void reset() noexcept;
   // The pose at time_s given the ego motion at that frame. The first call gives the identity
