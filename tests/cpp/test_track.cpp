@@ -397,7 +397,7 @@ TEST(Similarity, ContainedViewsScoreTheContainmentRatio) {
 TEST(TrackerParams, FlatNamesReachEveryFieldOnce) {
   std::size_t n = 0;
   const TrackerParamField* fields = tracker_param_fields(&n);
-  ASSERT_EQ(n, 64u);  // 53 values and 11 enabled flags
+  ASSERT_EQ(n, 63u);  // 52 values and 11 enabled flags
   TrackerParams p;
   std::vector<const void*> seen;
   for (std::size_t i = 0; i < n; ++i) {
