@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from fmcwtrack import sim
-from fmcwtrack.cluster import cluster
+from fmcwtrack.cluster import cluster_points
 from fmcwtrack.errors import FmcwtrackError
 from fmcwtrack.track import Tracker, TrackParams
 
@@ -231,7 +231,7 @@ def frames_of(name: str, seed: int, n_frames: int):
     period = res.scenario.radar.frame_period_s
     out = []
     for k in range(min(n_frames, res.num_frames)):
-        _, f = cluster(res.frame_detections(k))
+        _, f = cluster_points(res.frame_detections(k))
         out.append((k * period, f))
     return out
 
