@@ -1,17 +1,18 @@
-// The C API (c_api.h) over RadarPipeline. Every entry point is noexcept: a C++ exception can
-// only come from allocation in fmcw_create/fmcw_configure, and is turned into
-// FMCW_OUT_OF_MEMORY there when exceptions are enabled (with -fno-exceptions an allocation
-// failure ends in the integrator's std::__throw_bad_alloc / abort, as everywhere in the core).
+// The C API (c_api.h) over PerceptionChain (detection on, ego-motion stage off). Every entry point
+// is noexcept: a C++ exception can only come from allocation in fmcw_create/fmcw_configure, and is
+// turned into FMCW_OUT_OF_MEMORY there when exceptions are enabled (with -fno-exceptions an
+// allocation failure ends in the integrator's std::__throw_bad_alloc / abort, as everywhere in the
+// core).
 #include "fmcwtrack/c_api.h"
 
 #include <cstddef>
 #include <new>
 
+#include "fmcwtrack/chain.hpp"
 #include "fmcwtrack/config/ti_cfg.hpp"
-#include "fmcwtrack/radar_pipeline.hpp"
 
 struct fmcw_pipeline {
-  fmcwtrack::RadarPipeline chain;
+  fmcwtrack::PerceptionChain chain;
   fmcwtrack::TrackFrame frame;
   fmcwtrack::Status last;
   fmcw_clock_fn clock_fn = nullptr;
@@ -106,8 +107,9 @@ std::uint32_t u32(std::size_t v) noexcept {
 }
 
 // C config -> C++ config (capacities and the exposed tunables over the C++ defaults).
-Status to_cpp(const fmcw_config& c, fmcwtrack::RadarPipelineConfig* out) noexcept {
-  fmcwtrack::RadarPipelineConfig cfg;
+Status to_cpp(const fmcw_config& c, fmcwtrack::ChainConfig* out) noexcept {
+  fmcwtrack::ChainConfig cfg;
+  cfg.use_detection = true;
   cfg.radar = radar_from_c(c.radar);
   if (c.radar.iq_swap != 0 && c.radar.iq_swap != 1) return Status::invalid("iq_swap", "0 or 1");
   const fmcw_capacity& k = c.capacity;
@@ -141,7 +143,7 @@ Status to_cpp(const fmcw_config& c, fmcwtrack::RadarPipelineConfig* out) noexcep
 
 fmcw_status configure_impl(fmcw_pipeline* p, const fmcw_config* config) {
   p->configured = false;
-  fmcwtrack::RadarPipelineConfig cfg;
+  fmcwtrack::ChainConfig cfg;
   const Status conv = to_cpp(*config, &cfg);
   if (!conv.is_ok()) return record(p, conv);
   if (p->clock_fn != nullptr) cfg.clock = fmcwtrack::StageClock{&call_clock, p};
@@ -158,7 +160,7 @@ extern "C" {
 
 void fmcw_default_config(fmcw_config* config) {
   if (config == nullptr) return;
-  const fmcwtrack::RadarPipelineConfig d;
+  const fmcwtrack::ChainConfig d;
   fmcw_config c{};
   radar_to_c(d.radar, &c.radar);
   c.capacity.max_peaks = u32(d.detect_capacity.max_peaks);
@@ -237,7 +239,7 @@ fmcw_status fmcw_process(fmcw_pipeline* pipeline, const fmcw_complex* cube, size
   const auto* samples = reinterpret_cast<const fmcwtrack::cfloat*>(cube);
   Status s = p->chain.process(samples, count, time_s, ego != nullptr ? &em : nullptr, &p->frame);
   if (stats != nullptr) {
-    const fmcwtrack::RadarFrameStats& st = p->chain.stats();
+    const fmcwtrack::ChainStats& st = p->chain.stats();
     const fmcwtrack::TrackerStats& ts = p->frame.stats;
     const fmcwtrack::StageTimings& tm = p->chain.timings();
     fmcw_frame_stats o{};

@@ -8,20 +8,20 @@
 //   frame: wait for the ADC frame (DMA into g_raw), decode, run the chain, publish; no allocation
 //          can happen here (runtime.cpp traps it).
 //
-// The chain is fmcwtrack::RadarPipeline (detection -> clustering -> tracking): one static object,
+// The chain is fmcwtrack::PerceptionChain (detection -> clustering -> tracking): one static object,
 // configured in init() from the parsed radar and the firmware's capacities, then one process()
 // call per frame on the decoded cube. Its tracks are copied into a static report.
 #include <complex>
 #include <cstddef>
 #include <cstdint>
 
+#include "fmcwtrack/chain.hpp"
 #include "fmcwtrack/config/radar_config.hpp"
 #include "fmcwtrack/config/ti_cfg.hpp"
 #include "fmcwtrack/core/assert.hpp"
 #include "fmcwtrack/core/stage_timing.hpp"
 #include "fmcwtrack/core/status.hpp"
 #include "fmcwtrack/io/dca1000.hpp"
-#include "fmcwtrack/radar_pipeline.hpp"
 #include "runtime.hpp"
 
 namespace {
@@ -58,7 +58,7 @@ alignas(32) std::complex<float> g_cube[kCubeCount];
 
 fmcwtrack::RadarConfig g_radar;
 fmcwtrack::CubeShape g_shape;
-fmcwtrack::RadarPipeline g_chain;  // its buffers come from the init arena (runtime.cpp)
+fmcwtrack::PerceptionChain g_chain;  // its buffers come from the init arena (runtime.cpp)
 fmcwtrack::TrackFrame g_tracks;
 
 // Per-frame results the rest of the ECU reads (a real firmware hands them to its bus stack).
@@ -107,7 +107,8 @@ fmcwtrack::Status init() {
     return fmcwtrack::Status(fmcwtrack::StatusCode::kCapacityExceeded, "radar_cfg",
                              "the radar configuration exceeds the firmware's buffers");
   g_shape = fmcwtrack::cube_shape(g_radar);
-  fmcwtrack::RadarPipelineConfig chain;
+  fmcwtrack::ChainConfig chain;
+  chain.use_detection = true;
   chain.radar = g_radar;
   chain.detect_capacity.max_peaks = kMaxPeaks;
   chain.detect_capacity.max_detections = kMaxDetections;

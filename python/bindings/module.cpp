@@ -28,6 +28,7 @@ void register_detect(py::module_& m);
 void register_cluster(py::module_& m);
 void register_ego(py::module_& m);
 void register_track(py::module_& m);
+void register_chain(py::module_& m);
 
 }  // namespace fmcwtrack::bindings
 
@@ -49,4 +50,5 @@ PYBIND11_MODULE(_core, m) {
   fb::register_cluster(m);
   fb::register_ego(m);
   fb::register_track(m);
+  fb::register_chain(m);
 }

@@ -10,8 +10,6 @@
 #include "common.hpp"
 #include "fmcwtrack/ego/ego_motion.hpp"
 #include "fmcwtrack/ego/ego_params.hpp"
-#include "fmcwtrack/ego/ego_pipeline.hpp"
-#include "track_arrays.hpp"
 
 namespace fmcwtrack::bindings {
 
@@ -58,94 +56,6 @@ std::size_t max_frame_size(const I64& offsets) {
     m = std::max(m, offsets.data()[f + 1] - offsets.data()[f]);
   return static_cast<std::size_t>(m);
 }
-
-// ---- EgoPipeline (ego_pipeline.hpp): clustering + tracking for a radar that may move.
-class PyEgoPipeline {
- public:
-  PyEgoPipeline(const EgoParams& ego, const ClusterParams& cluster, const TrackerCapacity& capacity,
-                const TrackerParams& track, std::size_t max_plots) {
-    config_.cluster.max_plots = max_plots;
-    config_.cluster.max_clusters = capacity.max_clusters;
-    config_.track = capacity;
-    check(pipeline_.configure(config_, ego, cluster, track), "EgoPipeline");
-    frame_.configure(config_);
-  }
-
-  py::dict step(const F64& x, const F64& y, const F64& v, const F64& a, double time_s,
-                py::object ego) {
-    const std::size_t n = check_same(x, y, v);
-    if (a.ndim() != 1 || static_cast<std::size_t>(a.size()) != n)
-      raise_status(Status::invalid("amplitude", "must be 1-D, one per plot"));
-    if (n > config_.cluster.max_plots)
-      raise_status(Status(StatusCode::kCapacityExceeded, "detections",
-                          "more plots in one frame than max_plots"));
-    plots_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      plots_[i].x_m = static_cast<float>(x.data()[i]);
-      plots_[i].y_m = static_cast<float>(y.data()[i]);
-      plots_[i].velocity_mps = static_cast<float>(v.data()[i]);
-      plots_[i].amplitude_db = static_cast<float>(a.data()[i]);
-    }
-    EgoMotion e;
-    const EgoMotion* ep = nullptr;
-    if (!ego.is_none()) {
-      const auto t = ego.cast<std::vector<double>>();
-      if (t.size() != 3) raise_status(Status::invalid("ego", "must be (vx, vy, yaw_rate)"));
-      e.vx_mps = static_cast<float>(t[0]);
-      e.vy_mps = static_cast<float>(t[1]);
-      e.yaw_rate_rad_per_s = static_cast<float>(t[2]);
-      ep = &e;
-    }
-    Status s;
-    {
-      py::gil_scoped_release release;
-      s = pipeline_.step(plots_.data(), n, time_s, ep, &frame_);
-    }
-    check(s, "EgoPipeline.step");
-    return result(n);
-  }
-
-  void reset() { pipeline_.reset(); }
-
- private:
-  py::dict result(std::size_t n) const {
-    py::array_t<bool> plot_moving(static_cast<py::ssize_t>(n));
-    py::array_t<bool> plot_moving_doppler(static_cast<py::ssize_t>(n));
-    py::array_t<std::int32_t> labels(static_cast<py::ssize_t>(n));
-    py::array_t<double> vc(static_cast<py::ssize_t>(n));
-    for (std::size_t i = 0; i < n; ++i) {
-      const bool in = i < frame_.moving.size();
-      plot_moving.mutable_at(i) = in && frame_.moving[i] != 0;
-      plot_moving_doppler.mutable_at(i) =
-          i < frame_.moving_doppler.size() && frame_.moving_doppler[i] != 0;
-      labels.mutable_at(i) = i < frame_.clusters.labels.size() ? frame_.clusters.labels[i] : -1;
-      vc.mutable_at(i) = plots_[i].velocity_mps;
-    }
-    const EgoFrame& ef = frame_.ego;
-    py::dict ego;
-    ego["vx"] = ef.ego.vx_mps;
-    ego["vy"] = ef.ego.vy_mps;
-    ego["yaw_rate"] = ef.ego.yaw_rate_rad_per_s;
-    ego["valid"] = ef.ego_valid;
-    ego["estimated"] = ef.ego_estimated;
-    ego["inliers"] = ef.fit.inliers;
-    ego["unreliable"] = ef.fit.unreliable();
-    ego["pose"] = py::make_tuple(ef.pose.x_m, ef.pose.y_m, ef.pose.yaw_rad);
-    ego["moving_plots"] = ef.separation.moving;
-    py::dict d = track_arrays(frame_.tracks);
-    d["plot_moving"] = plot_moving;
-    d["plot_moving_doppler"] = plot_moving_doppler;
-    d["labels"] = labels;
-    d["compensated_velocity"] = vc;
-    d["ego"] = ego;
-    return d;
-  }
-
-  EgoPipelineConfig config_{};
-  EgoPipeline pipeline_{};
-  EgoPipelineFrame frame_{};
-  std::vector<Plot> plots_;
-};
 
 }  // namespace
 
@@ -422,20 +332,6 @@ flags and the filter frame for a moving radar), as one flat struct. Defaults are
   m.def("ego_to_radar", transform(false), py::arg("x"), py::arg("y"), py::arg("pose_x"),
         py::arg("pose_y"), py::arg("pose_yaw"),
         "World-frame points -> radar frame, one pose per point.");
-
-  py::class_<PyEgoPipeline>(m, "EgoPipeline", R"doc(
-Clustering and tracking for a radar that may move (cpp/include/fmcwtrack/ego/ego_pipeline.hpp):
-ego motion -> compensation and eq. (12) -> clustering -> tracking (filter in the world or radar
-frame) -> radar- and world-frame outputs, moving flags. With no ego motion it gives exactly the
-tracker's static-radar result.)doc")
-      .def(py::init<const EgoParams&, const ClusterParams&, const TrackerCapacity&,
-                    const TrackerParams&, std::size_t>(),
-           py::arg("ego_params"), py::arg("cluster_params"), py::arg("capacity"),
-           py::arg("track_params"), py::arg("max_plots") = 4096)
-      .def("step", &PyEgoPipeline::step, py::arg("x"), py::arg("y"), py::arg("velocity"),
-           py::arg("amplitude"), py::arg("time"), py::arg("ego") = py::none(),
-           "One frame of plots; ego (vx, vy, yaw_rate) or None. Returns a dict of arrays.")
-      .def("reset", &PyEgoPipeline::reset);
 }
 
 }  // namespace fmcwtrack::bindings

@@ -282,19 +282,28 @@ class Tracker:
             raise FmcwtrackError("Tracker: params must be a TrackParams")
         self.cluster_params = cluster_params
         self.include_tentative = include_tentative
-        cap, core = self.params.to_core(diagnostics)
-        if cluster_params is None:
-            self._core = _core.Tracker(cap, core)
-        else:
-            if not hasattr(cluster_params, "to_core"):
-                raise FmcwtrackError("Tracker: cluster_params must be a ClusterParams")
-            self._core = _core.Tracker(cap, core, cluster_params.to_core())
+        if cluster_params is not None and not hasattr(cluster_params, "to_core"):
+            raise FmcwtrackError("Tracker: cluster_params must be a ClusterParams")
+        self._diagnostics = diagnostics
         self._frame = 0
         self.last: dict[str, np.ndarray] = {}
-        # Moving radar (fmcwtrack.ego, docs/ego.md): step() goes through the C++ EgoPipeline
-        # once ego motion is given or ego_params is set; without ego motion it equals this path.
+        # Moving radar (fmcwtrack.ego, docs/ego.md): the chain's ego-motion stage is on once ego
+        # motion is given to step() or ego_params is set; without ego motion it equals the
+        # static path.
         self.ego_params = ego_params
-        self._ego_pipe = None
+        self._core = self._chain(None, 1024)
+
+    def _chain(self, ego_params, max_plots: int):
+        """The C++ PerceptionChain: [ego motion ->] clustering -> tracking."""
+        cap, core = self.params.to_core(self._diagnostics and ego_params is None)
+        cp = self.cluster_params.to_core() if self.cluster_params is not None else None
+        return _core.PerceptionChain(
+            cap,
+            core,
+            cp if cp is not None else _core.ClusterParams(),
+            None if ego_params is None else ego_params.to_core(),
+            max_plots,
+        )
 
     def step_clusters(self, features, time: float, ego=None, frame: int | None = None):
         """Tracks one frame of cluster features; returns the tracks of that frame."""
@@ -313,33 +322,25 @@ class Tracker:
         integrated pose, ``vx, vy`` over the ground (radar axes), moving flags from the plots;
         ``last`` then also holds ``plot_moving``, ``compensated_velocity`` and ``ego``."""
         x, y, v, a = _plot_columns(detections)
-        if ego is not None or self.ego_params is not None or self._ego_pipe is not None:
-            return self._step_ego(x, y, v, a, float(time), ego, frame)
+        if not self._core.ego_motion and (ego is not None or self.ego_params is not None):
+            self._start_ego(len(x))
         out = self._core.step_plots(x, y, v, a, float(time), _ego_tuple(ego))
         return self._finish(out, float(time), frame)
 
-    def _step_ego(self, x, y, v, a, time: float, ego, frame: int | None):
-        if self._ego_pipe is None:
-            from .cluster import ClusterParams
-            from .ego import EgoParams
+    def _start_ego(self, n: int) -> None:
+        from .ego import EgoParams
 
-            if self._frame > 0:
-                raise FmcwtrackError(
-                    "Tracker.step: ego motion given after frames without it; build the Tracker "
-                    "with ego_params=EgoParams() to track a moving radar from its first frame"
-                )
-            ep = self.ego_params if self.ego_params is not None else EgoParams()
-            cp = self.cluster_params if self.cluster_params is not None else ClusterParams()
-            cap, core = self.params.to_core(False)
-            self._ego_pipe = _core.EgoPipeline(
-                ep.to_core(), cp.to_core(), cap, core, max(4096, 2 * len(x))
+        if self._frame > 0:
+            raise FmcwtrackError(
+                "Tracker.step: ego motion given after frames without it; build the Tracker "
+                "with ego_params=EgoParams() to track a moving radar from its first frame"
             )
-        out = self._ego_pipe.step(x, y, v, a, time, _ego_tuple(ego))
-        return self._finish(out, time, frame)
+        ep = self.ego_params if self.ego_params is not None else EgoParams()
+        self._core = self._chain(ep, max(4096, 2 * n))
 
     def diagnostics(self) -> dict[str, np.ndarray]:
         """Similarity split by term for the last frame (rows: tracks before births)."""
-        if self._ego_pipe is not None:
+        if self._core.ego_motion:
             raise FmcwtrackError("Tracker.diagnostics: not available on the ego-motion path")
         return self._core.diagnostics()
 

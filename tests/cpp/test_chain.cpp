@@ -1,4 +1,4 @@
-// The whole chain (RadarPipeline: detection -> clustering -> tracking) on synthetic cubes:
+// The whole chain (PerceptionChain: detection -> clustering -> tracking) on synthetic cubes:
 // tracking a moving target, the 1,000-frame no-allocation proof (counting allocator, malloc family
 // included on glibc, and EIGEN_RUNTIME_NO_MALLOC), bit-identical repeat runs, the working memory
 // of the default configuration per stage, timing hooks and the error contract.
@@ -13,12 +13,12 @@
 #include "alloc_counter.hpp"
 #include "cube_synth.hpp"
 #include "eigen_no_malloc.hpp"
-#include "fmcwtrack/radar_pipeline.hpp"
+#include "fmcwtrack/chain.hpp"
 
 namespace {
 
-using fmcwtrack::RadarPipeline;
-using fmcwtrack::RadarPipelineConfig;
+using fmcwtrack::ChainConfig;
+using fmcwtrack::PerceptionChain;
 using fmcwtrack::Status;
 using fmcwtrack::StatusCode;
 using fmcwtrack::TrackFrame;
@@ -46,12 +46,20 @@ std::vector<Scatterer> scene(int f) {
   return s;
 }
 
+// The default chain from cubes.
+ChainConfig radar_chain_config() {
+  ChainConfig cfg;
+  cfg.use_detection = true;
+  return cfg;
+}
+
 // The small radar (128 samples, 0.24 m bins; 2 TX x 32 loops; 4 RX: 32,768 samples per frame,
 // an eighth of the default radar, so 1,000 frames are cheap) and settings for its coarser
 // plots: pooling over 3 range bins, and clusters of any size within 1.5 m (its objects give 1-2
 // plots each). Everything else is the default.
-RadarPipelineConfig small_config() {
-  RadarPipelineConfig cfg;
+ChainConfig small_config() {
+  ChainConfig cfg;
+  cfg.use_detection = true;
   cfg.radar = fmcwtrack::test::small_radar();
   cfg.detect.pooling.pool_range = 3;
   cfg.cluster.min_pts = 1;
@@ -68,7 +76,7 @@ RadarPipelineConfig small_config() {
 // The frame's cube: the scatterers without noise, plus a window of one precomputed noise frame
 // (std 0.05) at a frame-dependent offset, so that the 1,000 frames stay cheap under emulation
 // (qemu runs libm slowly) and still differ in their noise.
-void cube_at(const RadarPipelineConfig& cfg, int f, std::vector<std::complex<float>>* cube) {
+void cube_at(const ChainConfig& cfg, int f, std::vector<std::complex<float>>* cube) {
   static std::vector<std::complex<float>> noise;
   fmcwtrack::test::synthesize_cube(cfg.radar, scene(f), 0.0, 0, cube);
   if (noise.size() != cube->size()) {
@@ -87,8 +95,8 @@ bool same_bits(const TrackFrame& a, const TrackFrame& b) {
 }
 
 TEST(Chain, TracksAMovingTargetFromRawCubes) {
-  const RadarPipelineConfig cfg = small_config();
-  RadarPipeline chain;
+  const ChainConfig cfg = small_config();
+  PerceptionChain chain;
   ASSERT_TRUE(chain.configure(cfg).is_ok());
   TrackFrame out;
   chain.make_frame(&out);
@@ -121,8 +129,8 @@ TEST(Chain, TracksAMovingTargetFromRawCubes) {
 // on glibc, the malloc family) and, with FMCWTRACK_EIGEN_NO_MALLOC, under EigenNoMalloc, which
 // aborts on any Eigen heap allocation.
 TEST(Chain, ThousandFramesWithoutAllocation) {
-  const RadarPipelineConfig cfg = small_config();
-  RadarPipeline chain;
+  const ChainConfig cfg = small_config();
+  PerceptionChain chain;
   ASSERT_TRUE(chain.configure(cfg).is_ok());
   TrackFrame out;
   chain.make_frame(&out);
@@ -162,8 +170,8 @@ TEST(Chain, ThousandFramesWithoutAllocation) {
 }
 
 TEST(Chain, SameInputGivesBitIdenticalOutput) {
-  const RadarPipelineConfig cfg = small_config();
-  RadarPipeline a, b;
+  const ChainConfig cfg = small_config();
+  PerceptionChain a, b;
   ASSERT_TRUE(a.configure(cfg).is_ok());
   ASSERT_TRUE(b.configure(cfg).is_ok());
   TrackFrame oa, ob;
@@ -191,7 +199,7 @@ struct Memory {
               track_frame = 0;
 };
 
-Memory measure(const RadarPipelineConfig& cfg) {
+Memory measure(const ChainConfig& cfg) {
   Memory m;
   {  // FFTW's first plans in a process allocate its planner state: not counted per stage.
     fmcwtrack::Detector warm;
@@ -223,7 +231,7 @@ Memory measure(const RadarPipelineConfig& cfg) {
     EXPECT_TRUE(t.configure(cfg.track_capacity, cfg.track).is_ok());
     m.tracker = s.bytes();
   }
-  RadarPipeline chain;
+  PerceptionChain chain;
   TrackFrame out;
   {
     fmcwtrack::test::AllocationScope s;
@@ -258,12 +266,12 @@ void check_and_print(const char* name, const Memory& m) {
 }
 
 TEST(Chain, WorkingMemoryOfTheDefaultConfiguration) {
-  check_and_print("default", measure(RadarPipelineConfig{}));
+  check_and_print("default", measure(radar_chain_config()));
 }
 
 TEST(Chain, WorkingMemoryOfTheFirmwareProfile) {
   // The same capacities as examples/firmware/main.cpp.
-  RadarPipelineConfig cfg = small_config();
+  ChainConfig cfg = small_config();
   cfg.detect_capacity.max_peaks = 128;
   cfg.detect_capacity.max_detections = 64;
   cfg.cluster_capacity.max_plots = 64;
@@ -280,11 +288,11 @@ std::uint64_t fake_now(void* context) noexcept {
 }
 
 TEST(Chain, TimingHooksCountEachStageOncePerFrameAndAreOffByDefault) {
-  RadarPipelineConfig cfg = small_config();
+  ChainConfig cfg = small_config();
   std::vector<std::complex<float>> cube;
   cube_at(cfg, 0, &cube);
   {
-    RadarPipeline chain;
+    PerceptionChain chain;
     ASSERT_TRUE(chain.configure(cfg).is_ok());
     TrackFrame out;
     chain.make_frame(&out);
@@ -294,7 +302,7 @@ TEST(Chain, TimingHooksCountEachStageOncePerFrameAndAreOffByDefault) {
   }
   std::uint64_t ticks = 0;
   cfg.clock = fmcwtrack::StageClock{&fake_now, &ticks};
-  RadarPipeline chain;
+  PerceptionChain chain;
   ASSERT_TRUE(chain.configure(cfg).is_ok());
   TrackFrame out;
   chain.make_frame(&out);
@@ -310,15 +318,15 @@ TEST(Chain, TimingHooksCountEachStageOncePerFrameAndAreOffByDefault) {
 }
 
 TEST(Chain, ErrorsNameTheFieldAndChangeNothing) {
-  RadarPipelineConfig cfg = small_config();
-  RadarPipeline chain;
+  ChainConfig cfg = small_config();
+  PerceptionChain chain;
   TrackFrame out;
   std::vector<std::complex<float>> cube;
   cube_at(cfg, 0, &cube);
   Status s = chain.process(cube.data(), cube.size(), 0.0, nullptr, &out);
   EXPECT_EQ(s.code(), StatusCode::kNotConfigured);
 
-  RadarPipelineConfig bad = cfg;
+  ChainConfig bad = cfg;
   bad.cluster.eps_m = -1.0f;
   s = chain.configure(bad);
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);

@@ -10,12 +10,11 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
+#include "fmcwtrack/chain.hpp"
 #include "fmcwtrack/core/units_and_frames.hpp"
 #include "fmcwtrack/ego/ego_motion.hpp"
-#include "fmcwtrack/ego/ego_pipeline.hpp"
 #include "fmcwtrack/ego/moving_flag.hpp"
 #include "fmcwtrack/ego/world_frame.hpp"
-#include "fmcwtrack/pipeline.hpp"
 
 namespace fmcwtrack {
 namespace {
@@ -1015,35 +1014,35 @@ std::vector<std::vector<Plot>> drive_frames(int frames, float speed, std::uint32
   return out;
 }
 
-EgoPipelineConfig small_pipeline_config() {
-  EgoPipelineConfig c;
-  c.cluster.max_plots = 256;
-  c.cluster.max_clusters = 64;
-  c.track.max_tracks = 64;
-  c.track.max_clusters = 64;
+ChainConfig small_chain_config(bool ego_motion, const EgoParams& ego = EgoParams{}) {
+  ChainConfig c;
+  c.use_ego_motion = ego_motion;
+  c.ego = ego;
+  c.cluster_capacity.max_plots = 256;
+  c.cluster_capacity.max_clusters = 64;
+  c.track_capacity.max_tracks = 64;
+  c.track_capacity.max_clusters = 64;
   return c;
 }
 
-TEST(EgoPipeline, StaticRadarEqualsThePlainPipeline) {
+TEST(EgoChain, StaticRadarEqualsThePlainChain) {
   const auto frames = drive_frames(60, 0.0f, 21);
-  const EgoPipelineConfig cfg = small_pipeline_config();
-  EgoPipeline ego;
-  ASSERT_TRUE(ego.configure(cfg, EgoParams{}, ClusterParams{}, TrackerParams{}).is_ok());
-  EgoPipelineFrame ef;
-  ef.configure(cfg);
-  Pipeline plain;
-  ASSERT_TRUE(plain.configure(cfg.cluster, ClusterParams{}, cfg.track, TrackerParams{}).is_ok());
+  PerceptionChain ego;
+  ASSERT_TRUE(ego.configure(small_chain_config(true)).is_ok());
+  TrackFrame ef;
+  ego.make_frame(&ef);
+  PerceptionChain plain;
+  ASSERT_TRUE(plain.configure(small_chain_config(false)).is_ok());
   TrackFrame pf;
-  pf.configure(cfg.track);
+  plain.make_frame(&pf);
   const EgoMotion zero{};
   for (std::size_t k = 0; k < frames.size(); ++k) {
-    std::vector<Plot> a = frames[k];
     const double t = 0.05 * static_cast<double>(k);
-    ASSERT_TRUE(ego.step(a.data(), a.size(), t, &zero, &ef).is_ok());
+    ASSERT_TRUE(ego.step(frames[k].data(), frames[k].size(), t, &zero, &ef).is_ok());
     ASSERT_TRUE(plain.step(frames[k].data(), frames[k].size(), t, nullptr, &pf).is_ok());
-    ASSERT_EQ(ef.tracks.tracks.size(), pf.tracks.size());
+    ASSERT_EQ(ef.tracks.size(), pf.tracks.size());
     for (std::size_t i = 0; i < pf.tracks.size(); ++i) {
-      const TrackRecord& x = ef.tracks.tracks[i];
+      const TrackRecord& x = ef.tracks[i];
       const TrackRecord& y = pf.tracks[i];
       EXPECT_EQ(x.id, y.id);
       EXPECT_EQ(x.moving, y.moving);
@@ -1056,45 +1055,46 @@ TEST(EgoPipeline, StaticRadarEqualsThePlainPipeline) {
   }
 }
 
-TEST(EgoPipeline, MovingRadarTracksInTheWorldFrame) {
+TEST(EgoChain, MovingRadarTracksInTheWorldFrame) {
   const auto frames = drive_frames(40, 5.0f, 22);
-  const EgoPipelineConfig cfg = small_pipeline_config();
   for (FilterFrame ff : {FilterFrame::kWorld, FilterFrame::kRadar}) {
     EgoParams p;
     p.tracking.filter_frame = ff;
-    EgoPipeline pipe;
-    ASSERT_TRUE(pipe.configure(cfg, p, ClusterParams{}, TrackerParams{}).is_ok());
-    EgoPipelineFrame f;
-    f.configure(cfg);
+    PerceptionChain pipe;
+    ASSERT_TRUE(pipe.configure(small_chain_config(true, p)).is_ok());
+    TrackFrame f;
+    pipe.make_frame(&f);
     const EgoMotion ego{0.0f, 5.0f, 0.0f};
     for (std::size_t k = 0; k < frames.size(); ++k) {
-      std::vector<Plot> a = frames[k];
+      const std::vector<Plot>& a = frames[k];
       ASSERT_TRUE(pipe.step(a.data(), a.size(), 0.05 * static_cast<double>(k), &ego, &f).is_ok());
+      const auto& moving = pipe.plot_moving();
+      const auto& moving_doppler = pipe.plot_moving_doppler();
       if (k == 0) {
         // The post's plots approach at 5 cos(az) m/s; compensated they are ~0 and static.
         for (std::size_t i = 0; i < 4; ++i) {
-          EXPECT_NEAR(a[i].velocity_mps, 0.0f, 0.3f);
-          EXPECT_EQ(f.moving[i], 0);
+          EXPECT_NEAR(pipe.plots()[i].velocity_mps, 0.0f, 0.3f);
+          EXPECT_EQ(moving[i], 0);
         }
       }
       // Stage 2 only adds to eq. (12): every plot moving by its Doppler stays moving.
-      ASSERT_EQ(f.moving_doppler.size(), a.size());
+      ASSERT_EQ(moving_doppler.size(), a.size());
       for (std::size_t i = 0; i < a.size(); ++i)
-        if (f.moving_doppler[i]) {
-          EXPECT_EQ(f.moving[i], 1);
+        if (moving_doppler[i]) {
+          EXPECT_EQ(moving[i], 1);
         }
     }
     // The pedestrian crossing ahead: stage 2 classifies its plots moving (its track is).
     int ped_moving = 0, ped_doppler = 0;
-    for (std::size_t i = 4; i < f.moving.size(); ++i) {
-      ped_moving += f.moving[i];
-      ped_doppler += f.moving_doppler[i];
+    for (std::size_t i = 4; i < pipe.plot_moving().size(); ++i) {
+      ped_moving += pipe.plot_moving()[i];
+      ped_doppler += pipe.plot_moving_doppler()[i];
     }
     EXPECT_GE(ped_moving, 3);
     EXPECT_GE(ped_moving, ped_doppler);
-    EXPECT_NEAR(f.ego.pose.y_m, 5.0 * 0.05 * 39, 1e-3);
+    EXPECT_NEAR(pipe.ego_frame().pose.y_m, 5.0 * 0.05 * 39, 1e-3);
     int seen = 0;
-    for (const TrackRecord& r : f.tracks.tracks) {
+    for (const TrackRecord& r : f.tracks) {
       if (r.status == TrackStatus::kTentative) continue;
       if (std::fabs(r.world_x_m - 2.07f) < 0.5f && std::fabs(r.world_y_m - 20.07f) < 0.5f) {
         ++seen;  // the post: static over the ground, and where it is in the world
@@ -1111,7 +1111,7 @@ TEST(EgoPipeline, MovingRadarTracksInTheWorldFrame) {
       }
     }
     if (seen != 2) {
-      for (const TrackRecord& r : f.tracks.tracks)
+      for (const TrackRecord& r : f.tracks)
         std::printf("track %d status %d moving %d world (%.2f %.2f) v (%.2f %.2f)\n",
                     static_cast<int>(r.id), static_cast<int>(r.status), r.moving ? 1 : 0,
                     r.world_x_m, r.world_y_m, r.state[2], r.state[3]);
@@ -1120,39 +1120,35 @@ TEST(EgoPipeline, MovingRadarTracksInTheWorldFrame) {
   }
 }
 
-TEST(EgoPipeline, StepDoesNotAllocate) {
+TEST(EgoChain, StepDoesNotAllocate) {
   const auto frames = drive_frames(30, 5.0f, 23);
-  const EgoPipelineConfig cfg = small_pipeline_config();
   EgoParams p;
   p.motion.estimate_from_radar = true;
-  EgoPipeline pipe;
-  ASSERT_TRUE(pipe.configure(cfg, p, ClusterParams{}, TrackerParams{}).is_ok());
-  EgoPipelineFrame f;
-  f.configure(cfg);
-  std::vector<std::vector<Plot>> copies = frames;
+  PerceptionChain pipe;
+  ASSERT_TRUE(pipe.configure(small_chain_config(true, p)).is_ok());
+  TrackFrame f;
+  pipe.make_frame(&f);
   const EgoMotion ego{0.0f, 5.0f, 0.01f};
   test::AllocationScope scope;
-  for (std::size_t k = 0; k < copies.size(); ++k) {
-    ASSERT_TRUE(pipe.step(copies[k].data(), copies[k].size(), 0.05 * static_cast<double>(k),
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    ASSERT_TRUE(pipe.step(frames[k].data(), frames[k].size(), 0.05 * static_cast<double>(k),
                           k % 2 ? &ego : nullptr, &f)
                     .is_ok());
   }
   EXPECT_EQ(scope.allocations(), 0u);
 }
 
-TEST(EgoPipeline, RejectsBadEgo) {
-  const EgoPipelineConfig cfg = small_pipeline_config();
-  EgoPipeline pipe;
-  ASSERT_TRUE(pipe.configure(cfg, EgoParams{}, ClusterParams{}, TrackerParams{}).is_ok());
-  EgoPipelineFrame f;
-  f.configure(cfg);
+TEST(EgoChain, RejectsBadEgo) {
+  PerceptionChain pipe;
+  ASSERT_TRUE(pipe.configure(small_chain_config(true)).is_ok());
+  TrackFrame f;
+  pipe.make_frame(&f);
   std::vector<Plot> plots(3, Plot{1.0f, 10.0f, 20.0f, -5.0f});
   const EgoMotion bad{0.0f, kNaN, 0.0f};
   EXPECT_STREQ(pipe.step(plots.data(), plots.size(), 0.0, &bad, &f).field(), "ego");
   EgoParams p;
   p.tracking.moving.off_fraction = 0.9f;
-  EXPECT_STREQ(pipe.configure(cfg, p, ClusterParams{}, TrackerParams{}).field(),
-               "moving_off_fraction");
+  EXPECT_STREQ(pipe.configure(small_chain_config(true, p)).field(), "moving_off_fraction");
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Pipeline: clustering + tracking per frame, allocation-free after configure().
+// PerceptionChain from plots: clustering + tracking per frame, allocation-free after configure().
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
-#include "fmcwtrack/pipeline.hpp"
+#include "fmcwtrack/chain.hpp"
 
 namespace fmcwtrack {
 namespace {
@@ -28,16 +28,19 @@ std::vector<Plot> frame(std::mt19937& rng, int targets, int false_alarms, double
   return plots;
 }
 
-TEST(Pipeline, ClustersAndTracksWithoutAllocating) {
+TEST(PlotChain, ClustersAndTracksWithoutAllocating) {
   ClusterCapacity cc;
   cc.max_plots = 1024;
   cc.max_clusters = 256;
   TrackerCapacity tc;
   tc.max_clusters = 256;
-  Pipeline pipe;
-  ASSERT_TRUE(pipe.configure(cc, ClusterParams(), tc, TrackerParams()).is_ok());
+  ChainConfig cfg;
+  cfg.cluster_capacity = cc;
+  cfg.track_capacity = tc;
+  PerceptionChain pipe;
+  ASSERT_TRUE(pipe.configure(cfg).is_ok());
   TrackFrame out;
-  out.configure(tc);
+  pipe.make_frame(&out);
   std::mt19937 rng(9);
   std::vector<std::vector<Plot>> frames;
   for (int k = 0; k < 40; ++k) frames.push_back(frame(rng, 20, 8, 0.05 * k));
@@ -53,13 +56,12 @@ TEST(Pipeline, ClustersAndTracksWithoutAllocating) {
   EXPECT_GE(pipe.clusters().features.size(), 20u);
 }
 
-TEST(Pipeline, RejectsUseBeforeConfigureAndBadTime) {
-  Pipeline pipe;
+TEST(PlotChain, RejectsUseBeforeConfigureAndBadTime) {
+  PerceptionChain pipe;
   TrackFrame out;
   out.configure(TrackerCapacity());
   EXPECT_EQ(pipe.step(nullptr, 0, 0.0, nullptr, &out).code(), StatusCode::kNotConfigured);
-  ASSERT_TRUE(pipe.configure(ClusterCapacity(), ClusterParams(), TrackerCapacity(), TrackerParams())
-                  .is_ok());
+  ASSERT_TRUE(pipe.configure(ChainConfig()).is_ok());
   ASSERT_TRUE(pipe.step(nullptr, 0, 1.0, nullptr, &out).is_ok());
   EXPECT_STREQ(pipe.step(nullptr, 0, 1.0, nullptr, &out).field(), "time_s");
 }

@@ -1,4 +1,4 @@
-// Tracking over a stream of frames (Pipeline::step = clustering + Tracker::step, and
+// Tracking over a stream of frames (PerceptionChain::step = clustering + Tracker::step, and
 // Tracker::step directly on arbitrary cluster features), fed arbitrary plot sets. Input: a
 // sequence of frames, each
 //   uint8 kind (bit 0: features frame, else plots; bit 1: ego present; bit 2: GNN associator
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "fmcwtrack/pipeline.hpp"
+#include "fmcwtrack/chain.hpp"
 #include "fuzz_support.hpp"
 
 namespace {
@@ -82,14 +82,19 @@ void fuzz_seeds(fmcwtrack::fuzz::SeedWriter& out) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   fmcwtrack::fuzz::Reader in(data, size);
-  fmcwtrack::Pipeline pipe;
+  fmcwtrack::PerceptionChain pipe;
   fmcwtrack::TrackerParams tp;
   if (size > 0 && (data[0] & 4)) tp.associator = fmcwtrack::Associator::kMahalanobisGnn;
   fmcwtrack::ClusterParams cp;
   cp.min_pts = 1;
   const fmcwtrack::ClusterCapacity cc{kMaxPlots, kMaxClusters};
   const fmcwtrack::TrackerCapacity tc{kMaxTracks, kMaxClusters, false};
-  FUZZ_CHECK(pipe.configure(cc, cp, tc, tp).is_ok());
+  fmcwtrack::ChainConfig cfg;
+  cfg.cluster = cp;
+  cfg.cluster_capacity = cc;
+  cfg.track = tp;
+  cfg.track_capacity = tc;
+  FUZZ_CHECK(pipe.configure(cfg).is_ok());
   fmcwtrack::TrackFrame out;
   out.configure(tc);
   std::vector<fmcwtrack::Plot> plots;
@@ -124,7 +129,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             v[8],  static_cast<std::int32_t>(v[9] >= 1.0f && v[9] < 1e6f ? v[9] : 1.0f),
             v[10], v[11]};
       }
-      st = pipe.tracker().step(feats.data(), feats.size(), time_s, has_ego ? &ego : nullptr, &out);
+      st = pipe.step_clusters(feats.data(), feats.size(), time_s, has_ego ? &ego : nullptr, &out);
     } else {
       plots.assign(n, fmcwtrack::Plot{});
       for (auto& p : plots) {

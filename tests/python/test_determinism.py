@@ -1,6 +1,6 @@
 """Determinism of the whole chain: the same cubes give bit-identical detections and tracks across
 two Python runs, and across the Python path (fmcwtrack.Detector + fmcwtrack.Tracker.step, with the
-detection SNR as plot amplitude, as the CLI does) and the C++ RadarPipeline (the chain_dump tool
+detection SNR as plot amplitude, as the CLI does) and the C++ PerceptionChain (the chain_dump tool
 built with the C++ tests: build/dev or build/test-host (tools/test) tests/cpp/chain_dump, or
 $FMCWTRACK_CHAIN_DUMP)."""
 

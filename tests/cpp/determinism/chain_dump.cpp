@@ -1,5 +1,5 @@
-// chain_dump: the whole C++ chain (RadarPipeline, default capacities and parameters except pooling
-// over 3 range bins and clusters of 1+ plots within 1.5 m) over cubes
+// chain_dump: the whole C++ chain (PerceptionChain with detection, default capacities and
+// parameters except pooling over 3 range bins and clusters of 1+ plots within 1.5 m) over cubes
 // read from a file, writing every frame's detections and tracks as raw little-endian binary, for
 // tests/python/test_determinism.py to compare bit for bit with the Python path
 // (fmcwtrack.Detector + fmcwtrack.Tracker.step).
@@ -17,7 +17,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "fmcwtrack/radar_pipeline.hpp"
+#include "fmcwtrack/chain.hpp"
 
 namespace {
 
@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: chain_dump SAMPLES LOOPS FRAMES FRAME_PERIOD_S IN.c64 OUT.bin\n");
     return 1;
   }
-  fmcwtrack::RadarPipelineConfig cfg;
+  fmcwtrack::ChainConfig cfg;
+  cfg.use_detection = true;
   cfg.radar.samples_per_chirp = std::atoi(argv[1]);
   cfg.radar.loops_per_frame = std::atoi(argv[2]);
   // Settings for a small radar's coarser plots (as tests/python/test_determinism.py uses them).
@@ -42,7 +43,7 @@ int main(int argc, char** argv) {
   cfg.cluster.min_pts = 1;
   const int frames = std::atoi(argv[3]);
   const double period = std::atof(argv[4]);
-  fmcwtrack::RadarPipeline chain;
+  fmcwtrack::PerceptionChain chain;
   const fmcwtrack::Status s = chain.configure(cfg);
   if (!s.is_ok()) {
     std::fprintf(stderr, "chain_dump: %s: %s\n", s.field(), s.message());

@@ -33,8 +33,8 @@ enum class StageId : std::uint8_t {
   kAssociate,   // tracking: similarity + assignment
   kUpdate,      // tracking: Kalman update
   kManage,      // tracking: track birth, confirmation, deletion
-  kDetection,   // whole chain (RadarPipeline): Detector::process, all detection steps
-  kTracking,    // whole chain (RadarPipeline): Tracker::step, all tracking steps
+  kDetection,   // whole chain (PerceptionChain): Detector::process, all detection steps
+  kTracking,    // whole chain (PerceptionChain): Tracker::step, all tracking steps
   kCount        // number of stages (not a stage)
 };
 
