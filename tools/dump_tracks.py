@@ -169,7 +169,9 @@ def run_points(res, config: str, f) -> int:
 
     params = TrackParams(**CONFIGS[config])
     cap, core = params.to_core(diagnostics=True)
-    tr = _core.Tracker(cap, core)
+    # The chain of stages (clustering + tracking); _core.Tracker in builds before it existed.
+    chain = getattr(_core, "PerceptionChain", None) or _core.Tracker
+    tr = chain(cap, core)
     period = res.scenario.radar.frame_period_s
     egos = _ego_rows(res)
     for k in range(res.num_frames):
