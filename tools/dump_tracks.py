@@ -244,7 +244,10 @@ def run_adc(res, frames: int, f_py, c_api: pathlib.Path | None, tmp: pathlib.Pat
             d = det.process(cube)
             plots = {"x": d["x"], "y": d["y"], "velocity": d["velocity"], "amplitude": d["snr"]}
             tr.step(plots, k * period, ego=e)
-            diag = tr.diagnostics() if tr._ego_pipe is None else None
+            ego_path = getattr(tr, "_ego_pipe", None) is not None or getattr(
+                tr._core, "ego_motion", False
+            )
+            diag = None if ego_path else tr.diagnostics()
             arrays = _frame_arrays(dict(tr.last), diag)
             arrays["detections"] = np.frombuffer(d.tobytes(), np.uint8)
             _write_frame(f_py, k, arrays)

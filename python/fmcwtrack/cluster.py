@@ -11,7 +11,6 @@ features)``: int32 labels (-1 noise or skipped), and one row of ``FEATURES_DTYPE
 
 from __future__ import annotations
 
-import dataclasses
 import threading
 from collections.abc import Mapping
 from typing import Any
@@ -20,7 +19,7 @@ import numpy as np
 
 from . import _core
 from .errors import FmcwtrackError
-from .params import from_mapping, to_core
+from .params import fill, from_mapping, mirror
 
 #: One row per cluster: px, py, vr, area, amplitude, bx_max, bx_min, by_max, by_min (float32,
 #: SI units), count (int32), range, azimuth (float32, metres and radians).
@@ -28,44 +27,23 @@ FEATURES_DTYPE: np.dtype = _core.cluster_features_dtype()
 FEATURE_FIELDS: tuple[str, ...] = FEATURES_DTYPE.names
 POINT_FIELDS = ("x", "y", "velocity", "amplitude")
 
-_CORE_DEFAULTS = _core.ClusterParams()
 _local = threading.local()
 
 
-def _default(name: str):
-    value = getattr(_CORE_DEFAULTS, name)
-    if isinstance(value, float):  # the C++ float, written as its shortest decimal
-        return float(str(np.float32(value)))
-    return value
-
-
-@dataclasses.dataclass(frozen=True, kw_only=True)
+@mirror(_core.ClusterParams)
 class ClusterParams:
-    """Tunables of the clustering; defaults come from the C++ ``ClusterParams``.
+    """Tunables of the clustering; names and defaults are the C++ ``ClusterParams``
+    (``cpp/include/fmcwtrack/cluster/dbscan.hpp``; docs/parameters.md).
 
     mode: ``"paper"`` (Algorithm 1) or ``"standard"`` (DBSCAN: gates, amplitude rule and
     min_strong_cluster_size off). gate_reference: ``"reaching"`` or ``"seed"``.
     """
 
-    eps_m: float = _default("eps_m")
-    min_pts: int = _default("min_pts")
-    amplitude_threshold_db: float = _default("amplitude_threshold_db")
-    velocity_threshold_mps: float = _default("velocity_threshold_mps")
-    mode: str = _default("mode")
-    amplitude_noise_rule: bool = _default("amplitude_noise_rule")
-    velocity_gate: bool = _default("velocity_gate")
-    amplitude_gate: bool = _default("amplitude_gate")
-    gate_reference: str = _default("gate_reference")
-    min_strong_cluster_size: int = _default("min_strong_cluster_size")
-    velocity_scale_s: float = _default("velocity_scale_s")
-    min_box_range_m: float = _default("min_box_range_m")
-    min_box_azimuth_rad: float = _default("min_box_azimuth_rad")
-
     def __post_init__(self):
         self.to_core().validate()  # StatusError (a ValueError) naming the field
 
     def to_core(self) -> _core.ClusterParams:
-        return to_core(self, _core.ClusterParams)
+        return fill(self, _core.ClusterParams)
 
     @classmethod
     def from_mapping(cls, mapping: Mapping[str, Any] | None, where: str = "[cluster]"):

@@ -8,7 +8,6 @@ C++ ``DetectorParams`` / ``DetectorCapacity`` structs; see docs/detect.md for th
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from typing import Any
 
@@ -16,88 +15,36 @@ import numpy as np
 
 from . import _core
 from .errors import FmcwtrackError
-from .params import from_mapping, load_params_file
+from .params import fill, from_mapping, load_params_file, mirror
 
 DETECTION_DTYPE: np.dtype = _core.DETECTION_DTYPE
 """Fields of a detection: range [m], azimuth [rad], x, y [m], velocity [m/s], amplitude [dB],
 snr [dB] (float32), range_bin, doppler_bin (signed), angle_bin (int32)."""
 
-_PARAM_NAMES = (
-    "range_window",
-    "doppler_window",
-    "static_clutter_removal",
-    "cfar_type",
-    "cfar_mode",
-    "cfar_window_range",
-    "cfar_guard_range",
-    "cfar_window_doppler",
-    "cfar_guard_doppler",
-    "cfar_threshold",
-    "cfar_pfa",
-    "cfar_threshold_db",
-    "cfar_os_rank",
-    "pool_range",
-    "pool_doppler",
-    "angle_method",
-    "angle_bins",
-    "fov_deg",
-    "max_angles_per_cell",
-    "multi_peak_db",
-    "capon_loading",
-    "capon_subarray",
-    "capon_forward_backward",
-    "capon_doppler_span",
-    "tdm_compensation",
-    "min_range_m",
-    "max_range_m",
-    "min_snr_db",
-)
 _CAPACITY_NAMES = ("max_peaks", "max_detections")
 
 
-def _make_params_class():
-    core, cap = _core.DetectorParams(), _core.DetectorCapacity()
-    fields = [
-        (n, type(getattr(core, n)), dataclasses.field(default=getattr(core, n)))
-        for n in _PARAM_NAMES
-    ]
-    fields += [(n, int, dataclasses.field(default=int(getattr(cap, n)))) for n in _CAPACITY_NAMES]
-    cls = dataclasses.make_dataclass("DetectParams", fields, frozen=True, kw_only=True)
-    cls.__module__ = __name__
-    cls.__doc__ = (
-        "Tunables of the detection chain (frozen, keyword-only). Defaults come from the C++ "
-        "structs; ``DetectParams.from_toml(path)`` reads the ``[detect]`` table."
-    )
-    return cls
+@mirror(_core.DetectorParams, (_core.DetectorCapacity, _CAPACITY_NAMES))
+class DetectParams:
+    """Tunables of the detection chain (frozen, keyword-only): names and defaults are the C++
+    ``DetectorParams`` and ``DetectorCapacity`` (``cpp/include/fmcwtrack/detect/``;
+    docs/parameters.md). ``DetectParams.from_toml(path)`` reads the ``[detect]`` table."""
 
+    def to_core(self) -> tuple[Any, Any]:
+        """(DetectorParams, DetectorCapacity) for the C++ detector."""
+        for n in _CAPACITY_NAMES:
+            if getattr(self, n) < 1:
+                raise FmcwtrackError(f"DetectParams: {n}: must be >= 1")
+        return fill(self, _core.DetectorParams), fill(self, _core.DetectorCapacity, _CAPACITY_NAMES)
 
-DetectParams = _make_params_class()
+    @classmethod
+    def from_mapping(cls, mapping, where: str = "[detect]"):
+        return from_mapping(cls, mapping, where)
 
-
-def _to_core(params) -> tuple[Any, Any]:
-    core, cap = _core.DetectorParams(), _core.DetectorCapacity()
-    for n in _PARAM_NAMES:
-        setattr(core, n, getattr(params, n))
-    for n in _CAPACITY_NAMES:
-        value = getattr(params, n)
-        if value < 1:
-            raise FmcwtrackError(f"DetectParams: {n}: must be >= 1")
-        setattr(cap, n, value)
-    return core, cap
-
-
-def _from_mapping(cls, mapping, where: str = "[detect]"):
-    return from_mapping(cls, mapping, where)
-
-
-def _from_toml(cls, path: str | os.PathLike):
-    data = load_params_file(path)
-    return from_mapping(cls, data.get("detect", {}), f"{path}: [detect]")
-
-
-DetectParams.from_mapping = classmethod(_from_mapping)
-DetectParams.from_toml = classmethod(_from_toml)
-DetectParams.to_core = _to_core
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike):
+        data = load_params_file(path)
+        return from_mapping(cls, data.get("detect", {}), f"{path}: [detect]")
 
 
 def _params(params):

@@ -19,64 +19,15 @@ import numpy as np
 from . import _core
 from .errors import FmcwtrackError
 from .io import schema
-from .params import core_defaults, from_mapping
+from .params import from_mapping, mirror
 
 # ---------------------------------------------------------------------------------- parameters
 
 
-def _f32(value):
-    # The C++ fields are float: show their defaults as the decimal the C++ source writes.
-    return float(str(np.float32(value))) if isinstance(value, float) else value
-
-
-_D = {k: _f32(v) for k, v in core_defaults(_core.EgoParams()).items()}
-
-
-@dataclasses.dataclass(frozen=True, kw_only=True)
+@mirror(_core.EgoParams)
 class EgoParams:
-    """Tunables of the ego-motion stage (the ``[ego]`` table of a parameter file).
-
-    Defaults come from the C++ structs (``_core.EgoParams``); see docs/ego.md for the table.
-    """
-
-    delta_v0_mps: float = _D["delta_v0_mps"]
-    delta_v_per_speed: float = _D["delta_v_per_speed"]
-    delta_v_per_tangential: float = _D["delta_v_per_tangential"]
-    delta_v_per_sigma: float = _D["delta_v_per_sigma"]
-    ransac_iterations: int = _D["ransac_iterations"]
-    ransac_inlier_threshold_mps: float = _D["ransac_inlier_threshold_mps"]
-    ransac_min_pair_sine: float = _D["ransac_min_pair_sine"]
-    ransac_seed: int = _D["ransac_seed"]
-    min_inliers: int = _D["min_inliers"]
-    min_inlier_fraction: float = _D["min_inlier_fraction"]
-    max_condition: float = _D["max_condition"]
-    covariance_sigma_floor_mps: float = _D["covariance_sigma_floor_mps"]
-    min_directions: int = _D["min_directions"]
-    direction_gap_rad: float = _D["direction_gap_rad"]
-    filter_accel_sigma_mps2: float = _D["filter_accel_sigma_mps2"]
-    filter_gate: float = _D["filter_gate"]
-    filter_max_rejects: int = _D["filter_max_rejects"]
-    estimate_from_radar: bool = _D["estimate_from_radar"]
-    smooth: bool = _D["smooth"]
-    filter_frame: str = _D["filter_frame"]
-    moving_min_ego_speed_mps: float = _D["moving_min_ego_speed_mps"]
-    claim_margin_m: float = _D["claim_margin_m"]
-    moving_alpha: float = _D["moving_alpha"]
-    moving_on_fraction: float = _D["moving_on_fraction"]
-    moving_off_fraction: float = _D["moving_off_fraction"]
-    moving_velocity_alpha: float = _D["moving_velocity_alpha"]
-    moving_ground_speed_mps: float = _D["moving_ground_speed_mps"]
-    doppler_sigma_mps: float = _D["doppler_sigma_mps"]
-    doppler_veto: float = _D["doppler_veto"]
-    doppler_veto_moving: float = _D["doppler_veto_moving"]
-    activity_alpha: float = _D["activity_alpha"]
-    activity_rms_mps: float = _D["activity_rms_mps"]
-    activity_min_plots: int = _D["activity_min_plots"]
-    activity_latch: bool = _D["activity_latch"]
-    moving_velocity_significance: float = _D["moving_velocity_significance"]
-    doppler_mean_alpha: float = _D["doppler_mean_alpha"]
-    doppler_mean_significance: float = _D["doppler_mean_significance"]
-    doppler_mean_min_mps: float = _D["doppler_mean_min_mps"]
+    """Tunables of the ego-motion stage (the ``[ego]`` table of a parameter file): names and
+    defaults are the C++ ``EgoParams`` (``cpp/include/fmcwtrack/ego/``; docs/parameters.md)."""
 
     @classmethod
     def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "[ego]") -> EgoParams:

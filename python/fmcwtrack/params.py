@@ -1,17 +1,24 @@
-"""Parameter files (TOML) and frozen, keyword-only parameter dataclasses.
+"""Parameter files (TOML) and the frozen, keyword-only parameter dataclasses that mirror the C++
+parameter structs.
 
 One parameter file holds every stage, one table each: ``[detect]``, ``[cluster]``, ``[track]``,
-``[ego]``. Each stage's Python dataclass takes its defaults from the C++ struct (one source of
-defaults) and converts to it with ``to_core()``. Unknown keys and wrong types are errors that
-name the file, the table and the key.
+``[ego]``. Each stage's dataclass is made by :func:`mirror` from the bound C++ struct: one field
+per bound field, with the same name and the C++ default (one source of names and defaults; the
+meaning of each field is its one-line comment in the C++ header, gathered into
+docs/parameters.md by tools/gen_params_doc.py). Nested C++ structs are bound with flat names,
+so a TOML table stays flat. Unknown keys and wrong types are errors that name the file, the
+table and the key; renamed keys listed in a class's ``ALIASES`` are still accepted.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import tomllib
 from typing import Any
+
+import numpy as np
 
 from .errors import FmcwtrackError
 
@@ -39,9 +46,75 @@ def load_params_file(path: str | os.PathLike | None) -> dict[str, dict[str, Any]
     return data
 
 
+def core_fields(core_type) -> tuple[str, ...]:
+    """The bound fields of a C++ params struct (its pybind11 properties), in binding order."""
+    return tuple(
+        name
+        for name, value in vars(core_type).items()
+        if isinstance(value, property) and not name.startswith("_")
+    )
+
+
+def _python_default(core, name: str):
+    """The C++ default of ``core.name``; a float as the shortest decimal that the C++ field
+    reads back unchanged (the decimal the C++ source writes for a float, the value for a
+    double)."""
+    value = getattr(core, name)
+    if isinstance(value, float) and math.isfinite(value):
+        short = float(str(np.float32(value)))
+        probe = type(core)()
+        setattr(probe, name, short)
+        if getattr(probe, name) == value:
+            return short
+    return value
+
+
+def mirror(*sources, exclude: tuple[str, ...] = ()):
+    """Class decorator: makes ``cls`` a frozen, keyword-only dataclass with one field per bound
+    field of each source, named as in C++, typed and defaulted by the C++ default.
+
+    A source is a bound C++ struct type (every field) or ``(type, names)`` (those fields only).
+    Fields the class body annotates itself are kept as written.
+    """
+
+    def wrap(cls):
+        own = dict(cls.__dict__.get("__annotations__", {}))
+        annotations = {}
+        for source in sources:
+            core_type, names = source if isinstance(source, tuple) else (source, None)
+            core = core_type()
+            for name in names if names is not None else core_fields(core_type):
+                if name in exclude or name in own:
+                    continue
+                value = _python_default(core, name)
+                annotations[name] = type(value)
+                setattr(cls, name, dataclasses.field(default=value))
+        cls.__annotations__ = {**annotations, **own}
+        cls.core_sources = tuple(s if isinstance(s, tuple) else (s, None) for s in sources)
+        return dataclasses.dataclass(frozen=True, kw_only=True)(cls)
+
+    return wrap
+
+
+def fill(dc, core_type, names=None):
+    """A new bound C++ struct ``core_type`` with the dataclass's value of each of its fields
+    (``names``, or every bound field the dataclass has)."""
+    obj = core_type()
+    own = {f.name for f in dataclasses.fields(dc)}
+    for name in names if names is not None else core_fields(core_type):
+        if name in own:
+            setattr(obj, name, getattr(dc, name))
+    return obj
+
+
 def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "parameters"):
     """Builds dataclass ``cls`` from a mapping, naming ``where`` and the key on any error."""
     mapping = dict(mapping or {})
+    for old, new in getattr(cls, "ALIASES", {}).items():
+        if old in mapping:
+            if new in mapping:
+                raise FmcwtrackError(f"{where}: '{old}' and '{new}' are the same key; give one")
+            mapping[new] = mapping.pop(old)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(mapping) - set(fields))
     if unknown:
@@ -78,24 +151,3 @@ def _coerce(value, default, where):
             raise FmcwtrackError(f"{where}: expected a list, got {value!r}")
         return tuple(value)
     return value
-
-
-def core_defaults(core_struct) -> dict[str, Any]:
-    """The default value of every bound field of a C++ params struct instance."""
-    out = {}
-    for name in dir(core_struct):
-        if name.startswith("_"):
-            continue
-        value = getattr(core_struct, name)
-        if isinstance(value, (bool, int, float, str)):
-            out[name] = value
-    return out
-
-
-def to_core(dc, core_type):
-    """Copies the dataclass's fields onto a new instance of the bound C++ struct ``core_type``."""
-    obj = core_type()
-    for f in dataclasses.fields(dc):
-        if hasattr(obj, f.name):
-            setattr(obj, f.name, getattr(dc, f.name))
-    return obj

@@ -8,7 +8,6 @@ call per frame, arrays in, a structured array in the tracks schema out.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 from typing import Any
@@ -18,10 +17,7 @@ import numpy as np
 from . import _core
 from .errors import FmcwtrackError
 from .io import schema
-from .params import from_mapping, load_params_file
-
-_CORE = _core.TrackerParams()
-_CAP = _core.TrackerCapacity()
+from .params import fill, from_mapping, load_params_file, mirror
 
 WEIGHTS = ("w_distance", "w_velocity", "w_area", "w_overlap", "w_amplitude")
 ASSOCIATORS = ("weighted_similarity", "mahalanobis_gnn")
@@ -54,77 +50,12 @@ FEATURE_COLUMNS = (
 )
 
 
-def _d(name: str):
-    """Default of a C++ field, floats shortened to the decimal that round-trips to float32."""
-    v = getattr(_CORE, name)
-    if isinstance(v, float):
-        return float(str(np.float32(v)))
-    return v
-
-
-@dataclasses.dataclass(frozen=True, kw_only=True)
+@mirror(_core.TrackerParams, (_core.TrackerCapacity, ("max_tracks", "max_clusters")))
 class TrackParams:
-    """Every tunable of the tracker, with the C++ defaults (units in the names; docs/track.md)."""
-
-    # Similarity, eqs. (2)-(7): weights >= 0 summing to 1, thresholds, acceptance gate.
-    w_distance: float = _d("w_distance")
-    w_velocity: float = _d("w_velocity")
-    w_area: float = _d("w_area")
-    w_overlap: float = _d("w_overlap")
-    w_amplitude: float = _d("w_amplitude")
-    d_thres_m: float = _d("d_thres_m")
-    v_thres_mps: float = _d("v_thres_mps")
-    area_thres_m2: float = _d("area_thres_m2")
-    acceptance_gate: float = _d("acceptance_gate")
-    associator: str = _d("associator")
-    solver: str = _d("solver")
-    gnn_gate_chi2: float = _d("gnn_gate_chi2")
-    # Kalman filter.
-    accel_psd_m2_per_s3: float = _d("accel_psd_m2_per_s3")
-    shape_psd_m2_per_s: float = _d("shape_psd_m2_per_s")
-    meas_pos_sigma_m: float = _d("meas_pos_sigma_m")
-    meas_vr_sigma_mps: float = _d("meas_vr_sigma_mps")
-    meas_box_sigma_m: float = _d("meas_box_sigma_m")
-    tangential_prior_sigma_mps: float = _d("tangential_prior_sigma_mps")
-    xi: float = _d("xi")
-    meas_azimuth_sigma_rad: float = _d("meas_azimuth_sigma_rad")
-    init_pos_sigma_m: float = _d("init_pos_sigma_m")
-    init_box_sigma_m: float = _d("init_box_sigma_m")
-    # Track management.
-    confirm_hits: int = _d("confirm_hits")
-    confirm_window: int = _d("confirm_window")
-    delete_misses: int = _d("delete_misses")
-    max_coast_s: float = _d("max_coast_s")
-    merged_coast_s: float = _d("merged_coast_s")
-    fov_min_range_m: float = _d("fov_min_range_m")
-    fov_max_range_m: float = _d("fov_max_range_m")
-    fov_max_azimuth_rad: float = _d("fov_max_azimuth_rad")
-    moving_speed_mps: float = _d("moving_speed_mps")
-    moving_hysteresis_mps: float = _d("moving_hysteresis_mps")
-    moving_significance: float = _d("moving_significance")
-    amplitude_alpha: float = _d("amplitude_alpha")
-    birth_exclusion_m: float = _d("birth_exclusion_m")
-    fragment_margin_m: float = _d("fragment_margin_m")
-    duplicate_speed_mps: float = _d("duplicate_speed_mps")
-    # Extended targets (docs/tuning.md).
-    box_centre_weight: float = _d("box_centre_weight")
-    static_merge_margin_m: float = _d("static_merge_margin_m")
-    static_merge_speed_mps: float = _d("static_merge_speed_mps")
-    moving_merge_margin_m: float = _d("moving_merge_margin_m")
-    moving_merge_speed_mps: float = _d("moving_merge_speed_mps")
-    moving_duplicate_max_hits: int = _d("moving_duplicate_max_hits")
-    moving_merge_min_doppler_mps: float = _d("moving_merge_min_doppler_mps")
-    hold_out_max_speed_mps: float = _d("hold_out_max_speed_mps")
-    extent_match_min_area_m2: float = _d("extent_match_min_area_m2")
-    extent_match_min_speed_mps: float = _d("extent_match_min_speed_mps")
-    extent_match_anchor_speed_mps: float = _d("extent_match_anchor_speed_mps")
-    extent_memory_s: float = _d("extent_memory_s")
-    containment_weight: float = _d("containment_weight")
-    containment_min_area_m2: float = _d("containment_min_area_m2")
-    containment_moving_only: bool = _d("containment_moving_only")
-    # Capacity (sizes fixed when the tracker is built).
-    max_tracks: int = _CAP.max_tracks
-    max_clusters: int = _CAP.max_clusters
+    """Every tunable of the tracker, and its capacity (sizes fixed when the tracker is built):
+    names and defaults are the C++ ``TrackerParams`` and ``TrackerCapacity``
+    (``cpp/include/fmcwtrack/track/tracker_params.hpp``; units in the names; docs/parameters.md).
+    """
 
     def __post_init__(self):
         weights = {k: getattr(self, k) for k in WEIGHTS}
@@ -159,18 +90,11 @@ class TrackParams:
             raise FmcwtrackError(f"TrackParams: {field}{value}: {str(e).split(': ')[-1]}") from None
 
     def _core_params(self) -> Any:
-        core = _core.TrackerParams()
-        for f in dataclasses.fields(self):
-            if f.name in ("max_tracks", "max_clusters"):
-                continue
-            setattr(core, f.name, getattr(self, f.name))
-        return core
+        return fill(self, _core.TrackerParams)
 
     def to_core(self, diagnostics: bool = False) -> tuple[Any, Any]:
         """(TrackerCapacity, TrackerParams) for the C++ tracker."""
-        cap = _core.TrackerCapacity()
-        cap.max_tracks = self.max_tracks
-        cap.max_clusters = self.max_clusters
+        cap = fill(self, _core.TrackerCapacity, ("max_tracks", "max_clusters"))
         cap.diagnostics = diagnostics
         return cap, self._core_params()
 
