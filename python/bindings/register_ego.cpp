@@ -57,6 +57,14 @@ std::size_t max_frame_size(const I64& offsets) {
   return static_cast<std::size_t>(m);
 }
 
+// "motion.filter.filter_gate" -> "filter_gate" (a pointer into the literal).
+constexpr const char* leaf_name(const char* path) {
+  const char* leaf = path;
+  for (const char* c = path; *c != '\0'; ++c)
+    if (*c == '.') leaf = c + 1;
+  return leaf;
+}
+
 }  // namespace
 
 void register_ego(py::module_& m) {
@@ -64,86 +72,84 @@ void register_ego(py::module_& m) {
 Tunables of the ego-motion area (static/moving separation, ego-velocity fit and filter, moving
 flags and the filter frame for a moving radar), as one flat struct. Defaults are the C++ defaults; see docs/ego.md.)doc");
   p.def(py::init<>());
-#define FMCWTRACK_EGO_FIELD(name, member, doc)           \
-  p.def_property(                                        \
-      name, [](const EgoParams& q) { return q.member; }, \
+// Bound under the C++ member's own name (the last part of its path): the flat Python and TOML
+// name is the C++ name.
+#define FMCWTRACK_EGO_FIELD(member, doc)                               \
+  p.def_property(                                                      \
+      leaf_name(#member), [](const EgoParams& q) { return q.member; }, \
       [](EgoParams& q, decltype(EgoParams{}.member) value) { q.member = value; }, doc)
-  FMCWTRACK_EGO_FIELD("delta_v0_mps", motion.separation.delta_v0_mps,
+  FMCWTRACK_EGO_FIELD(motion.separation.delta_v0_mps,
                       "Moving threshold of eq. (12) for a static radar (m/s).");
-  FMCWTRACK_EGO_FIELD("delta_v_per_speed", motion.separation.delta_v_per_speed,
+  FMCWTRACK_EGO_FIELD(motion.separation.delta_v_per_speed,
                       "Growth of delta_v with |ego speed| (m/s per m/s).");
-  FMCWTRACK_EGO_FIELD("delta_v_per_tangential", motion.separation.delta_v_per_tangential,
+  FMCWTRACK_EGO_FIELD(motion.separation.delta_v_per_tangential,
                       "Growth of delta_v with the ego speed across the line of sight.");
-  FMCWTRACK_EGO_FIELD("delta_v_per_sigma", motion.separation.delta_v_per_sigma,
+  FMCWTRACK_EGO_FIELD(motion.separation.delta_v_per_sigma,
                       "Growth of delta_v with the estimated ego velocity's standard deviation "
                       "along the line of sight (sigmas).");
-  FMCWTRACK_EGO_FIELD("ransac_iterations", motion.estimation.ransac_iterations,
+  FMCWTRACK_EGO_FIELD(motion.estimation.ransac_iterations,
                       "Number of RANSAC minimal samples (fixed).");
-  FMCWTRACK_EGO_FIELD("ransac_inlier_threshold_mps", motion.estimation.ransac_inlier_threshold_mps,
+  FMCWTRACK_EGO_FIELD(motion.estimation.ransac_inlier_threshold_mps,
                       "Inlier when |V_r - V_static| is below this (m/s).");
-  FMCWTRACK_EGO_FIELD("ransac_min_pair_sine", motion.estimation.ransac_min_pair_sine,
+  FMCWTRACK_EGO_FIELD(motion.estimation.ransac_min_pair_sine,
                       "Skip sample pairs with |sin(az_i - az_j)| below this.");
-  FMCWTRACK_EGO_FIELD("ransac_seed", motion.estimation.ransac_seed,
-                      "PRNG seed, re-used every frame.");
-  FMCWTRACK_EGO_FIELD("min_inliers", motion.estimation.min_inliers, "Fewer inliers: unreliable.");
-  FMCWTRACK_EGO_FIELD("min_inlier_fraction", motion.estimation.min_inlier_fraction,
-                      "Lower inlier fraction: unreliable.");
-  FMCWTRACK_EGO_FIELD("max_condition", motion.estimation.max_condition,
+  FMCWTRACK_EGO_FIELD(motion.estimation.ransac_seed, "PRNG seed, re-used every frame.");
+  FMCWTRACK_EGO_FIELD(motion.estimation.min_inliers, "Fewer inliers: unreliable.");
+  FMCWTRACK_EGO_FIELD(motion.estimation.min_inlier_fraction, "Lower inlier fraction: unreliable.");
+  FMCWTRACK_EGO_FIELD(motion.estimation.max_condition,
                       "Larger condition number (poor azimuth spread): unreliable.");
-  FMCWTRACK_EGO_FIELD("min_directions", motion.estimation.min_directions,
+  FMCWTRACK_EGO_FIELD(motion.estimation.min_directions,
                       "Fewer distinct inlier directions: unreliable.");
-  FMCWTRACK_EGO_FIELD("direction_gap_rad", motion.estimation.direction_gap_rad,
+  FMCWTRACK_EGO_FIELD(motion.estimation.direction_gap_rad,
                       "Inlier azimuths further apart than this are distinct directions (rad).");
-  FMCWTRACK_EGO_FIELD("covariance_sigma_floor_mps", motion.estimation.covariance_sigma_floor_mps,
+  FMCWTRACK_EGO_FIELD(motion.estimation.covariance_sigma_floor_mps,
                       "Lower bound of the fit's residual sigma in its covariance (m/s).");
-  FMCWTRACK_EGO_FIELD("filter_accel_sigma_mps2", motion.filter.accel_sigma_mps2,
+  FMCWTRACK_EGO_FIELD(motion.filter.filter_accel_sigma_mps2,
                       "Ego-velocity filter: 1-sigma velocity change per second (m/s^2).");
-  FMCWTRACK_EGO_FIELD("filter_gate", motion.filter.gate,
-                      "Chi-square (2 dof) gate on the innovation.");
-  FMCWTRACK_EGO_FIELD("filter_max_rejects", motion.filter.max_rejects,
+  FMCWTRACK_EGO_FIELD(motion.filter.filter_gate, "Chi-square (2 dof) gate on the innovation.");
+  FMCWTRACK_EGO_FIELD(motion.filter.filter_max_rejects,
                       "Consecutive gated fits before the filter re-initialises.");
-  FMCWTRACK_EGO_FIELD("estimate_from_radar", motion.estimate_from_radar,
+  FMCWTRACK_EGO_FIELD(motion.estimate_from_radar,
                       "Estimate the ego motion from the plots when none is given.");
-  FMCWTRACK_EGO_FIELD("smooth", motion.smooth, "Filter the estimated ego velocity over frames.");
-  FMCWTRACK_EGO_FIELD("moving_min_ego_speed_mps", tracking.moving_min_ego_speed_mps,
+  FMCWTRACK_EGO_FIELD(motion.smooth, "Filter the estimated ego velocity over frames.");
+  FMCWTRACK_EGO_FIELD(tracking.moving_min_ego_speed_mps,
                       "Slower radar: tracks keep the tracker's own moving flag (m/s).");
-  FMCWTRACK_EGO_FIELD("claim_margin_m", tracking.claim_margin_m,
+  FMCWTRACK_EGO_FIELD(tracking.claim_margin_m,
                       "Unclaimed plots within this distance of a confirmed moving track's box "
                       "count as moving (m; < 0: off).");
-  FMCWTRACK_EGO_FIELD("moving_alpha", tracking.moving.alpha,
-                      "EMA gain of a track's moving evidence.");
-  FMCWTRACK_EGO_FIELD("moving_on_fraction", tracking.moving.on_fraction,
+  FMCWTRACK_EGO_FIELD(tracking.moving.moving_alpha, "EMA gain of a track's moving evidence.");
+  FMCWTRACK_EGO_FIELD(tracking.moving.moving_on_fraction,
                       "Smoothed evidence at which the moving flag turns on.");
-  FMCWTRACK_EGO_FIELD("moving_off_fraction", tracking.moving.off_fraction,
+  FMCWTRACK_EGO_FIELD(tracking.moving.moving_off_fraction,
                       "Smoothed evidence at which the moving flag turns off.");
-  FMCWTRACK_EGO_FIELD("moving_velocity_alpha", tracking.moving.velocity_alpha,
+  FMCWTRACK_EGO_FIELD(tracking.moving.moving_velocity_alpha,
                       "EMA gain of a track's ground velocity for the moving evidence.");
-  FMCWTRACK_EGO_FIELD("moving_ground_speed_mps", tracking.moving.moving_speed_mps,
+  FMCWTRACK_EGO_FIELD(tracking.moving.moving_ground_speed_mps,
                       "Smoothed ground speed above which speed is moving evidence (m/s).");
-  FMCWTRACK_EGO_FIELD("doppler_sigma_mps", tracking.moving.doppler_sigma_mps,
+  FMCWTRACK_EGO_FIELD(tracking.moving.doppler_sigma_mps,
                       "Sigma of the Doppler consistency statistic D (m/s).");
-  FMCWTRACK_EGO_FIELD("doppler_veto", tracking.moving.doppler_veto,
+  FMCWTRACK_EGO_FIELD(tracking.moving.doppler_veto,
                       "D at or above: the track's speed is not moving evidence.");
-  FMCWTRACK_EGO_FIELD("doppler_veto_moving", tracking.moving.doppler_veto_moving,
+  FMCWTRACK_EGO_FIELD(tracking.moving.doppler_veto_moving,
                       "D at or above: a track already moving loses its speed evidence "
                       "(>= doppler_veto).");
-  FMCWTRACK_EGO_FIELD("activity_alpha", tracking.moving.activity_alpha,
+  FMCWTRACK_EGO_FIELD(tracking.moving.activity_alpha,
                       "EMA gain of a track's Doppler activity (mean compensated vr^2).");
-  FMCWTRACK_EGO_FIELD("activity_min_plots", tracking.moving.activity_min_plots,
+  FMCWTRACK_EGO_FIELD(tracking.moving.activity_min_plots,
                       "Plots a track must have shown before its Doppler activity counts.");
-  FMCWTRACK_EGO_FIELD("moving_velocity_significance", tracking.moving.velocity_significance,
+  FMCWTRACK_EGO_FIELD(tracking.moving.moving_velocity_significance,
                       "v^T P_v^-1 v a track's smoothed ground velocity needs to count as fast, "
                       "P_v the tracker's velocity covariance (0: off).");
-  FMCWTRACK_EGO_FIELD("activity_latch", tracking.moving.activity_latch,
+  FMCWTRACK_EGO_FIELD(tracking.moving.activity_latch,
                       "A track already moving stays moving on speed and consistency alone.");
-  FMCWTRACK_EGO_FIELD("doppler_mean_alpha", tracking.moving.mean_alpha,
+  FMCWTRACK_EGO_FIELD(tracking.moving.doppler_mean_alpha,
                       "Per-frame forgetting of a track's decayed mean compensated Doppler.");
-  FMCWTRACK_EGO_FIELD("doppler_mean_significance", tracking.moving.mean_significance,
+  FMCWTRACK_EGO_FIELD(tracking.moving.doppler_mean_significance,
                       "z^2 of a track's mean compensated Doppler against static needed as "
                       "moving evidence (0: off).");
-  FMCWTRACK_EGO_FIELD("doppler_mean_min_mps", tracking.moving.mean_min_mps,
+  FMCWTRACK_EGO_FIELD(tracking.moving.doppler_mean_min_mps,
                       "|mean compensated Doppler| a track needs for that evidence (m/s).");
-  FMCWTRACK_EGO_FIELD("activity_rms_mps", tracking.moving.activity_rms_mps,
+  FMCWTRACK_EGO_FIELD(tracking.moving.activity_rms_mps,
                       "RMS compensated Doppler above which a track is Doppler-active (m/s).");
   p.def_property(
       "filter_frame",

@@ -805,15 +805,16 @@ TEST(MovingTrackFlags, ActivityNeedsMinPlotsAndSpeedNeedsSignificance) {
     return -1;
   };
   MovingTrackFlags::Params p;
-  p.mean_significance = 0.0f;  // the speed evidence alone (the mean Doppler is tested below)
+  p.doppler_mean_significance =
+      0.0f;  // the speed evidence alone (the mean Doppler is tested below)
   p.activity_min_plots = 0;
   EXPECT_EQ(frames_to_flip(p, 0.0f), 2);  // three frames of evidence
   p.activity_min_plots = 8;
   EXPECT_EQ(frames_to_flip(p, 0.0f), 9);  // the 8th plot, then three frames
-  p.velocity_significance = 6.0f;
+  p.moving_velocity_significance = 6.0f;
   EXPECT_EQ(frames_to_flip(p, 0.1f), 9);    // 1 / 0.1 = 10 >= 6: significant
   EXPECT_EQ(frames_to_flip(p, 0.25f), -1);  // 1 / 0.25 = 4 < 6: a guess, not evidence
-  p.velocity_significance = -1.0f;
+  p.moving_velocity_significance = -1.0f;
   MovingTrackFlags flags;
   EXPECT_STREQ(flags.configure({}, p).field(), "moving_velocity_significance");
 }
@@ -826,7 +827,7 @@ TEST(MovingTrackFlags, MeanDopplerFlagsASlowRadialMoverButNoStaticTrack) {
   std::normal_distribution<float> nv(0.0f, 0.06f);
   for (float significance : {16.0f, 0.0f}) {
     MovingTrackFlags::Params p;
-    p.mean_significance = significance;
+    p.doppler_mean_significance = significance;
     MovingTrackFlags flags;
     ASSERT_TRUE(flags.configure({}, p).is_ok());
     const std::uint64_t ids[2] = {1, 2};
@@ -889,7 +890,7 @@ TEST(MovingTrackFlags, DopplerVetoHasHysteresis) {
   auto last_flag = [](float veto_moving) {
     MovingTrackFlags::Params p;
     p.doppler_veto_moving = veto_moving;
-    p.mean_significance = 0.0f;
+    p.doppler_mean_significance = 0.0f;
     p.activity_min_plots = 0;
     MovingTrackFlags flags;
     EXPECT_TRUE(flags.configure({}, p).is_ok());
@@ -909,13 +910,13 @@ TEST(MovingTrackFlags, DopplerVetoHasHysteresis) {
   MovingTrackFlags flags;
   EXPECT_STREQ(flags.configure({}, p).field(), "doppler_veto_moving");
   p = {};
-  p.mean_alpha = 0.0f;
+  p.doppler_mean_alpha = 0.0f;
   EXPECT_STREQ(flags.configure({}, p).field(), "doppler_mean_alpha");
   p = {};
-  p.mean_significance = -1.0f;
+  p.doppler_mean_significance = -1.0f;
   EXPECT_STREQ(flags.configure({}, p).field(), "doppler_mean_significance");
   p = {};
-  p.mean_min_mps = std::numeric_limits<float>::quiet_NaN();
+  p.doppler_mean_min_mps = std::numeric_limits<float>::quiet_NaN();
   EXPECT_STREQ(flags.configure({}, p).field(), "doppler_mean_min_mps");
 }
 
@@ -1147,7 +1148,7 @@ TEST(EgoChain, RejectsBadEgo) {
   const EgoMotion bad{0.0f, kNaN, 0.0f};
   EXPECT_STREQ(pipe.step(plots.data(), plots.size(), 0.0, &bad, &f).field(), "ego");
   EgoParams p;
-  p.tracking.moving.off_fraction = 0.9f;
+  p.tracking.moving.moving_off_fraction = 0.9f;
   EXPECT_STREQ(pipe.configure(small_chain_config(true, p)).field(), "moving_off_fraction");
 }
 

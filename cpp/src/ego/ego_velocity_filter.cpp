@@ -5,11 +5,11 @@
 namespace fmcwtrack {
 
 Status EgoVelocityFilter::configure(const Params& params) {
-  if (!(std::isfinite(params.accel_sigma_mps2) && params.accel_sigma_mps2 >= 0.0f))
+  if (!(std::isfinite(params.filter_accel_sigma_mps2) && params.filter_accel_sigma_mps2 >= 0.0f))
     return Status::invalid("filter_accel_sigma_mps2", "must be finite and >= 0");
-  if (!(std::isfinite(params.gate) && params.gate > 0.0f))
+  if (!(std::isfinite(params.filter_gate) && params.filter_gate > 0.0f))
     return Status::invalid("filter_gate", "must be finite and > 0");
-  if (params.max_rejects < 1) return Status::invalid("filter_max_rejects", "must be >= 1");
+  if (params.filter_max_rejects < 1) return Status::invalid("filter_max_rejects", "must be >= 1");
   params_ = params;
   configured_ = true;
   reset();
@@ -40,7 +40,7 @@ Status EgoVelocityFilter::update(double time_s, const EgoVelocityFit& fit,
 
   if (initialised_) {
     const float dt = static_cast<float>(time_s - last_time_s_);
-    const float q = params_.accel_sigma_mps2 * dt;
+    const float q = params_.filter_accel_sigma_mps2 * dt;
     p_ += Eigen::Matrix2f::Identity() * (q * q);
     last_time_s_ = time_s;
     // Re-initialisation needs max_rejects gated fits in consecutive frames: a frame without a
@@ -58,7 +58,7 @@ Status EgoVelocityFilter::update(double time_s, const EgoVelocityFit& fit,
         s_inv << s(1, 1), -s(0, 1), -s(1, 0), s(0, 0);
         s_inv /= det;
         const float d2 = y.dot(s_inv * y);
-        if (d2 <= params_.gate) {
+        if (d2 <= params_.filter_gate) {
           const Eigen::Matrix2f k = p_ * s_inv;
           const Eigen::Vector2f x_new = x_ + k * y;
           const Eigen::Matrix2f ikh = Eigen::Matrix2f::Identity() - k;
@@ -87,13 +87,13 @@ Status EgoVelocityFilter::update(double time_s, const EgoVelocityFit& fit,
             Eigen::Matrix2f sr_inv;
             sr_inv << sr(1, 1), -sr(0, 1), -sr(1, 0), sr(0, 0);
             sr_inv /= dr;
-            agrees = dz.dot(sr_inv * dz) <= params_.gate;
+            agrees = dz.dot(sr_inv * dz) <= params_.filter_gate;
           }
         }
         if (!agrees) rejects_ = 0;
         last_reject_z_ = z;
         last_reject_r_ = r;
-        if (++rejects_ >= params_.max_rejects) {
+        if (++rejects_ >= params_.filter_max_rejects) {
           // Re-initialise on this fit: the lock was wrong or the motion changed abruptly.
           x_ = z;
           p_ = r;

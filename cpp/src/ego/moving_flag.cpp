@@ -13,14 +13,15 @@ bool in_unit(float v) { return v > 0.0f && v <= 1.0f; }
 
 Status MovingTrackFlags::configure(const Config& config, const Params& params) {
   if (config.max_tracks < 1) return Status::invalid("max_tracks", "must be >= 1");
-  if (!in_unit(params.alpha)) return Status::invalid("moving_alpha", "must be in (0, 1]");
-  if (!in_unit(params.on_fraction))
+  if (!in_unit(params.moving_alpha)) return Status::invalid("moving_alpha", "must be in (0, 1]");
+  if (!in_unit(params.moving_on_fraction))
     return Status::invalid("moving_on_fraction", "must be in (0, 1]");
-  if (!(params.off_fraction >= 0.0f && params.off_fraction < params.on_fraction))
+  if (!(params.moving_off_fraction >= 0.0f &&
+        params.moving_off_fraction < params.moving_on_fraction))
     return Status::invalid("moving_off_fraction", "must be in [0, moving_on_fraction)");
-  if (!in_unit(params.velocity_alpha))
+  if (!in_unit(params.moving_velocity_alpha))
     return Status::invalid("moving_velocity_alpha", "must be in (0, 1]");
-  if (!(std::isfinite(params.moving_speed_mps) && params.moving_speed_mps >= 0.0f))
+  if (!(std::isfinite(params.moving_ground_speed_mps) && params.moving_ground_speed_mps >= 0.0f))
     return Status::invalid("moving_speed_mps", "must be finite and >= 0");
   if (!(std::isfinite(params.doppler_sigma_mps) && params.doppler_sigma_mps > 0.0f))
     return Status::invalid("doppler_sigma_mps", "must be finite and > 0");
@@ -29,16 +30,18 @@ Status MovingTrackFlags::configure(const Config& config, const Params& params) {
     return Status::invalid("doppler_veto_moving", "must be >= doppler_veto");
   if (!in_unit(params.activity_alpha))
     return Status::invalid("activity_alpha", "must be in (0, 1]");
-  if (!(std::isfinite(params.velocity_significance) && params.velocity_significance >= 0.0f))
+  if (!(std::isfinite(params.moving_velocity_significance) &&
+        params.moving_velocity_significance >= 0.0f))
     return Status::invalid("moving_velocity_significance", "must be finite and >= 0");
   if (params.activity_min_plots < 0) return Status::invalid("activity_min_plots", "must be >= 0");
   if (!(std::isfinite(params.activity_rms_mps) && params.activity_rms_mps >= 0.0f))
     return Status::invalid("activity_rms_mps", "must be finite and >= 0");
-  if (!in_unit(params.mean_alpha))
+  if (!in_unit(params.doppler_mean_alpha))
     return Status::invalid("doppler_mean_alpha", "must be in (0, 1]");
-  if (!(std::isfinite(params.mean_significance) && params.mean_significance >= 0.0f))
+  if (!(std::isfinite(params.doppler_mean_significance) &&
+        params.doppler_mean_significance >= 0.0f))
     return Status::invalid("doppler_mean_significance", "must be finite and >= 0");
-  if (!(std::isfinite(params.mean_min_mps) && params.mean_min_mps >= 0.0f))
+  if (!(std::isfinite(params.doppler_mean_min_mps) && params.doppler_mean_min_mps >= 0.0f))
     return Status::invalid("doppler_mean_min_mps", "must be finite and >= 0");
   params_ = params;
   a_.reset_capacity(config.max_tracks);
@@ -98,8 +101,8 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
               ? static_cast<float>(std::max(ev.sum_vr2, 0.0) / static_cast<double>(ev.count))
               : 0.0f;
       if (known) {
-        e.vx += p.velocity_alpha * (ev.vx_mps - e.vx);
-        e.vy += p.velocity_alpha * (ev.vy_mps - e.vy);
+        e.vx += p.moving_velocity_alpha * (ev.vx_mps - e.vx);
+        e.vy += p.moving_velocity_alpha * (ev.vy_mps - e.vy);
         e.activity += p.activity_alpha * (mean_vr2 - e.activity);
       } else {
         e.vx = ev.vx_mps;
@@ -114,15 +117,15 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
                             ? 1.0 / (1.0 / inv_s2 +
                                      std::max(ev.sum_ego_var, 0.0) / static_cast<double>(ev.count))
                             : inv_s2);
-      bool fast = std::hypot(e.vx, e.vy) > p.moving_speed_mps;
-      if (fast && p.velocity_significance > 0.0f) {
+      bool fast = std::hypot(e.vx, e.vy) > p.moving_ground_speed_mps;
+      if (fast && p.moving_velocity_significance > 0.0f) {
         // The smoothed velocity must be significant under the tracker's own velocity
         // covariance: a new track's velocity is still the filter's guess.
         const double a = ev.cov_vxx, b = ev.cov_vxy, c = ev.cov_vyy;
         const double det = a * c - b * b;
         if (det > 0.0) {
           const double m2 = (c * vx * vx - 2.0 * b * vx * vy + a * vy * vy) / det;
-          fast = m2 >= static_cast<double>(p.velocity_significance);
+          fast = m2 >= static_cast<double>(p.moving_velocity_significance);
         }
       }
       // Hysteresis on the veto as on the score: a track already moving loses its speed
@@ -143,7 +146,7 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
       // each vr_i is noise of sigma doppler_sigma_mps, plus an ego-velocity error common to all
       // plots (variance u^T P_ego u, which no averaging removes): var(S) = sigma^2 sum w_i^2 +
       // (sum w_i)^2 mean(u^T P_ego u).
-      const double keep = 1.0 - static_cast<double>(p.mean_alpha);
+      const double keep = 1.0 - static_cast<double>(p.doppler_mean_alpha);
       const double n_plots =
           ev.doppler_valid ? static_cast<double>(std::max<std::int32_t>(ev.count, 0)) : 0.0;
       const double sum_vr = ev.doppler_valid ? ev.sum_vr : 0.0;
@@ -160,17 +163,17 @@ Status MovingTrackFlags::update(const std::uint64_t* ids, const MovingEvidence* 
         e.mvar = sum_ego_var;
       }
       float h = 0.0f;
-      if (p.mean_significance > 0.0f && e.plots >= p.activity_min_plots && e.mw > 0.0) {
+      if (p.doppler_mean_significance > 0.0f && e.plots >= p.activity_min_plots && e.mw > 0.0) {
         const double mean = e.msum / e.mw;
         const double var_s = e.mw2 / inv_s2 + e.mw * std::max(e.mvar, 0.0);
-        if (std::fabs(mean) >= static_cast<double>(p.mean_min_mps) && var_s > 0.0 &&
-            e.msum * e.msum >= static_cast<double>(p.mean_significance) * var_s)
+        if (std::fabs(mean) >= static_cast<double>(p.doppler_mean_min_mps) && var_s > 0.0 &&
+            e.msum * e.msum >= static_cast<double>(p.doppler_mean_significance) * var_s)
           h = 1.0f;
       }
       const float e_now = std::max(std::max(f, g), h);
-      e.score += p.alpha * (e_now - e.score);
-      if (!e.flag && e.score >= p.on_fraction) e.flag = 1;
-      if (e.flag && e.score <= p.off_fraction) e.flag = 0;
+      e.score += p.moving_alpha * (e_now - e.score);
+      if (!e.flag && e.score >= p.moving_on_fraction) e.flag = 1;
+      if (e.flag && e.score <= p.moving_off_fraction) e.flag = 0;
     }
     next.push_back(e);
     flags[i] = e.flag;

@@ -15,6 +15,7 @@ namespace fmcwtrack {
 enum class FilterFrame : std::uint8_t { kWorld = 0, kRadar = 1 };
 
 struct EgoTrackingParams {
+  // Where the tracker's filter lives for a moving radar: "world" or "radar".
   FilterFrame filter_frame = FilterFrame::kWorld;
   MovingTrackFlags::Params moving{};
   float moving_min_ego_speed_mps = 0.5f;  // slower radar: the tracker's own moving flag

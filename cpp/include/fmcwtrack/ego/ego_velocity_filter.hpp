@@ -1,11 +1,11 @@
 // A small Kalman filter on the ego velocity (vx, vy) over frames, fed by EgoVelocityFit.
 //
 // Model: (vx, vy) is a random walk; between frames dt apart it changes by a white step of
-// standard deviation accel_sigma_mps2 * dt on each axis (Q = (accel_sigma * dt)^2 I), which is
-// a vehicle's acceleration of that size. The measurement is the fit's (vx, vy) with the fit's
+// standard deviation filter_accel_sigma_mps2 * dt on each axis (Q = (accel_sigma * dt)^2 I), which
+// is a vehicle's acceleration of that size. The measurement is the fit's (vx, vy) with the fit's
 // covariance (R). A fit that is `unreliable`, or whose innovation fails the chi-square gate
-// y^T S^-1 y > gate (2 degrees of freedom), is not used: the filter only predicts. After
-// `max_rejects` consecutive gated-out reliable fits the filter re-initialises on the next
+// y^T S^-1 y > filter_gate (2 degrees of freedom), is not used: the filter only predicts. After
+// `filter_max_rejects` consecutive gated-out reliable fits the filter re-initialises on the next
 // reliable fit, so a wrong lock cannot last; the gated fits must come in consecutive frames (a
 // frame without a reliable fit resets the count) and agree with each other (each within the gate
 // of the previous one, covariances summed), since sparse scenery gives wrong fits that jump. The
@@ -36,9 +36,9 @@ struct EgoVelocityEstimate {
 class EgoVelocityFilter {
  public:
   struct Params {
-    float accel_sigma_mps2 = 0.5f;  // 1-sigma change of velocity per second
-    float gate = 16.0f;             // chi-square (2 dof) gate on the innovation
-    std::int32_t max_rejects = 5;   // consecutive gated fits before re-initialising
+    float filter_accel_sigma_mps2 = 0.5f;  // 1-sigma change of velocity per second
+    float filter_gate = 16.0f;             // chi-square (2 dof) gate on the innovation
+    std::int32_t filter_max_rejects = 5;   // consecutive gated fits before re-initialising
   };
 
   [[nodiscard]] Status configure(const Params& params);

@@ -72,25 +72,26 @@ class MovingTrackFlags {
     std::size_t max_tracks = 256;
   };
   struct Params {
-    float alpha = 0.3f;                   // EMA gain of the evidence e, (0, 1]
-    float on_fraction = 0.6f;             // score to turn the flag on
-    float off_fraction = 0.3f;            // score to turn it off (< on_fraction)
-    float velocity_alpha = 0.3f;          // EMA gain of the track's ground velocity
-    float moving_speed_mps = 0.5f;        // speed for g
-    float doppler_sigma_mps = 0.1f;       // sigma of the consistency statistic D
-    float doppler_veto = 4.0f;            // D at or above: not consistent
-    float doppler_veto_moving = 16.0f;    // ... for a track already moving (>= doppler_veto)
-    float activity_alpha = 0.1f;          // EMA gain of the Doppler activity
-    float activity_rms_mps = 0.12f;       // RMS compensated Doppler above: active
-    std::int32_t activity_min_plots = 8;  // plots seen before the activity counts
-    float velocity_significance = 6.0f;   // v^T P_v^-1 v needed for "fast" (0: off)
-    bool activity_latch = true;           // a moving track needs no activity to stay moving
+    float moving_alpha = 0.3f;                  // EMA gain of the evidence e, (0, 1]
+    float moving_on_fraction = 0.6f;            // score to turn the flag on
+    float moving_off_fraction = 0.3f;           // score to turn it off (< moving_on_fraction)
+    float moving_velocity_alpha = 0.3f;         // EMA gain of the track's ground velocity
+    float moving_ground_speed_mps = 0.5f;       // speed for g
+    float doppler_sigma_mps = 0.1f;             // sigma of the consistency statistic D
+    float doppler_veto = 4.0f;                  // D at or above: not consistent
+    float doppler_veto_moving = 16.0f;          // ... for a track already moving (>= doppler_veto)
+    float activity_alpha = 0.1f;                // EMA gain of the Doppler activity
+    float activity_rms_mps = 0.12f;             // RMS compensated Doppler above: active
+    std::int32_t activity_min_plots = 8;        // plots seen before the activity counts
+    float moving_velocity_significance = 6.0f;  // v^T P_v^-1 v needed for "fast" (0: off)
+    bool activity_latch = true;                 // a moving track needs no activity to stay moving
     // Mean Doppler evidence h (docs/ego.md): the track's decayed mean compensated Doppler over
-    // its life (tentative frames included) is significantly non-zero: z^2 >= mean_significance
-    // (0: off) and |mean| >= mean_min_mps, after activity_min_plots plots.
-    float mean_alpha = 0.1f;          // per-frame forgetting of the decayed sums, (0, 1]
-    float mean_significance = 16.0f;  // z^2 needed, ~4 sigma (0: off)
-    float mean_min_mps = 0.08f;       // |mean compensated vr| needed (m/s)
+    // its life (tentative frames included) is significantly non-zero: z^2 >=
+    // doppler_mean_significance (0: off) and |mean| >= doppler_mean_min_mps, after
+    // activity_min_plots plots.
+    float doppler_mean_alpha = 0.1f;          // per-frame forgetting of the decayed sums, (0, 1]
+    float doppler_mean_significance = 16.0f;  // z^2 needed, ~4 sigma (0: off)
+    float doppler_mean_min_mps = 0.08f;       // |mean compensated vr| needed (m/s)
   };
 
   [[nodiscard]] Status configure(const Config& config, const Params& params);
