@@ -80,6 +80,8 @@ MAGIC = b"FMCWTRK1"
 
 def _put_array(f, name: str, a: np.ndarray) -> None:
     a = np.ascontiguousarray(a)
+    if a.dtype.hasobject:
+        raise TypeError(f"{name}: object arrays have no stable bytes")
     nb = name.encode()
     dt = a.dtype.str.encode()
     f.write(struct.pack("<H", len(nb)) + nb + struct.pack("<H", len(dt)) + dt)
@@ -129,6 +131,9 @@ def _frame_arrays(out: dict, diag: dict | None) -> dict[str, np.ndarray]:
             arrays["stats_names"] = np.frombuffer(",".join(keys).encode(), np.uint8)
         elif isinstance(v, np.ndarray):
             arrays[k] = v
+        elif isinstance(v, dict):  # the ego stage's summary: one array per entry
+            for kk, vv in v.items():
+                arrays[f"{k}.{kk}"] = np.asarray(vv)
         else:
             arrays[k] = np.asarray(v)
     for k, v in (diag or {}).items():
