@@ -1,8 +1,10 @@
-"""Regenerates the README's parameter table from the parameter dataclasses (whose defaults come
-from the C++ structs) and the meanings in docs/<area>.md. `--check` exits 1 when the README is
-out of date (a test runs it).
+"""Regenerates the README's parameter table from the parameter dataclasses (whose names and
+defaults are the C++ structs', fmcwtrack.params.mirror) and the one-line comment of each field
+in its C++ header (cpp/include/fmcwtrack/<area>/); a field whose header has no comment for it
+falls back to the meaning in docs/<area>.md. `--check` exits 1 when the README is out of date
+(a test runs it); `--missing` lists the fields without a header comment.
 
-    python3 tools/gen_readme_params.py [--check]
+    python3 tools/gen_readme_params.py [--check | --missing]
 """
 
 from __future__ import annotations
@@ -46,6 +48,44 @@ def _meanings(doc: pathlib.Path) -> dict[str, str]:
     return out
 
 
+# A member declaration with a default: `float eps_m = 1.0f;  // doc` or `Type name{};  // doc`.
+_MEMBER = re.compile(
+    r"^\s*(?:const\s+)?[A-Za-z_][\w:<>]*\s+([a-z_][a-z_0-9]*)\s*(?:=[^;]*|\{[^;]*\})?;\s*(?://\s*(.*))?$"
+)
+_COMMENT = re.compile(r"^\s*//\s?(.*)$")
+
+
+def header_docs(area: str) -> dict[str, str]:
+    """{member name: its documentation} from the headers of cpp/include/fmcwtrack/<area>/: the
+    member's trailing comment (with the comment lines aligned under it), else the comment lines
+    right above it (its first sentence). The first of several members of one name wins."""
+    out: dict[str, str] = {}
+    for header in sorted((REPO / "cpp" / "include" / "fmcwtrack" / area).glob("*.hpp")):
+        lines = header.read_text().splitlines()
+        above: list[str] = []
+        for i, line in enumerate(lines):
+            c = _COMMENT.match(line)
+            if c:
+                above.append(c.group(1).strip())
+                continue
+            m = _MEMBER.match(line)
+            if m and "(" not in line.split("=")[0]:
+                doc = (m.group(2) or "").strip()
+                if doc:
+                    col = line.index("//")
+                    for nxt in lines[i + 1 :]:
+                        if not (nxt.strip().startswith("//") and nxt.index("//") == col):
+                            break
+                        doc += " " + nxt.strip()[2:].strip()
+                else:  # a block above, often about a group: its first sentence
+                    block = " ".join(a for a in above if a)
+                    doc = block.split(". ")[0].rstrip(".") + "." if block else ""
+                if doc and m.group(1) not in out:
+                    out[m.group(1)] = doc.replace("|", "\\|")
+            above = []
+    return out
+
+
 def _fmt(v) -> str:
     if isinstance(v, float):
         return f"{v:g}"
@@ -54,24 +94,40 @@ def _fmt(v) -> str:
     return str(v).lower() if isinstance(v, bool) else str(v)
 
 
-def table() -> str:
+def _sections():
     dev = REPO / "python" / "fmcwtrack"
     if any(p.name.startswith("_core") for p in dev.iterdir()):  # a development build in-tree
         sys.path.insert(0, str(REPO / "python"))
     from fmcwtrack import ClusterParams, DetectParams, TrackParams
     from fmcwtrack.ego import EgoParams
 
-    lines = ["| table | key | default | meaning |", "|---|---|---|---|"]
-    for section, cls, doc in (
+    return (
         ("detect", DetectParams, "detect.md"),
         ("cluster", ClusterParams, "cluster.md"),
         ("track", TrackParams, "track.md"),
         ("ego", EgoParams, "ego.md"),
-    ):
+    )
+
+
+def missing() -> list[str]:
+    """`[table] key` of every field without a comment in its C++ header."""
+    out = []
+    for section, cls, _ in _sections():
+        headers = header_docs(section)
+        out += [f"[{section}] {f.name}" for f in dataclasses.fields(cls) if f.name not in headers]
+    return out
+
+
+def table() -> str:
+
+    lines = ["| table | key | default | meaning |", "|---|---|---|---|"]
+    for section, cls, doc in _sections():
+        headers = header_docs(section)
         meanings = _meanings(REPO / "docs" / doc)
         inst = cls()
         for f in dataclasses.fields(cls):
-            meaning = meanings.get(f.name, f"see docs/{doc}").replace("\n", " ")
+            meaning = headers.get(f.name) or meanings.get(f.name, f"see docs/{doc}")
+            meaning = meaning.replace("\n", " ")
             lines.append(
                 f"| `[{section}]` | `{f.name}` | {_fmt(getattr(inst, f.name))} | {meaning} |"
             )
@@ -79,6 +135,10 @@ def table() -> str:
 
 
 def main() -> int:
+    if "--missing" in sys.argv:
+        gaps = missing()
+        print("\n".join(gaps))
+        return 1 if gaps else 0
     readme = REPO / "README.md"
     body = readme.read_text()
     if START not in body or END not in body:

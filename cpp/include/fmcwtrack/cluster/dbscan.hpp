@@ -94,11 +94,13 @@ struct ClusterParams {
   // V_thres: ~7 Doppler bins; a rigid target's plots agree within well under 1 m/s, two
   // road users rarely share a radial velocity within 1 m/s (the paper's example: 2 m/s).
   float velocity_threshold_mps = 1.0f;
-  ClusterMode mode = ClusterMode::kPaper;
+  ClusterMode mode = ClusterMode::kPaper;  // "paper" (Algorithm 1) or "standard" (DBSCAN)
   // Paper-mode switches (ignored in standard mode).
   bool amplitude_noise_rule = true;  // step 2: sparse AND weak plots cannot seed
   bool velocity_gate = true;         // |dV| < V_thres to join
   bool amplitude_gate = true;        // |dA| < A_thres to join
+  // What the gates compare against: the neighbour that reaches the plot ("reaching") or the
+  // seed of the cluster ("seed").
   GateReference gate_reference = GateReference::kReaching;
   // >= 1; smallest surviving cluster without a core point. 1: a pedestrian or a post often
   // gives a single plot, and strong single plots (A >= the frame's mean) are kept; false

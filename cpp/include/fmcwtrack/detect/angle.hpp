@@ -36,7 +36,7 @@ inline constexpr int kMaxElements = 16;  // virtual elements (kMaxTx * kMaxRx)
 inline constexpr int kNoAngleBin = -1;
 
 struct AngleParams {
-  AngleMethod angle_method = AngleMethod::kFft;
+  AngleMethod angle_method = AngleMethod::kFft;  // "fft" (beamforming) or "capon" (MVDR)
   int angle_bins = 64;          // zero-padded FFT length / angle grid size (even, >= elements)
   double fov_deg = 70.0;        // azimuth field of view, +- [deg]
   int max_angles_per_cell = 2;  // peaks reported per range-Doppler cell (>= 1)

@@ -47,6 +47,7 @@ struct CfarParams {
   int cfar_guard_range = 2;     // guard cells each side along range [bins]
   int cfar_window_doppler = 8;  // half window along Doppler, guard cells included [bins]
   int cfar_guard_doppler = 2;   // guard cells each side along Doppler [bins]
+  // "pfa" (the scale from cfar_pfa) or "offset" (cfar_threshold_db above the noise).
   CfarThreshold cfar_threshold = CfarThreshold::kPfa;
   double cfar_pfa = 1e-5;           // false-alarm probability per cell (per axis in kCross)
   double cfar_threshold_db = 12.0;  // threshold above the noise estimate when kOffsetDb [dB]

@@ -38,8 +38,8 @@ struct TrackerParams {
   float v_thres_mps = 1.5f;      // eq. (4)
   float area_thres_m2 = 8.0f;    // eq. (5)
   float acceptance_gate = 0.6f;  // Algorithm 2 step 4: minimum Sim to associate
-  Associator associator = Associator::kWeightedSimilarity;
-  AssignmentSolver solver = AssignmentSolver::kOptimal;
+  Associator associator = Associator::kWeightedSimilarity;  // or kMahalanobisGnn (baseline)
+  AssignmentSolver solver = AssignmentSolver::kOptimal;     // or kGreedy (best pair first)
   float gnn_gate_chi2 = 9.21f;  // baseline: squared Mahalanobis gate (99 %, 2 dof)
 
   // --- Kalman filter (Algorithm 2, eqs. 8-10).
@@ -52,18 +52,18 @@ struct TrackerParams {
   float xi = 1.0f;                          // eqs. (9)-(10), in [0, 1]
   float meas_azimuth_sigma_rad = 0.0f;  // cross-range noise r * sigma_az (0 = off; measurement.hpp)
   float init_pos_sigma_m = 0.5f;        // initial P of a new track
-  float init_box_sigma_m = 0.5f;
+  float init_box_sigma_m = 0.5f;        // initial sigma of each box edge of a new track
 
   // --- Track management.
   int confirm_hits = 4;      // M: confirmed after M hits ...
   int confirm_window = 5;    // N: ... within N frames; a tentative that cannot make it is deleted
   int delete_misses = 6;     // K: consecutive misses that delete a confirmed track
   float max_coast_s = 0.5f;  // also deleted when unmatched for this long (dropped frames)
-  float merged_coast_s = 0.0f;  // an unmatched confirmed track inside another track's matched
-                                // cluster (+ fragment_margin_m) survives this long after its
-                                // last hit instead of K / max_coast_s (0 = off)
-  float fov_min_range_m = 0.0f;
-  float fov_max_range_m = 100.0f;
+  float merged_coast_s = 0.0f;        // an unmatched confirmed track inside another track's matched
+                                      // cluster (+ fragment_margin_m) survives this long after its
+                                      // last hit instead of K / max_coast_s (0 = off)
+  float fov_min_range_m = 0.0f;       // field of view: tracks nearer than this are deleted
+  float fov_max_range_m = 100.0f;     // field of view: tracks farther than this are deleted
   float fov_max_azimuth_rad = 1.40f;  // |azimuth| limit of the field of view (80 deg)
   // Moving when the ground speed exceeds moving_speed_mps, static again below moving_speed_mps
   // - moving_hysteresis_mps. Turning on also needs the speed to be significant: above
@@ -72,11 +72,11 @@ struct TrackerParams {
   // object (a post, a rail) estimates up to ~0.7 m/s from centroid jitter with a large
   // covariance; the test keeps such tracks static without raising the speed threshold.
   float moving_speed_mps = 0.5f;
-  float moving_hysteresis_mps = 0.2f;
-  float moving_significance = 3.0f;
-  float amplitude_alpha = 0.3f;    // smoothing weight of a new amplitude, in (0, 1]
-  float birth_exclusion_m = 2.0f;  // unassigned clusters this close to an unmatched
-                                   // track's prediction seed no new track (0 = off)
+  float moving_hysteresis_mps = 0.2f;  // static again below moving_speed_mps minus this
+  float moving_significance = 3.0f;    // standard deviations of speed needed to turn on
+  float amplitude_alpha = 0.3f;        // smoothing weight of a new amplitude, in (0, 1]
+  float birth_exclusion_m = 2.0f;      // unassigned clusters this close to an unmatched
+                                       // track's prediction seed no new track (0 = off)
 
   float fragment_margin_m = 0.75f;  // fragments: inside a matched track's box + this margin
                                     // join its measurement (0 = off, also no duplicate removal)
@@ -97,7 +97,7 @@ struct TrackerParams {
   // duplicate_speed_mps) is a fragment; two static tracks whose boxes come this close are
   // duplicates. 0 = off (then fragment_margin_m applies to static tracks too).
   float static_merge_margin_m = 0.0f;
-  float static_merge_speed_mps = 0.5f;
+  float static_merge_speed_mps = 0.5f;  // ground speed below which a track is static here
   // A moving extended object splits too: a car's visible side has gaps wider than the clustering
   // epsilon, and across a crossing car the radial velocity varies (~0.25 m/s per metre at 20 m),
   // so it often arrives as two or three clusters. For a track flagged moving, an unassigned
@@ -108,8 +108,8 @@ struct TrackerParams {
   // within moving_merge_speed_mps, are one object while the younger has fewer than
   // moving_duplicate_max_hits hits (the younger goes). 0 = off.
   float moving_merge_margin_m = 3.0f;
-  float moving_merge_speed_mps = 1.0f;
-  int moving_duplicate_max_hits = 10;
+  float moving_merge_speed_mps = 1.0f;  // rigid-body Doppler agreement for a fragment [m/s]
+  int moving_duplicate_max_hits = 10;   // a younger duplicate with fewer hits goes
   // Both rules use only clusters and tracks whose radial velocity differs from a static point's
   // by at least this: Doppler evidence that they move. A crossing object at broadside shows none
   // (v . u_r ~ 0), and there the Doppler test cannot tell a post beside a pedestrian, or a piece
