@@ -18,7 +18,8 @@ import sys
 import numpy as np
 
 from fmcwtrack import sim
-from fmcwtrack.ego import EgoParams, moving_radar_scores, track_simulated_run
+from fmcwtrack.ego import EgoParams
+from fmcwtrack.eval.moving_radar import moving_radar_scores, track_simulated_run
 
 
 def main() -> int:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .ego import EgoParams
 from .errors import FmcwtrackError
 from .io import schema
 from .params import fill, from_mapping, load_params_file, mirror
@@ -252,8 +253,6 @@ class Tracker:
         return self._finish(out, float(time), frame)
 
     def _start_ego(self, n: int) -> None:
-        from .ego import EgoParams
-
         if self._frame > 0:
             raise FmcwtrackError(
                 "Tracker.step: ego motion given after frames without it; build the Tracker "

@@ -7,8 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fmcwtrack.ego import EgoParams, moving_radar_scores, track_simulated_run
+from fmcwtrack.ego import EgoParams
 from fmcwtrack.errors import FmcwtrackError
+from fmcwtrack.eval.moving_radar import moving_radar_scores, track_simulated_run
 from fmcwtrack.io.csv import frames_of
 from fmcwtrack.track import Tracker
 
@@ -23,7 +24,7 @@ needs_sim = pytest.mark.skipif(
 
 
 def run_stream(r, ego_params=None, use_ego=True):
-    """Tracks a simulated run frame by frame (fmcwtrack.ego.track_simulated_run)."""
+    """Tracks a simulated run frame by frame (fmcwtrack.eval.moving_radar.track_simulated_run)."""
     return track_simulated_run(r, ego_params, use_ego=use_ego)
 
 

@@ -3,27 +3,18 @@
 The tracking issue's goal for the defaults (what ``fmcwtrack track detections.csv`` gives with
 no flags): MOTA >= 0.85 and IDF1 >= 0.90 on experiment B (every member), crossing pedestrians
 and static targets (A), counting every object, static clutter included (gate 2 m). This is the
-fast subset (seed 1 of each scene) of ``tools/tune/evaluate_defaults.py``; docs/tuning.md has
+fast subset (seed 1 of each scene) of ``fmcwtrack.eval.defaults`` (``tools/tune/evaluate_defaults.py``); docs/tuning.md has
 the full table over 5 seeds. Thresholds are the goal where seed 1 meets it, else what seed 1
 measured minus 0.02 (the runs are deterministic: same seed, same numbers).
 """
 
 from __future__ import annotations
 
-import importlib.util
-import os
-
 import pytest
 
 from fmcwtrack.cluster import ClusterParams
+from fmcwtrack.eval import defaults as ed
 from fmcwtrack.track import TrackParams
-
-_PATH = os.path.join(
-    os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "tune", "evaluate_defaults.py"
-)
-_spec = importlib.util.spec_from_file_location("evaluate_defaults", _PATH)
-ed = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(ed)
 
 GOAL = (ed.GOAL_MOTA, ed.GOAL_IDF1)
 #: (MOTA, IDF1) floors for seed 1 with the defaults, weighted similarity.

@@ -1,33 +1,21 @@
 """CI-sized soak (issue 9): 20,000 simulated frames (16.7 min at 20 Hz) through cluster + track.
 
-The full hour is ``tools/soak`` (docs/reliability.md). Here the same harness runs on 20,000
+The full hour is ``tools/soak`` (``fmcwtrack.eval.soak``) (docs/reliability.md). Here the same harness runs on 20,000
 frames and every check must hold: no track ID reused, finite state, every covariance symmetric
 positive-definite, resident memory flat, per-frame time steady.
 """
 
 from __future__ import annotations
 
-import importlib.machinery
-import importlib.util
-import pathlib
-
 import numpy as np
 import pytest
 
-TOOL = pathlib.Path(__file__).resolve().parents[2] / "tools" / "soak"
-
-
-def _soak_module():
-    loader = importlib.machinery.SourceFileLoader("fmcwtrack_soak", str(TOOL))
-    spec = importlib.util.spec_from_loader("fmcwtrack_soak", loader)
-    mod = importlib.util.module_from_spec(spec)
-    loader.exec_module(mod)
-    return mod
+from fmcwtrack.eval import soak as _soak
 
 
 @pytest.fixture(scope="module")
 def soak():
-    return _soak_module()
+    return _soak
 
 
 @pytest.mark.slow

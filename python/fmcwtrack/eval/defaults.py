@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Quality of the default clustering + tracking parameters on the point-level simulator.
 
 Runs ``fmcwtrack.sim.simulate_points`` over the scenes of the tracking issue's quality goal
@@ -20,18 +19,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
-
-import fmcwtrack  # noqa: E402
-from fmcwtrack import metrics, sim  # noqa: E402
-from fmcwtrack.cluster import ClusterParams  # noqa: E402
-from fmcwtrack.track import Tracker, TrackParams  # noqa: E402
+import fmcwtrack
+from fmcwtrack import metrics, sim
+from fmcwtrack.cluster import ClusterParams
+from fmcwtrack.track import Tracker, TrackParams
 
 #: The scenes of the quality goal (issue 5), then the ones reported besides.
 GOAL_SCENES = ("A", "crossing", *sim.GROUPS["B"])

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Point-level soak test: a long stream of simulated frames through cluster + track (C++).
 
 The stream is a chain of ``fmcwtrack.sim`` scenes (``--segment`` frames each, a new seed per
@@ -27,10 +26,7 @@ import resource
 import sys
 import time
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(HERE), "python"))
-
-import numpy as np  # noqa: E402
+import numpy as np
 
 _PAGE = os.sysconf("SC_PAGE_SIZE")
 
