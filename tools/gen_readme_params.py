@@ -1,8 +1,9 @@
-"""Regenerates the README's parameter table from the parameter dataclasses (whose names and
-defaults are the C++ structs', fmcwtrack.params.mirror) and the one-line comment of each field
-in its C++ header (cpp/include/fmcwtrack/<area>/); a field whose header has no comment for it
-falls back to the meaning in docs/<area>.md. `--check` exits 1 when the README is out of date
-(a test runs it); `--missing` lists the fields without a header comment.
+"""Regenerates the parameter table of docs/parameters.md from the parameter dataclasses (whose
+names and defaults are the C++ structs', fmcwtrack.params.mirror) and the one-line comment of
+each field in its C++ header (cpp/include/fmcwtrack/<area>/); a field whose header has no
+comment for it falls back to the meaning in docs/<area>.md. `--check` exits 1 when
+docs/parameters.md is out of date (a test runs it); `--missing` lists the fields without a
+header comment.
 
     python3 tools/gen_readme_params.py [--check | --missing]
 """
@@ -139,10 +140,10 @@ def main() -> int:
         gaps = missing()
         print("\n".join(gaps))
         return 1 if gaps else 0
-    readme = REPO / "README.md"
-    body = readme.read_text()
+    target = REPO / "docs" / "parameters.md"
+    body = target.read_text()
     if START not in body or END not in body:
-        print("README.md has no parameter markers", file=sys.stderr)
+        print("docs/parameters.md has no parameter markers", file=sys.stderr)
         return 1
     new = (
         body[: body.index(START)]
@@ -151,10 +152,13 @@ def main() -> int:
     )
     if "--check" in sys.argv:
         if new != body:
-            print("README parameter table is out of date: run python3 tools/gen_readme_params.py")
+            print(
+                "docs/parameters.md is out of date: run python3 tools/gen_readme_params.py",
+                file=sys.stderr,
+            )
             return 1
         return 0
-    readme.write_text(new)
+    target.write_text(new)
     return 0
 
 
