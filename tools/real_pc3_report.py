@@ -30,7 +30,7 @@ REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "python"))
 
 from fmcwtrack.cluster import ClusterParams  # noqa: E402
-from fmcwtrack.compare import compare_tracks  # noqa: E402
+from fmcwtrack.eval.compare import compare_tracks  # noqa: E402
 from fmcwtrack.io import csv as fcsv  # noqa: E402
 from fmcwtrack.io import schema  # noqa: E402
 from fmcwtrack.io.ti_pc3 import import_pc3  # noqa: E402

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import fmcwtrack
-from fmcwtrack import experiments as E
 from fmcwtrack import sim
 from fmcwtrack.detect import Detector, to_detections_schema
+from fmcwtrack.eval import experiments as E
 from fmcwtrack.io.schema import DETECTIONS_DTYPE, TRACKS_DTYPE
 from fmcwtrack.metrics.evaluate import METRIC_KEYS
 

@@ -1,5 +1,5 @@
 """Our tracker against TI's on-chip group tracker (gtrack) on the Joybien PC3 recordings, and the
-comparison (fmcwtrack.compare, ``fmcwtrack compare``) on cases whose answer is known by hand."""
+comparison (fmcwtrack.eval.compare, ``fmcwtrack compare``) on cases whose answer is known by hand."""
 
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ import pytest
 import fmcwtrack
 from fmcwtrack import cli, presets
 from fmcwtrack.cluster import ClusterParams
-from fmcwtrack.compare import SUMMARY_KEYS, compare_tracks, format_comparison
 from fmcwtrack.errors import FmcwtrackError
+from fmcwtrack.eval.compare import SUMMARY_KEYS, compare_tracks, format_comparison
 from fmcwtrack.io import csv as fcsv
 from fmcwtrack.io import schema
 from fmcwtrack.track import Tracker, TrackParams

@@ -62,8 +62,8 @@ def run(args) -> int:
 
     import numpy as np
 
-    from ..compare import compare_tracks, format_comparison
     from ..errors import FmcwtrackError
+    from ..eval.compare import compare_tracks, format_comparison
     from ..io import csv as csvio
     from ..io.atomic import atomic_write
 

@@ -2,7 +2,7 @@
 as a Markdown report with figures.
 
 Every scene is simulated into raw ADC cubes, detected, clustered and tracked with the defaults
-(``fmcwtrack.experiments.run_adc_experiment``). The ablation re-tracks the same detections with
+(``fmcwtrack.eval.experiments.run_adc_experiment``). The ablation re-tracks the same detections with
 the Mahalanobis GNN baseline and with the weighted similarity minus each term in turn (the other
 weights renormalised), so only the association differs.
 """
@@ -136,8 +136,9 @@ def run(args) -> int:
     import numpy as np
     from tqdm import tqdm
 
-    from .. import experiments, plot, sim
+    from .. import plot, sim
     from ..errors import FmcwtrackError
+    from ..eval import experiments
     from ..io.atomic import atomic_write
 
     if args.seeds is not None and not 1 <= args.seeds <= 50:

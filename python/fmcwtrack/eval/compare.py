@@ -44,8 +44,8 @@ import math
 
 import numpy as np
 
-from .errors import FmcwtrackError
-from .metrics.matching import clear_mot_step, frame_slices, pairwise_distance
+from ..errors import FmcwtrackError
+from ..metrics.matching import clear_mot_step, frame_slices, pairwise_distance
 
 #: Statuses that count as tracks (tentative tracks are never compared).
 COUNTED_STATUSES = ("confirmed", "coasting")

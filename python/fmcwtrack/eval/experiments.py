@@ -35,7 +35,7 @@ PAPER_FIGURES: dict[tuple[str, str], dict[str, float | None]] = {
 
 
 def _scenario(scenario):
-    from . import sim
+    from .. import sim
 
     if isinstance(scenario, sim.Scenario):
         return scenario
@@ -43,7 +43,7 @@ def _scenario(scenario):
 
 
 def _track_params(track_params, associator):
-    from .track import TrackParams
+    from ..track import TrackParams
 
     tp = track_params if track_params is not None else TrackParams()
     if isinstance(tp, dict):
@@ -54,7 +54,7 @@ def _track_params(track_params, associator):
 
 
 def _cluster_params(cluster_params):
-    from .cluster import ClusterParams
+    from ..cluster import ClusterParams
 
     if cluster_params is None or isinstance(cluster_params, ClusterParams):
         return cluster_params
@@ -80,7 +80,7 @@ def _concat(parts: list, dtype) -> np.ndarray:
 
 
 def _evaluate_all(tracks, truth) -> tuple[dict, dict]:
-    from . import metrics
+    from .. import metrics
 
     m = metrics.evaluate(tracks, truth)
     if np.any(truth["moving"] == 1):
@@ -108,7 +108,7 @@ def _track_frames(tracker, frames, result, timings):
 
 
 def _result_dict(scen, seed, level, detections, tracks, result, timings, extra) -> dict:
-    from .io.schema import TRACKS_DTYPE
+    from ..io.schema import TRACKS_DTYPE
 
     tracks = _concat(tracks, TRACKS_DTYPE)
     t0 = _time.perf_counter()
@@ -160,11 +160,11 @@ def run_adc_experiment(
     per_frame_ms = synthesis + detection + tracking per frame), ``detections_per_frame`` and
     ``detect_stats`` (mean CFAR hits, pooled peaks and detections per frame, overflow frames).
     """
-    from . import sim
-    from .detect import Detector, to_detections_schema
-    from .io.schema import DETECTIONS_DTYPE
-    from .sim.adc import synthesize_cube
-    from .track import Tracker
+    from .. import sim
+    from ..detect import Detector, to_detections_schema
+    from ..io.schema import DETECTIONS_DTYPE
+    from ..sim.adc import synthesize_cube
+    from ..track import Tracker
 
     scen = _scenario(scenario)
     if frames is not None:
@@ -226,8 +226,8 @@ def run_points_experiment(
 ) -> dict[str, Any]:
     """The same as :func:`run_adc_experiment` from the point-level simulator (its detections
     go straight to the tracker). Same keys, ``level`` = "points", no ``detect_stats``."""
-    from . import sim
-    from .track import Tracker
+    from .. import sim
+    from ..track import Tracker
 
     scen = _scenario(scenario)
     if frames is not None:
