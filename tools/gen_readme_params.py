@@ -79,8 +79,8 @@ def header_docs(area: str) -> dict[str, str]:
                             break
                         doc += " " + nxt.strip()[2:].strip()
                 else:  # a block above, often about a group: its first sentence
-                    block = " ".join(a for a in above if a)
-                    doc = block.split(". ")[0].rstrip(".") + "." if block else ""
+                    block = " ".join(a for a in above if a).lstrip(". ")
+                    doc = re.split(r"(?<=\.)\s+(?=[A-Z])", block)[0] if block else ""
                 if doc and m.group(1) not in out:
                     out[m.group(1)] = doc.replace("|", "\\|")
             above = []

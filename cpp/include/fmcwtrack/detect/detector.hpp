@@ -28,7 +28,7 @@ struct DetectorParams {
   AngleParams angle;
   bool tdm_compensation = true;  // TDM-MIMO Doppler phase compensation (step 7)
   double min_range_m = 0.0;      // detections nearer than this are dropped [m]
-  double max_range_m = 0.0;      // and farther than this (0 = no limit) [m]
+  double max_range_m = 0.0;      // detections farther than this are dropped (0: none) [m]
   // A pooled peak must also be this far above its CFAR noise estimate. It removes the weak
   // range/Doppler sidelobe ridges of strong targets that smallest-of CFAR lets through (they sit
   // 40+ dB below the target, a few dB above the noise) and matches the point simulator's

@@ -21,8 +21,8 @@
 namespace fmcwtrack {
 
 struct RangeDopplerParams {
-  WindowKind range_window = WindowKind::kHann;    // over the samples of a chirp
-  WindowKind doppler_window = WindowKind::kHann;  // over the loops of a frame
+  WindowKind range_window = WindowKind::kHann;    // window over a chirp's samples (hann, ...)
+  WindowKind doppler_window = WindowKind::kHann;  // window over the loops of a frame
   bool static_clutter_removal = false;  // subtract the mean over loops, per range bin & element
 };
 

@@ -38,8 +38,9 @@ struct TrackerParams {
   float v_thres_mps = 1.5f;      // eq. (4)
   float area_thres_m2 = 8.0f;    // eq. (5)
   float acceptance_gate = 0.6f;  // Algorithm 2 step 4: minimum Sim to associate
-  Associator associator = Associator::kWeightedSimilarity;  // or kMahalanobisGnn (baseline)
-  AssignmentSolver solver = AssignmentSolver::kOptimal;     // or kGreedy (best pair first)
+  // "weighted_similarity" (eqs. 2-7) or "mahalanobis_gnn" (the GNN baseline).
+  Associator associator = Associator::kWeightedSimilarity;
+  AssignmentSolver solver = AssignmentSolver::kOptimal;  // "optimal" or "greedy" (best pair first)
   float gnn_gate_chi2 = 9.21f;  // baseline: squared Mahalanobis gate (99 %, 2 dof)
 
   // --- Kalman filter (Algorithm 2, eqs. 8-10).
