@@ -289,7 +289,8 @@ radar) frame, moving flags from the plots; without it the ego motion given to a 
 straight to the tracker.)doc")
       .def(py::init<const TrackerCapacity&, const TrackerParams&, const ClusterParams&,
                     const py::object&, std::size_t>(),
-           py::arg("capacity"), py::arg("params"), py::arg("cluster_params") = ClusterParams(),
+           py::arg("capacity"), py::arg("params"),
+           py::arg_v("cluster_params", ClusterParams(), "ClusterParams()"),
            py::arg("ego_params") = py::none(), py::arg("max_plots") = 1024)
       .def("step_plots", &PyChain::step_plots, py::arg("x"), py::arg("y"), py::arg("velocity"),
            py::arg("amplitude"), py::arg("time"), py::arg("ego") = py::none(),

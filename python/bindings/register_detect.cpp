@@ -227,8 +227,8 @@ void register_detect(py::module_& m) {
   py::class_<PyDetector>(m, "Detector",
                          "The detection chain, configured once; process() per frame.")
       .def(py::init<const RadarConfig&, const DetectorParams&, const DetectorCapacity&>(),
-           py::arg("config"), py::arg("params") = DetectorParams{},
-           py::arg("capacity") = DetectorCapacity{})
+           py::arg("config"), py::arg_v("params", DetectorParams{}, "DetectorParams()"),
+           py::arg_v("capacity", DetectorCapacity{}, "DetectorCapacity()"))
       .def("process", &PyDetector::process, py::arg("cube"),
            "complex64 (chirp, rx, sample) -> structured array of detections")
       .def_property_readonly("stats",
@@ -278,7 +278,7 @@ void register_detect(py::module_& m) {
 
   py::class_<PyRangeDoppler>(m, "RangeDoppler", "Steps 1-4 alone: windows, FFTs, integration.")
       .def(py::init<const RadarConfig&, const DetectorParams&>(), py::arg("config"),
-           py::arg("params") = DetectorParams{})
+           py::arg_v("params", DetectorParams{}, "DetectorParams()"))
       .def(
           "transform",
           [](PyRangeDoppler& r, const py::array& cube) {
@@ -357,7 +357,8 @@ void register_detect(py::module_& m) {
         c.process(power.data(), hit.mutable_data(), noise.mutable_data());
         return py::make_tuple(hit.attr("astype")("bool"), noise);
       },
-      py::arg("power"), py::arg("elements"), py::arg("params") = DetectorParams{},
+      py::arg("power"), py::arg("elements"),
+      py::arg_v("params", DetectorParams{}, "DetectorParams()"),
       "CFAR alone on a linear (range, Doppler) power map -> (hit mask, noise estimate).");
   m.def("ca_cfar_scale", &ca_cfar_scale, py::arg("pfa"), py::arg("cells"), py::arg("shape"));
   m.def("ca_cfar_pfa", &ca_cfar_pfa, py::arg("scale"), py::arg("cells"), py::arg("shape"));
@@ -379,7 +380,7 @@ void register_detect(py::module_& m) {
         }
         return db;
       },
-      py::arg("data"), py::arg("params") = DetectorParams{},
+      py::arg("data"), py::arg_v("params", DetectorParams{}, "DetectorParams()"),
       "FFT beam power (snapshot (V,)) or Capon spectrum (covariance (V, V)) in dB on the grid "
       "sin_i = 2 (i - P/2) / P.");
   m.def(
@@ -403,7 +404,7 @@ void register_detect(py::module_& m) {
           out.append(py::make_tuple(pk[i].sin_az, pk[i].rel_db, pk[i].bin));
         return out;
       },
-      py::arg("data"), py::arg("params") = DetectorParams{},
+      py::arg("data"), py::arg_v("params", DetectorParams{}, "DetectorParams()"),
       "Angle peaks [(sin_az, rel_db, bin)] of a snapshot (FFT) or a covariance (Capon).");
 }
 
