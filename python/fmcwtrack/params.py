@@ -136,7 +136,10 @@ def mirror(*sources, exclude: tuple[str, ...] = ()):
             core_type, names = source if isinstance(source, tuple) else (source, None)
             core = core_type()
             for name in names if names is not None else core_fields(core_type):
-                if name in exclude or name in own:
+                if name in exclude:
+                    continue
+                if name in own:  # written in the class body (e.g. an optional): kept, in place
+                    annotations[name] = own.pop(name)
                     continue
                 value = _python_default(core, name)
                 annotations[name] = type(value)
@@ -194,6 +197,10 @@ def from_mapping(cls, mapping: dict[str, Any] | None, where: str = "parameters")
 
 
 def _coerce(value, default, where):
+    if default is None:  # an optional number (None: the stage's own default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise FmcwtrackError(f"{where}: expected a number, got {value!r}")
+        return float(value)
     if isinstance(default, bool):
         if not isinstance(value, bool):
             raise FmcwtrackError(f"{where}: expected true or false, got {value!r}")

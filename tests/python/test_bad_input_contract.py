@@ -114,6 +114,17 @@ CASES = [
     Case("track", "bad parameters: unknown preset", ("track", "{d}/det.csv", "--preset", "nope",
          "-o", f"{OUT}/t.csv"), ("unknown preset 'nope'", "indoor-people")),
     # evaluate ------------------------------------------------------------------------------
+    # batch / sweep / tune: checked before any Dask cluster starts ----------------------------
+    Case("batch", "file missing", ("batch", "{d}/nope.csv", "-o", f"{OUT}/b"),
+         ("nope.csv", "no such file")),
+    Case("batch", "bad parameters", ("batch", "{d}/det.csv", "--params", "{d}/badp.toml", "-o",
+         f"{OUT}/b"), ("badp.toml",)),
+    Case("sweep", "file missing", ("sweep", "{d}/det.csv", "--space", "{d}/nope.toml", "-o",
+         f"{OUT}/s"), ("nope.toml", "cannot read")),
+    Case("sweep", "truncated", ("sweep", "{d}/det.csv", "--space", "{d}/trunc.toml", "-o",
+         f"{OUT}/s"), ("trunc.toml", "malformed TOML")),
+    Case("tune", "file missing", ("tune", "{d}/det.csv", "--space", "{d}/nope.toml", "-o",
+         f"{OUT}/t"), ("nope.toml", "cannot read")),
     Case("evaluate", "file missing", ("evaluate", "--tracks", "{d}/nope.csv", "--truth",
          "{d}/truth.csv"), ("nope.csv", "cannot open")),
     Case("evaluate", "empty", ("evaluate", "--tracks", "{d}/tracks.csv", "--truth",
@@ -427,10 +438,10 @@ def _api_cases(d: pathlib.Path):
         ("Tracker.step", "NaN time", lambda: tracker.step(np.zeros(0, _det_dtype()),
          float("nan")), se, "not finite"),
         ("Tracker.step", "NaN plots", lambda: _nan_plots_ignored(fmcwtrack.Tracker()), None, ""),
-        ("cluster.cluster", "NaN plots", lambda: _nan_plots_ignored(None), None, ""),
-        ("metrics.evaluate", "empty truth", lambda: metrics.evaluate(
-            csvio.read_tracks(d / "tracks.csv"), np.zeros(0, csvio.schema.TRUTH_DTYPE)), fe,
-         "truth has no rows"),
+        ("cluster.cluster_points", "NaN plots", lambda: _nan_plots_ignored(None), None, ""),
+        ("metrics.evaluate", "no rows at all", lambda: metrics.evaluate(
+            csvio.read_tracks(d / "tracks.csv")[:0], np.zeros(0, csvio.schema.TRUTH_DTYPE)), fe,
+         "no frames to evaluate"),
         ("io.atomic.atomic_write", "unwritable output", lambda: write_to(
             f"{UNWRITABLE_DIR}/x.csv"), OSError, "/sys/x.csv"),
         ("io.atomic.atomic_write", "disk full", lambda: write_to("/dev/full"), OSError,
@@ -457,7 +468,7 @@ def _nan_plots_ignored(tracker):
     pts["y"] = 5.0
     pts["amplitude"] = 20.0
     if tracker is None:
-        labels, _ = importlib.import_module("fmcwtrack.cluster").cluster(pts)
+        labels, _ = importlib.import_module("fmcwtrack.cluster").cluster_points(pts)
     else:
         tracker.step(pts, 0.0)
         labels = tracker.last["labels"]

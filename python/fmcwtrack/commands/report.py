@@ -12,7 +12,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import sys
 import time
 
 NAME = "report"
@@ -28,6 +27,12 @@ ABLATION_SCENES = ("crossing", "default", "B-pedestrian-tangential", "dense")
 
 def add_arguments(p):
     p.add_argument("-o", "--out", default="report", help="output folder (default: report)")
+    p.add_argument(
+        "--batch",
+        metavar="RESULTS",
+        help="instead of the experiments: a report across the recordings of a batch, sweep or "
+        "tune results table (.parquet or .csv)",
+    )
     p.add_argument(
         "--quick",
         action="store_true",
@@ -85,7 +90,7 @@ def _retrack(run, params):
         for k, t, d in frames_of(run["detections"])
     ]
     tracks = np.concatenate(parts) if parts else run["tracks"][:0]
-    return evaluate(tracks, run["truth"])
+    return evaluate(tracks, run["truth"], frames=run["frames"])
 
 
 def _md_table(header, rows) -> str:
@@ -102,7 +107,7 @@ def _per_object_table(a_runs) -> str:
     pooled: dict[int, dict] = {}
     for r in a_runs:
         truth = r["truth"]
-        for o in evaluate_detailed(r["tracks"], truth).per_object:
+        for o in evaluate_detailed(r["tracks"], truth, frames=r["frames"]).per_object:
             p = pooled.setdefault(
                 o["id"], {"class": o.get("class", ""), "rows": 0, "tp": 0, "d": 0.0, "iou": 0.0}
             )
@@ -146,13 +151,18 @@ def validate(args) -> None:
 
 
 def run(args) -> int:
+    if args.batch:
+        from ..scale.report import write_batch_report
+
+        print(f"wrote {write_batch_report(args.batch, args.out)}")
+        return 0
     import numpy as np
-    from tqdm import tqdm
 
     from .. import plot, sim
     from ..errors import FmcwtrackError
     from ..eval import experiments
     from ..io.atomic import atomic_write
+    from . import _progress as progress
 
     out = args.out
     if os.path.exists(out) and not os.path.isdir(out):
@@ -172,7 +182,7 @@ def run(args) -> int:
         jobs += [(name, s) for s in seeds]
 
     runs = []
-    bar = tqdm(jobs, desc="report", unit="run", file=sys.stderr, disable=not sys.stderr.isatty())
+    bar = progress.bar(args, jobs, desc="report", unit="run", leave=True)
     for name, seed in bar:
         bar.set_postfix_str(f"{name} seed {seed}")
         runs.append(experiments.run_adc_experiment(name, seed=seed, frames=frames))
@@ -304,7 +314,8 @@ def run(args) -> int:
             [
                 "## Experiment A per object",
                 "",
-                "CME and BBOR of each object over its F1 matches, pooled over the seeds. The truth "
+                "CME and BBOR of each object over its matches (the CLEAR-MOT matching behind "
+                "every metric), pooled over the seeds. The truth "
                 "box is the object's full footprint; a box estimated from plots is limited by "
                 "the range bin (0.12 m) and, across the line of sight, by the azimuth accuracy "
                 "(about r x 0.03 rad, 0.6 m at 20 m), which is why a 0.15 m post cannot score a "

@@ -18,7 +18,9 @@ DESCRIPTION = (
     " A moving radar (docs/ego.md): --ego compensates the radial velocities before clustering and"
     " tracks in the world frame; a detection frame without an ego row is an error naming it, or,"
     " with --interpolate-ego, is interpolated between its neighbours; --estimate-ego estimates the"
-    " ego velocity from the detections when there is no ego.csv; --moving-only writes only"
+    " ego velocity from the detections when there is no ego.csv; without either, a file whose"
+    " plots mostly fit the Doppler of a moving platform gets a one-line warning; --moving-only"
+    " writes only"
     " moving tracks. --preset NAME starts from a named parameter set shipped with fmcwtrack"
     " (e.g. indoor-people, docs/real_data.md); --params overrides it key by key."
 )
@@ -47,6 +49,13 @@ def add_arguments(p):
         "--estimate-ego",
         action="store_true",
         help="without --ego: estimate the radar's velocity from the detections (RANSAC)",
+    )
+    p.add_argument(
+        "--no-moving-check",
+        dest="quiet_moving_check",
+        action="store_true",
+        help="without ego motion: skip the check that warns when the detections look like a "
+        "moving radar",
     )
     p.add_argument("--moving-only", action="store_true", help="write only moving tracks")
     p.add_argument(
@@ -78,6 +87,20 @@ def _ego_by_frame(ego, det_frames, path):
     return by_frame
 
 
+def _warn_if_moving(dets, path) -> None:
+    """One line on stderr when a detections file given without ego motion looks like a
+    recording from a moving radar (fmcwtrack.ego.check_moving_radar); the tracks are unchanged."""
+    from ..ego import check_moving_radar
+
+    check = check_moving_radar(dets)
+    if check.moving:
+        sys.stderr.write(
+            f"fmcwtrack track: warning: {path} looks like a moving radar ({check.moving_frames} "
+            f"of {check.frames} sampled frames fit a platform at {check.speed_mps:.1f} m/s) but "
+            "is tracked as static: pass --ego ego.csv or --estimate-ego\n"
+        )
+
+
 def run(args) -> int:
     from ..errors import FmcwtrackError
     from ..io import csv as fcsv
@@ -85,6 +108,7 @@ def run(args) -> int:
     from ..presets import load_params
     from ..presets import where as params_where
     from ..track import Tracker, TrackParams
+    from . import _progress as progress
 
     table = load_params(args.params, args.preset)
     where = params_where(args.params, args.preset)
@@ -132,6 +156,9 @@ def run(args) -> int:
                         f"detections' {t_det:.6f}"
                     )
 
+    if ego_params is None and not args.quiet_moving_check:
+        _warn_if_moving(dets, args.detections)
+
     tracker = Tracker(
         track_params,
         cluster_params,
@@ -140,12 +167,7 @@ def run(args) -> int:
     )
     empty = np.zeros(0, dtype=schema.DETECTIONS_DTYPE)
     out = []
-    try:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(order), unit="frame", file=sys.stderr, disable=not sys.stderr.isatty())
-    except ImportError:  # pragma: no cover - tqdm is a dependency
-        bar = None
+    bar = progress.bar(args, total=len(order), desc="track")
     last_time = None
     for f in order:
         if f in det_frames:
@@ -160,14 +182,15 @@ def run(args) -> int:
         last_time = t
         ego = ego_rows[f] if ego_rows is not None else None
         out.append(tracker.step(rows, t, ego, frame=f))
-        if bar is not None:
-            bar.update(1)
-    if bar is not None:
-        bar.close()
+        bar.update(1)
+    bar.close()
     tracks = np.concatenate(out) if out else np.zeros(0, dtype=schema.TRACKS_DTYPE)
     if args.moving_only:
         tracks = tracks[tracks["moving"] == 1]
-    fcsv.write_tracks(args.output, tracks)
+    with progress.status(
+        args, f"writing {args.output} ({tracks.size} rows)", when=tracks.size >= 100_000
+    ):
+        fcsv.write_tracks(args.output, tracks)
     n_ids = len(np.unique(tracks["track_id"])) if tracks.size else 0
     sys.stderr.write(
         f"fmcwtrack track: {len(order)} frames, {n_ids} tracks, {tracks.size} rows -> "
