@@ -354,9 +354,14 @@ class ClusterParams:
     @min_strong_cluster_size.setter
     def min_strong_cluster_size(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None: ...
     @property
-    def velocity_scale_s(self) -> float: ...
+    def velocity_scale_s(self) -> float | None:
+        """
+        Velocity scale alpha (s), or None for the mode's default (4 s in paper mode, 0 in standard mode).
+        """
     @velocity_scale_s.setter
-    def velocity_scale_s(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    def velocity_scale_s(
+        self, arg0: typing.SupportsFloat | typing.SupportsIndex | None
+    ) -> None: ...
     @property
     def velocity_threshold_mps(self) -> float: ...
     @velocity_threshold_mps.setter
