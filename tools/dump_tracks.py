@@ -80,6 +80,8 @@ MAGIC = b"FMCWTRK1"
 
 def _put_array(f, name: str, a: np.ndarray) -> None:
     a = np.ascontiguousarray(a)
+    if a.dtype.hasobject:
+        raise TypeError(f"{name}: object arrays have no stable bytes")
     nb = name.encode()
     dt = a.dtype.str.encode()
     f.write(struct.pack("<H", len(nb)) + nb + struct.pack("<H", len(dt)) + dt)
@@ -179,7 +181,9 @@ def run_points(res, config: str, f) -> int:
 
     params = TrackParams(**CONFIGS[config])
     cap, core = params.to_core(diagnostics=True)
-    tr = _core.Tracker(cap, core)
+    # The chain of stages (clustering + tracking); _core.Tracker in builds before it existed.
+    chain = getattr(_core, "PerceptionChain", None) or _core.Tracker
+    tr = chain(cap, core)
     period = res.scenario.radar.frame_period_s
     egos = _ego_rows(res)
     for k in range(res.num_frames):
@@ -252,7 +256,10 @@ def run_adc(res, frames: int, f_py, c_api: pathlib.Path | None, tmp: pathlib.Pat
             d = det.process(cube)
             plots = {"x": d["x"], "y": d["y"], "velocity": d["velocity"], "amplitude": d["snr"]}
             tr.step(plots, k * period, ego=e)
-            diag = tr.diagnostics() if tr._ego_pipe is None else None
+            ego_path = getattr(tr, "_ego_pipe", None) is not None or getattr(
+                tr._core, "ego_motion", False
+            )
+            diag = None if ego_path else tr.diagnostics()
             arrays = _frame_arrays(dict(tr.last), diag)
             arrays["detections"] = np.frombuffer(d.tobytes(), np.uint8)
             _write_frame(f_py, k, arrays)

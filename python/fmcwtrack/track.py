@@ -8,7 +8,6 @@ call per frame, arrays in, a structured array in the tracks schema out.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 from typing import Any
@@ -16,12 +15,10 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .ego import EgoParams
 from .errors import FmcwtrackError
 from .io import schema
-from .params import from_mapping, load_params_file
-
-_CORE = _core.TrackerParams()
-_CAP = _core.TrackerCapacity()
+from .params import fill, from_mapping, load_params_file, mirror
 
 WEIGHTS = ("w_distance", "w_velocity", "w_area", "w_overlap", "w_amplitude")
 ASSOCIATORS = ("weighted_similarity", "mahalanobis_gnn")
@@ -56,89 +53,12 @@ FEATURE_COLUMNS = (
 )
 
 
-def _d(name: str):
-    """Default of a C++ field, floats shortened to the decimal that round-trips to float32."""
-    v = getattr(_CORE, name)
-    if isinstance(v, float):
-        return float(str(np.float32(v)))
-    return v
-
-
-@dataclasses.dataclass(frozen=True, kw_only=True)
+@mirror(_core.TrackerParams, (_core.TrackerCapacity, ("max_tracks", "max_clusters")))
 class TrackParams:
-    """Every tunable of the tracker, with the C++ defaults (units in the names; docs/track.md)."""
-
-    # Similarity, eqs. (2)-(7): weights >= 0 summing to 1, thresholds, acceptance gate.
-    w_distance: float = _d("w_distance")
-    w_velocity: float = _d("w_velocity")
-    w_area: float = _d("w_area")
-    w_overlap: float = _d("w_overlap")
-    w_amplitude: float = _d("w_amplitude")
-    d_thres_m: float = _d("d_thres_m")
-    v_thres_mps: float = _d("v_thres_mps")
-    area_thres_m2: float = _d("area_thres_m2")
-    acceptance_gate: float = _d("acceptance_gate")
-    associator: str = _d("associator")
-    solver: str = _d("solver")
-    gnn_gate_chi2: float = _d("gnn_gate_chi2")
-    # Kalman filter.
-    accel_psd_m2_per_s3: float = _d("accel_psd_m2_per_s3")
-    shape_psd_m2_per_s: float = _d("shape_psd_m2_per_s")
-    meas_pos_sigma_m: float = _d("meas_pos_sigma_m")
-    meas_vr_sigma_mps: float = _d("meas_vr_sigma_mps")
-    meas_box_sigma_m: float = _d("meas_box_sigma_m")
-    tangential_prior_sigma_mps: float = _d("tangential_prior_sigma_mps")
-    xi: float = _d("xi")
-    meas_azimuth_sigma_rad: float = _d("meas_azimuth_sigma_rad")
-    init_pos_sigma_m: float = _d("init_pos_sigma_m")
-    init_box_sigma_m: float = _d("init_box_sigma_m")
-    # Track management.
-    confirm_hits: int = _d("confirm_hits")
-    confirm_window: int = _d("confirm_window")
-    delete_misses: int = _d("delete_misses")
-    max_coast_s: float = _d("max_coast_s")
-    merged_coast_s: float = _d("merged_coast_s")
-    fov_min_range_m: float = _d("fov_min_range_m")
-    fov_max_range_m: float = _d("fov_max_range_m")
-    fov_max_azimuth_rad: float = _d("fov_max_azimuth_rad")
-    moving_speed_mps: float = _d("moving_speed_mps")
-    moving_hysteresis_mps: float = _d("moving_hysteresis_mps")
-    moving_significance: float = _d("moving_significance")
-    amplitude_alpha: float = _d("amplitude_alpha")
-    birth_exclusion_m: float = _d("birth_exclusion_m")
-    fragment_margin_m: float = _d("fragment_margin_m")
-    duplicate_speed_mps: float = _d("duplicate_speed_mps")
-    # Extended targets (docs/tuning.md).
-    box_centre_weight: float = _d("box_centre_weight")
-    static_merge_margin_m: float = _d("static_merge_margin_m")
-    static_merge_speed_mps: float = _d("static_merge_speed_mps")
-    moving_merge_margin_m: float = _d("moving_merge_margin_m")
-    moving_merge_speed_mps: float = _d("moving_merge_speed_mps")
-    moving_duplicate_max_hits: int = _d("moving_duplicate_max_hits")
-    moving_merge_min_doppler_mps: float = _d("moving_merge_min_doppler_mps")
-    hold_out_max_speed_mps: float = _d("hold_out_max_speed_mps")
-    extent_match_min_area_m2: float = _d("extent_match_min_area_m2")
-    extent_match_min_speed_mps: float = _d("extent_match_min_speed_mps")
-    extent_match_anchor_speed_mps: float = _d("extent_match_anchor_speed_mps")
-    extent_memory_s: float = _d("extent_memory_s")
-    containment_weight: float = _d("containment_weight")
-    containment_min_area_m2: float = _d("containment_min_area_m2")
-    containment_moving_only: bool = _d("containment_moving_only")
-    # Each extended-object rule on or off (off: the rule's "0 = off"; paper() turns all off).
-    box_centre_enabled: bool = _d("box_centre_enabled")
-    extent_memory_enabled: bool = _d("extent_memory_enabled")
-    extent_match_enabled: bool = _d("extent_match_enabled")
-    containment_enabled: bool = _d("containment_enabled")
-    fragments_enabled: bool = _d("fragments_enabled")
-    static_merge_enabled: bool = _d("static_merge_enabled")
-    moving_merge_enabled: bool = _d("moving_merge_enabled")
-    hold_out_enabled: bool = _d("hold_out_enabled")
-    duplicates_enabled: bool = _d("duplicates_enabled")
-    birth_exclusion_enabled: bool = _d("birth_exclusion_enabled")
-    merged_coast_enabled: bool = _d("merged_coast_enabled")
-    # Capacity (sizes fixed when the tracker is built).
-    max_tracks: int = _CAP.max_tracks
-    max_clusters: int = _CAP.max_clusters
+    """Every tunable of the tracker, and its capacity (sizes fixed when the tracker is built):
+    names and defaults are the C++ ``TrackerParams`` and ``TrackerCapacity``
+    (``cpp/include/fmcwtrack/track/tracker_params.hpp``; units in the names; docs/parameters.md).
+    """
 
     def __post_init__(self):
         weights = {k: getattr(self, k) for k in WEIGHTS}
@@ -173,18 +93,11 @@ class TrackParams:
             raise FmcwtrackError(f"TrackParams: {field}{value}: {str(e).split(': ')[-1]}") from None
 
     def _core_params(self) -> Any:
-        core = _core.TrackerParams()
-        for f in dataclasses.fields(self):
-            if f.name in ("max_tracks", "max_clusters"):
-                continue
-            setattr(core, f.name, getattr(self, f.name))
-        return core
+        return fill(self, _core.TrackerParams)
 
     def to_core(self, diagnostics: bool = False) -> tuple[Any, Any]:
         """(TrackerCapacity, TrackerParams) for the C++ tracker."""
-        cap = _core.TrackerCapacity()
-        cap.max_tracks = self.max_tracks
-        cap.max_clusters = self.max_clusters
+        cap = fill(self, _core.TrackerCapacity, ("max_tracks", "max_clusters"))
         cap.diagnostics = diagnostics
         return cap, self._core_params()
 
@@ -316,19 +229,28 @@ class Tracker:
             raise FmcwtrackError("Tracker: params must be a TrackParams")
         self.cluster_params = cluster_params
         self.include_tentative = include_tentative
-        cap, core = self.params.to_core(diagnostics)
-        if cluster_params is None:
-            self._core = _core.Tracker(cap, core)
-        else:
-            if not hasattr(cluster_params, "to_core"):
-                raise FmcwtrackError("Tracker: cluster_params must be a ClusterParams")
-            self._core = _core.Tracker(cap, core, cluster_params.to_core())
+        if cluster_params is not None and not hasattr(cluster_params, "to_core"):
+            raise FmcwtrackError("Tracker: cluster_params must be a ClusterParams")
+        self._diagnostics = diagnostics
         self._frame = 0
         self.last: dict[str, np.ndarray] = {}
-        # Moving radar (fmcwtrack.ego, docs/ego.md): step() goes through the C++ EgoPipeline
-        # once ego motion is given or ego_params is set; without ego motion it equals this path.
+        # Moving radar (fmcwtrack.ego, docs/ego.md): the chain's ego-motion stage is on once ego
+        # motion is given to step() or ego_params is set; without ego motion it equals the
+        # static path.
         self.ego_params = ego_params
-        self._ego_pipe = None
+        self._core = self._chain(None, 1024)
+
+    def _chain(self, ego_params, max_plots: int):
+        """The C++ PerceptionChain: [ego motion ->] clustering -> tracking."""
+        cap, core = self.params.to_core(self._diagnostics and ego_params is None)
+        cp = self.cluster_params.to_core() if self.cluster_params is not None else None
+        return _core.PerceptionChain(
+            cap,
+            core,
+            cp if cp is not None else _core.ClusterParams(),
+            None if ego_params is None else ego_params.to_core(),
+            max_plots,
+        )
 
     def step_clusters(self, features, time: float, ego=None, frame: int | None = None):
         """Tracks one frame of cluster features; returns the tracks of that frame."""
@@ -347,33 +269,23 @@ class Tracker:
         integrated pose, ``vx, vy`` over the ground (radar axes), moving flags from the plots;
         ``last`` then also holds ``plot_moving``, ``compensated_velocity`` and ``ego``."""
         x, y, v, a = _plot_columns(detections)
-        if ego is not None or self.ego_params is not None or self._ego_pipe is not None:
-            return self._step_ego(x, y, v, a, float(time), ego, frame)
+        if not self._core.ego_motion and (ego is not None or self.ego_params is not None):
+            self._start_ego(len(x))
         out = self._core.step_plots(x, y, v, a, float(time), _ego_tuple(ego))
         return self._finish(out, float(time), frame)
 
-    def _step_ego(self, x, y, v, a, time: float, ego, frame: int | None):
-        if self._ego_pipe is None:
-            from .cluster import ClusterParams
-            from .ego import EgoParams
-
-            if self._frame > 0:
-                raise FmcwtrackError(
-                    "Tracker.step: ego motion given after frames without it; build the Tracker "
-                    "with ego_params=EgoParams() to track a moving radar from its first frame"
-                )
-            ep = self.ego_params if self.ego_params is not None else EgoParams()
-            cp = self.cluster_params if self.cluster_params is not None else ClusterParams()
-            cap, core = self.params.to_core(False)
-            self._ego_pipe = _core.EgoPipeline(
-                ep.to_core(), cp.to_core(), cap, core, max(4096, 2 * len(x))
+    def _start_ego(self, n: int) -> None:
+        if self._frame > 0:
+            raise FmcwtrackError(
+                "Tracker.step: ego motion given after frames without it; build the Tracker "
+                "with ego_params=EgoParams() to track a moving radar from its first frame"
             )
-        out = self._ego_pipe.step(x, y, v, a, time, _ego_tuple(ego))
-        return self._finish(out, time, frame)
+        ep = self.ego_params if self.ego_params is not None else EgoParams()
+        self._core = self._chain(ep, max(4096, 2 * n))
 
     def diagnostics(self) -> dict[str, np.ndarray]:
         """Similarity split by term for the last frame (rows: tracks before births)."""
-        if self._ego_pipe is not None:
+        if self._core.ego_motion:
             raise FmcwtrackError("Tracker.diagnostics: not available on the ego-motion path")
         return self._core.diagnostics()
 

@@ -64,19 +64,21 @@ struct FilterParams {
   float meas_azimuth_sigma_rad = 0.0f;  // meas_azimuth_sigma_rad: cross-range noise r * sigma_az
                                         // (0 = off; measurement.hpp)
   float init_pos_sigma_m = 0.5f;        // init_pos_sigma_m: initial P of a new track
-  float init_box_sigma_m = 0.5f;        // init_box_sigma_m
-  float amplitude_alpha = 0.3f;  // amplitude_alpha: smoothing weight of a new amplitude, (0, 1]
+  float init_box_sigma_m = 0.5f;  // init_box_sigma_m: initial sigma of each box edge of a new track
+  float amplitude_alpha = 0.3f;   // amplitude_alpha: smoothing weight of a new amplitude, (0, 1]
 };
 
 // --- The paper: track management (M/N/K, field of view) and the moving flag. The capacities
 // are TrackerCapacity.
 struct ManagementParams {
-  int confirm_hits = 4;            // confirm_hits: M, confirmed after M hits ...
-  int confirm_window = 5;          // confirm_window: N, ... within N frames (else deleted)
-  int delete_misses = 6;           // delete_misses: K consecutive misses delete a confirmed track
-  float max_coast_s = 0.5f;        // max_coast_s: also deleted when unmatched this long
-  float fov_min_range_m = 0.0f;    // fov_min_range_m
-  float fov_max_range_m = 100.0f;  // fov_max_range_m
+  int confirm_hits = 4;      // confirm_hits: M, confirmed after M hits ...
+  int confirm_window = 5;    // confirm_window: N, ... within N frames (else deleted)
+  int delete_misses = 6;     // delete_misses: K consecutive misses delete a confirmed track
+  float max_coast_s = 0.5f;  // max_coast_s: also deleted when unmatched this long
+  // Field of view: tracks nearer than this are deleted.
+  float fov_min_range_m = 0.0f;  // fov_min_range_m
+  // Field of view: tracks farther than this are deleted.
+  float fov_max_range_m = 100.0f;     // fov_max_range_m
   float fov_max_azimuth_rad = 1.40f;  // fov_max_azimuth_rad: |azimuth| limit (80 deg)
   // Moving when the ground speed exceeds moving_speed_mps, static again below moving_speed_mps
   // - moving_hysteresis_mps. Turning on also needs the speed to be significant: above
@@ -84,9 +86,13 @@ struct ManagementParams {
   // covariance projected on the velocity direction; 0 = off). A young track of a static extended
   // object (a post, a rail) estimates up to ~0.7 m/s from centroid jitter with a large
   // covariance; the test keeps such tracks static without raising the speed threshold.
-  float moving_speed_mps = 0.5f;       // moving_speed_mps
+  // Moving when the ground speed exceeds moving_speed_mps, static again below moving_speed_mps -
+  // moving_hysteresis_mps.
+  float moving_speed_mps = 0.5f;  // moving_speed_mps
+  // Static again below moving_speed_mps minus this.
   float moving_hysteresis_mps = 0.2f;  // moving_hysteresis_mps
-  float moving_significance = 3.0f;    // moving_significance
+  // Standard deviations of speed needed to turn on.
+  float moving_significance = 3.0f;  // moving_significance
 };
 
 // --- Extended-object rules (docs/tuning.md), one struct each.
@@ -97,6 +103,7 @@ struct ManagementParams {
 // (a car seen from the front: ~0.4 m instead of ~1.1 m). Applied to every cluster (also in the
 // similarity) and again to a track's merged measurement. Off: the paper's mean (eq. 1).
 struct BoxCentreRule {
+  // The box centre rule on; false turns it off, as paper() does.
   bool enabled = true;  // box_centre_enabled
   float weight = 1.0f;  // box_centre_weight: w in [0, 1] (0 = off)
 };
@@ -106,8 +113,11 @@ struct BoxCentreRule {
 // predicted box times exp(-dt / memory_s), it is extended to that size on its far side from the
 // radar (the hidden side), keeping the edge nearest the radar.
 struct ExtentMemoryRule {
-  bool enabled = true;    // extent_memory_enabled
-  float memory_s = 0.5f;  // extent_memory_s (0 = off)
+  // The extent memory rule on; false turns it off, as paper() does.
+  bool enabled = true;  // extent_memory_enabled
+  // Extent memory: an object seen from one side shows only part of its extent, and which part
+  // varies from frame to frame (0 = off).
+  float memory_s = 0.5f;  // extent_memory_s
 };
 
 // Extent match: for a track whose predicted box has at least min_area_m2, the similarity compares
@@ -115,8 +125,12 @@ struct ExtentMemoryRule {
 // does, extent memory). A car tracked as a whole and then seen by its front face alone still
 // matches. Small objects keep the paper's comparison.
 struct ExtentMatchRule {
-  bool enabled = true;            // extent_match_enabled
-  float min_area_m2 = 4.0f;       // extent_match_min_area_m2 (0 = off)
+  // The extent match rule on; false turns it off, as paper() does.
+  bool enabled = true;  // extent_match_enabled
+  // Extent match: for a track whose predicted box has at least this area, the similarity compares a
+  // cluster after completing its hidden side with the track's remembered extent, as the update does
+  // (extent_memory_s) (0 = off).
+  float min_area_m2 = 4.0f;       // extent_match_min_area_m2
   float min_speed_mps = 2.0f;     // extent_match_min_speed_mps: not for a track flagged moving
                                   // slower than this (pedestrians; 0 = every track)
   float anchor_speed_mps = 2.5f;  // extent_match_anchor_speed_mps: faster tracks also try the
@@ -126,8 +140,13 @@ struct ExtentMatchRule {
 // Contained views (similarity.hpp): weight c in [0, 1] that moves S_area and S_overlap from the
 // area difference and IoU towards the containment |A n B| / min(|A|, |B|).
 struct ContainmentRule {
-  bool enabled = true;       // containment_enabled
-  float weight = 0.0f;       // containment_weight (0 = off, the paper's eqs. 5-6)
+  // The containment rule on; false turns it off, as paper() does.
+  bool enabled = true;  // containment_enabled
+  // Contained views (docs/tuning.md, similarity.hpp): weight c in [0, 1] that moves S_area and
+  // S_overlap from the area difference and IoU towards the containment |A n B| / min(|A|, |B|), so
+  // a track that saw one face of an object still matches the cluster of the whole object (and the
+  // reverse). 0 = off (the paper's eqs. 5-6) (0 = off, the paper's eqs. 5-6).
+  float weight = 0.0f;       // containment_weight
   bool moving_only = false;  // containment_moving_only: only for tracks flagged moving
   float min_area_m2 = 0.0f;  // containment_min_area_m2: only if the larger box has this area
 };
@@ -135,8 +154,11 @@ struct ContainmentRule {
 // Fragments: an unassigned cluster inside a matched track's predicted box grown by margin_m joins
 // its measurement and seeds nothing (an extended object split by the clustering).
 struct FragmentRule {
-  bool enabled = true;     // fragments_enabled
-  float margin_m = 0.75f;  // fragment_margin_m (0 = off, also no duplicate removal)
+  // The fragments rule on; false turns it off, as paper() does.
+  bool enabled = true;  // fragments_enabled
+  // Fragments: inside a matched track's box + this margin join its measurement (0 = off, also no
+  // duplicate removal).
+  float margin_m = 0.75f;  // fragment_margin_m
 };
 
 // A long static object (a guard rail, a fence) returns separate groups of plots metres apart.
@@ -144,8 +166,12 @@ struct FragmentRule {
 // by margin_m whose radial velocity agrees with the track's (within duplicate_speed_mps) is a
 // fragment; two static tracks whose boxes come this close are duplicates.
 struct StaticMergeRule {
-  bool enabled = true;     // static_merge_enabled
-  float margin_m = 0.0f;   // static_merge_margin_m (0 = off: fragment_margin_m applies)
+  // The static merge rule on; false turns it off, as paper() does.
+  bool enabled = true;  // static_merge_enabled
+  // A long static object (a guard rail, a fence) returns separate groups of plots metres apart (0 =
+  // off: fragment_margin_m applies).
+  float margin_m = 0.0f;  // static_merge_margin_m
+  // Ground speed below which a track is static here.
   float speed_mps = 0.5f;  // static_merge_speed_mps
 };
 
@@ -157,10 +183,18 @@ struct StaticMergeRule {
 // object while the younger has fewer than duplicate_max_hits hits. Both use only clusters and
 // tracks whose radial velocity differs from a static point's by at least min_doppler_mps.
 struct MovingMergeRule {
-  bool enabled = true;            // moving_merge_enabled
-  float margin_m = 3.0f;          // moving_merge_margin_m (0 = off)
-  float speed_mps = 1.0f;         // moving_merge_speed_mps
-  int duplicate_max_hits = 10;    // moving_duplicate_max_hits
+  // The moving merge rule on; false turns it off, as paper() does.
+  bool enabled = true;  // moving_merge_enabled
+  // A moving extended object splits too: a car's visible side has gaps wider than the clustering
+  // epsilon, and across a crossing car the radial velocity varies (~0.25 m/s per metre at 20 m), so
+  // it often arrives as two or three clusters (0 = off).
+  float margin_m = 3.0f;  // moving_merge_margin_m
+  // Rigid-body Doppler agreement for a fragment [m/s].
+  float speed_mps = 1.0f;  // moving_merge_speed_mps
+  // A younger duplicate with fewer hits goes.
+  int duplicate_max_hits = 10;  // moving_duplicate_max_hits
+  // Both rules use only clusters and tracks whose radial velocity differs from a static point's by
+  // at least this: Doppler evidence that they move.
   float min_doppler_mps = 0.25f;  // moving_merge_min_doppler_mps
 };
 
@@ -169,30 +203,43 @@ struct MovingMergeRule {
 // that differs from the cluster's: a post beside a pedestrian. It is not merged and seeds no
 // track while it is near. Needs the moving merge rule.
 struct HoldOutRule {
-  bool enabled = true;         // hold_out_enabled
-  float max_speed_mps = 0.0f;  // hold_out_max_speed_mps (0 = off, the default)
+  // The hold out rule on; false turns it off, as paper() does.
+  bool enabled = true;  // hold_out_enabled
+  // A moving track slower than this (a pedestrian) holds out a cluster within fragment_margin_m
+  // that looks static (within moving_merge_min_doppler_mps of a static point's radial velocity)
+  // while the track's velocity predicts a radial velocity there that differs from the cluster's by
+  // at least as much: a post beside a pedestrian (0 = off, the default).
+  float max_speed_mps = 0.0f;  // hold_out_max_speed_mps
 };
 
 // Duplicates: a track whose grown box overlaps an older confirmed track's, moving alike (velocity
 // difference below speed_mps), is the same object; the younger goes. The boxes are grown by the
 // fragment / static / moving margins.
 struct DuplicateRule {
-  bool enabled = true;     // duplicates_enabled
+  // The duplicates rule on; false turns it off, as paper() does.
+  bool enabled = true;  // duplicates_enabled
+  // Tracks with overlapping (grown) boxes and velocities closer than this are one object: the
+  // younger goes.
   float speed_mps = 0.5f;  // duplicate_speed_mps
 };
 
 // Birth exclusion: unassigned clusters this close to an unmatched track's prediction seed no new
 // track (most likely that track's object on a poor-similarity frame).
 struct BirthExclusionRule {
-  bool enabled = true;    // birth_exclusion_enabled
-  float radius_m = 2.0f;  // birth_exclusion_m (0 = off)
+  // The birth exclusion rule on; false turns it off, as paper() does.
+  bool enabled = true;  // birth_exclusion_enabled
+  // Unassigned clusters this close to an unmatched track's prediction seed no new track (0 = off).
+  float radius_m = 2.0f;  // birth_exclusion_m
 };
 
 // Merged coast: an unmatched confirmed track inside another track's matched cluster (grown by
 // fragment_margin_m) survives coast_s after its last hit instead of K / max_coast_s.
 struct MergedCoastRule {
-  bool enabled = true;   // merged_coast_enabled
-  float coast_s = 0.0f;  // merged_coast_s (0 = off)
+  // The merged coast rule on; false turns it off, as paper() does.
+  bool enabled = true;  // merged_coast_enabled
+  // An unmatched confirmed track inside another track's matched cluster (+ fragment_margin_m)
+  // survives this long after its last hit instead of K / max_coast_s (0 = off).
+  float coast_s = 0.0f;  // merged_coast_s
 };
 
 struct TrackerParams {
