@@ -8,6 +8,7 @@ call per frame, arrays in, a structured array in the tracks schema out.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from typing import Any
