@@ -75,6 +75,7 @@ py::dict stats_to_dict(const DetectionStats& s) {
   d["cfar_hits"] = s.cfar_hits;
   d["peaks"] = s.peaks;
   d["peaks_kept"] = s.peaks_kept;
+  d["suppressed"] = s.suppressed;
   d["detections"] = s.detections;
   d["nonfinite_samples"] = s.nonfinite_samples;
   d["capon_failures"] = s.capon_failures;
@@ -215,6 +216,26 @@ void register_detect(py::module_& m) {
   FT_FIELD(min_range_m, min_range_m);
   FT_FIELD(max_range_m, max_range_m);
   FT_FIELD(min_snr_db, min_snr_db);
+  p.def_property(
+      "peak_selection",
+      [](const DetectorParams& s) { return std::string(peak_selection_name(s.peak.peak_selection)); },
+      [](DetectorParams& s, const std::string& v) {
+        check(parse_peak_selection(v.c_str(), &s.peak.peak_selection), "DetectorParams");
+      });
+  FT_FIELD(sidelobe_margin_db, peak.sidelobe_margin_db);
+  FT_FIELD(range_edge_near_bins, peak.range_edge_near_bins);
+  FT_FIELD(range_edge_far_bins, peak.range_edge_far_bins);
+  p.def_property(
+      "dc_removal",
+      [](const DetectorParams& s) {
+        return std::string(dc_removal_name(s.range_doppler.range_dc.dc_removal));
+      },
+      [](DetectorParams& s, const std::string& v) {
+        check(parse_dc_removal(v.c_str(), &s.range_doppler.range_dc.dc_removal), "DetectorParams");
+      });
+  FT_FIELD(dc_near_bins, range_doppler.range_dc.dc_near_bins);
+  FT_FIELD(dc_far_bins, range_doppler.range_dc.dc_far_bins);
+  FT_FIELD(dc_calibration_chirps, range_doppler.range_dc.dc_calibration_chirps);
 #undef FT_FIELD
 
   py::class_<DetectorCapacity>(m, "DetectorCapacity", "Per-frame capacities of the detector.")
@@ -234,6 +255,25 @@ void register_detect(py::module_& m) {
       .def_property_readonly("stats",
                              [](const PyDetector& d) { return stats_to_dict(d.frame_.stats); })
       .def_property_readonly("frames", [](const PyDetector& d) { return d.frames_; })
+      .def(
+          "sidelobe_envelopes",
+          [](const PyDetector& d) {
+            const auto& s = d.det_.range_doppler().shape();
+            auto copy = [](const float* src, int n) {
+              py::array_t<float> a(n);
+              std::memcpy(a.mutable_data(), src, static_cast<std::size_t>(n) * sizeof(float));
+              return a;
+            };
+            return py::make_tuple(copy(d.det_.peak_selection().range_envelope(), s.samples / 2 + 1),
+                                  copy(d.det_.peak_selection().doppler_envelope(), s.loops / 2 + 1),
+                                  copy(d.det_.angle_envelope(), d.det_.params().angle.angle_bins / 2 + 1));
+          },
+          "(range, Doppler, angle) worst-case sidelobe envelopes, linear power relative to the "
+          "peak, by bin offset 0..n/2 (sidelobe mode; zeros in pooling mode).")
+      .def(
+          "reset_dc_calibration",
+          [](PyDetector& d) { d.det_.range_doppler().range_dc().reset(); },
+          "dc_removal = calibration: forget the measured DC signature.")
       .def(
           "range_doppler_map",
           [](py::object self) {

@@ -51,6 +51,14 @@ _PARAM_NAMES = (
     "min_range_m",
     "max_range_m",
     "min_snr_db",
+    "peak_selection",
+    "sidelobe_margin_db",
+    "range_edge_near_bins",
+    "range_edge_far_bins",
+    "dc_removal",
+    "dc_near_bins",
+    "dc_far_bins",
+    "dc_calibration_chirps",
 )
 _CAPACITY_NAMES = ("max_peaks", "max_detections")
 

@@ -20,6 +20,8 @@ Status validate_detector_params(const DetectorParams& p, const RadarConfig& rada
     return Status::invalid("capon_doppler_span", "must be in [0, (loops_per_frame - 1) / 2]");
   if (!(p.min_snr_db >= 0.0) || !(p.min_snr_db <= 100.0))
     return Status::invalid("min_snr_db", "must be in [0, 100] dB");
+  FMCWTRACK_RETURN_IF_ERROR(validate_peak_selection_params(p.peak, radar.samples_per_chirp));
+  FMCWTRACK_RETURN_IF_ERROR(validate_range_dc_params(p.range_doppler.range_dc, radar.samples_per_chirp));
   if (p.max_range_m > 0.0 && p.max_range_m <= p.min_range_m)
     return Status::invalid("max_range_m", "must be larger than min_range_m");
   return Status::ok();
@@ -46,6 +48,18 @@ Status Detector::configure(const RadarConfig& radar, const DetectorParams& param
   hit_index_.assign(s.map_size(), 0u);
   peaks_.clear();
   peaks_.reserve(capacity.max_peaks);
+  FMCWTRACK_RETURN_IF_ERROR(select_.configure(s.samples, s.loops, rd_.range_window(),
+                                              rd_.doppler_window(), params.peak,
+                                              capacity.max_peaks));
+  cand_.assign(capacity.max_peaks, PeakSelection::Candidate{});
+  keep_.assign(capacity.max_peaks, 0);
+  {
+    const int P = params.angle.angle_bins;
+    const std::vector<float> ones(static_cast<std::size_t>(s.elements), 1.0f);
+    env_a_.assign(static_cast<std::size_t>(P / 2) + 1, 1.0f);
+    if (params.peak.peak_selection == PeakSelectionMode::kSidelobe && s.elements > 1)
+      window_envelope(ones.data(), s.elements, P, env_a_.data());
+  }
   const auto V = static_cast<std::size_t>(s.elements);
   cov_.assign(static_cast<std::size_t>(s.samples) * V * V, cfloat());
   cov_ready_.assign(static_cast<std::size_t>(s.samples), 0);
@@ -166,6 +180,7 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
   const std::size_t nhits = cfar_.process(power, hit_.data(), noise_.data(), hit_index_.data());
   st.cfar_hits = static_cast<std::uint32_t>(nhits);
 
+  const bool sidelobe = params_.peak.peak_selection == PeakSelectionMode::kSidelobe;
   // Step 6: pooling, keeping the strongest max_peaks in a heap whose top is the weakest.
   peaks_.clear();
   const std::size_t cap = capacity_.max_peaks;
@@ -175,7 +190,8 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
   for (std::size_t h = 0; h < nhits; ++h) {
     const std::uint32_t idx = hit_index_[h];
     const int k = static_cast<int>(idx / Ls), d = static_cast<int>(idx % Ls);
-    if (k < min_bin_ || k > max_bin_) continue;
+    // Sidelobe selection: peaks outside the range limits still explain their sidelobes.
+    if (!sidelobe && (k < min_bin_ || k > max_bin_)) continue;
     // Cheapest test first: a peak below the SNR floor is dropped whatever its neighbours.
     if (power[idx] < min_snr_ratio_ * noise_[idx]) continue;
     if (!is_pooled_peak(power, N, L, k, d, params_.pooling)) continue;
@@ -196,6 +212,21 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
   st.peaks = npeaks;
   st.peaks_kept = static_cast<std::uint32_t>(peaks_.size());
   std::sort(peaks_.begin(), peaks_.end(), stronger);
+
+  // Step 6b: sidelobe-aware selection and the range-edge bins.
+  {
+    const std::size_t n = peaks_.size();
+    for (std::size_t i = 0; i < n; ++i) cand_[i] = {peaks_[i].power, peaks_[i].k, peaks_[i].d};
+    select_.select(cand_.data(), n, keep_.data());
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const int k = peaks_[i].k;
+      if (keep_[i] && k >= min_bin_ && k <= max_bin_) peaks_[w++] = peaks_[i];
+    }
+    st.suppressed = static_cast<std::uint32_t>(n - w);
+    peaks_.resize(w);  // shrinks: no allocation
+    st.peaks_kept = static_cast<std::uint32_t>(w);
+  }
 
   std::fill(cov_ready_.begin(), cov_ready_.end(), std::uint8_t{0});
   const bool capon = params_.angle.angle_method == AngleMethod::kCapon;
@@ -244,6 +275,23 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
       const cfloat* Y = rd_.spectrum() + static_cast<std::size_t>(k) * V * L;
       for (int n = 0; n < V; ++n) y[n] = Y[static_cast<std::size_t>(n) * L + d] * comp[n / R];
       nang = angle_.estimate_fft(y, ap, 16);
+      // Further angle peaks must stand above the beam pattern's sidelobes of the strongest.
+      if (sidelobe && nang > 1) {
+        int best = 0;
+        for (int a = 1; a < nang; ++a)
+          if (ap[a].rel_db > ap[best].rel_db) best = a;
+        const int P = angle_.bins();
+        const float margin_db = static_cast<float>(params_.peak.sidelobe_margin_db);
+        int w = 0;
+        for (int a = 0; a < nang; ++a) {
+          int db = ap[a].bin - ap[best].bin;
+          db = db < 0 ? -db : db;
+          db = std::min(db, P - db);
+          const float env = env_a_[static_cast<std::size_t>(db)];
+          if (a == best || ap[a].rel_db > 10.0f * std::log10(env) + margin_db) ap[w++] = ap[a];
+        }
+        nang = w;
+      }
     }
     const float range = (static_cast<float>(k) + dk) * static_cast<float>(range_res_);
     const float vel = sd * static_cast<float>(vel_res_);

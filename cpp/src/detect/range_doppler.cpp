@@ -41,6 +41,7 @@ Status RangeDoppler::configure(const RadarConfig& radar, const RangeDopplerParam
   if (shape_.samples < 4) return Status::invalid("samples_per_chirp", "needs at least 4 samples");
   params_ = params;
   const int N = shape_.samples, L = shape_.loops, V = shape_.elements;
+  FMCWTRACK_RETURN_IF_ERROR(dc_.configure(N, L, V, params.range_dc));
   range_window_.assign(static_cast<std::size_t>(N), 0.0f);
   doppler_window_.assign(static_cast<std::size_t>(L), 0.0f);
   make_window(params.range_window, N, range_window_.data());
@@ -141,6 +142,7 @@ Status RangeDoppler::transform(const cfloat* cube, std::size_t count,
       range_fft_.execute(row_scratch_.data(),
                          range_fft_out_.data() + static_cast<std::size_t>(l) * pitch_);
     }
+    dc_.apply(range_fft_out_.data(), pitch_, wd);
   } else {
     for (int l = 0; l < L; ++l)
       window_loop(l,

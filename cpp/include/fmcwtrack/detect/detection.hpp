@@ -29,6 +29,7 @@ struct Detection {
 struct DetectionStats {
   std::uint32_t cfar_hits = 0;          // cells passing CFAR
   std::uint32_t peaks = 0;              // hits surviving pooling (before capacity)
+  std::uint32_t suppressed = 0;         // kept peaks then dropped: sidelobes, range edges, limits
   std::uint32_t peaks_kept = 0;         // peaks given to the angle stage (<= max_peaks)
   std::uint32_t detections = 0;         // detections written (<= max_detections)
   std::uint32_t nonfinite_samples = 0;  // NaN/Inf input samples (replaced by 0)

@@ -16,6 +16,7 @@
 #include "fmcwtrack/detect/angle.hpp"
 #include "fmcwtrack/detect/cfar.hpp"
 #include "fmcwtrack/detect/detection.hpp"
+#include "fmcwtrack/detect/peak_selection.hpp"
 #include "fmcwtrack/detect/pooling.hpp"
 #include "fmcwtrack/detect/range_doppler.hpp"
 
@@ -25,6 +26,7 @@ struct DetectorParams {
   RangeDopplerParams range_doppler;
   CfarParams cfar;
   PoolingParams pooling;
+  PeakSelectionParams peak;  // step 6b: sidelobe-aware selection, range-edge bins
   AngleParams angle;
   bool tdm_compensation = true;  // TDM-MIMO Doppler phase compensation (step 7)
   double min_range_m = 0.0;      // detections nearer than this are dropped [m]
@@ -61,6 +63,8 @@ class Detector {
   const std::uint8_t* cfar_mask() const noexcept { return hit_.data(); }  // [k][d], last frame
   const float* noise() const noexcept { return noise_.data(); }           // [k][d], linear
   const DetectorParams& params() const noexcept { return params_; }
+  const PeakSelection& peak_selection() const noexcept { return select_; }
+  const float* angle_envelope() const noexcept { return env_a_.data(); }  // [0, angle_bins/2]
   const RadarConfig& radar() const noexcept { return radar_; }
   AngleEstimator& angle() noexcept { return angle_; }
   std::size_t cube_size() const noexcept { return rd_.shape().cube_size(); }
@@ -86,6 +90,10 @@ class Detector {
   std::vector<float> noise_;
   std::vector<std::uint32_t> hit_index_;  // flat indices of this frame's CFAR hits, in order
   std::vector<Peak> peaks_;               // heap of the strongest, capacity max_peaks
+  PeakSelection select_;
+  std::vector<PeakSelection::Candidate> cand_;  // peaks_ as selection candidates
+  std::vector<std::uint8_t> keep_;
+  std::vector<float> env_a_;  // FFT beamformer's sidelobe envelope over angle-grid bins
   std::vector<cfloat> cov_;               // [k][V][V]
   std::vector<std::uint8_t> cov_ready_;   // per range bin, this frame
   double range_res_ = 0.0, vel_res_ = 0.0;

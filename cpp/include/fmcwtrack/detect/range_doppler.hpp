@@ -16,6 +16,7 @@
 #include "fmcwtrack/core/status.hpp"
 #include "fmcwtrack/detect/aligned_buffer.hpp"
 #include "fmcwtrack/detect/fft.hpp"
+#include "fmcwtrack/detect/range_dc.hpp"
 #include "fmcwtrack/detect/window.hpp"
 
 namespace fmcwtrack {
@@ -24,6 +25,7 @@ struct RangeDopplerParams {
   WindowKind range_window = WindowKind::kHann;    // over the samples of a chirp
   WindowKind doppler_window = WindowKind::kHann;  // over the loops of a frame
   bool static_clutter_removal = false;  // subtract the mean over loops, per range bin & element
+  RangeDcParams range_dc;                // DC / coupling removal on the near and far bins
 };
 
 // Sizes fixed at configure time.
@@ -63,6 +65,7 @@ class RangeDoppler {
   const float* power_db() noexcept;
   const float* range_window() const noexcept { return range_window_.data(); }
   const float* doppler_window() const noexcept { return doppler_window_.data(); }
+  RangeDc& range_dc() noexcept { return dc_; }
 
   // Only the windowed copy and the two FFTs (the benchmark's "bare FFT" reference and the
   // first half of process()).
@@ -91,6 +94,7 @@ class RangeDoppler {
   std::size_t pitch_ = 0;                      // V * N + kLoopPad
   BatchFft range_fft_;                         // the V range FFTs of one loop, executed per loop
   BatchFft doppler_fft_;
+  RangeDc dc_;
   bool configured_ = false;
 };
 
