@@ -266,7 +266,9 @@ def test_cfar_doppler_wraps_and_range_does_not():
 
 
 def test_pooling_keeps_one_peak_per_neighbourhood(radar):
-    det = Detector(radar, dict(POINT, pool_range=1, pool_doppler=1, min_snr_db=0.0))
+    det = Detector(
+        radar, dict(POINT, pool_range=1, pool_doppler=1, min_snr_db=0.0, peak_selection="pooling")
+    )
     cube = cube_for(radar, FOUR, seed=8)
     unpooled = det.process(cube)
     pooled = Detector(radar, POINT).process(cube)

@@ -31,7 +31,7 @@ Status parse_dc_removal(const char* name, DcRemoval* out);  // "off", "frame", "
 const char* dc_removal_name(DcRemoval m);
 
 struct RangeDcParams {
-  DcRemoval dc_removal = DcRemoval::kFrame;
+  DcRemoval dc_removal = DcRemoval::kOff;
   int dc_near_bins = 9;  // bins [0, n) (TI calibDcRangeSig positiveBinIdx + 1)
   int dc_far_bins = 5;   // bins [N - n, N) (TI calibDcRangeSig -negativeBinIdx)
   int dc_calibration_chirps = 256;  // kCalibration: chirps averaged (TI numAvg), whole frames
