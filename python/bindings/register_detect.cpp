@@ -8,6 +8,7 @@
 
 #include "common.hpp"
 #include "fmcwtrack/config/radar_config.hpp"
+#include "fmcwtrack/config/ti_cfg_processing.hpp"
 #include "fmcwtrack/detect/angle.hpp"
 #include "fmcwtrack/detect/cfar.hpp"
 #include "fmcwtrack/detect/detector.hpp"
@@ -244,6 +245,29 @@ void register_detect(py::module_& m) {
       .def_readwrite("max_detections", &DetectorCapacity::max_detections);
 
   m.attr("DETECTION_DTYPE") = detection_dtype();
+
+  m.def(
+      "parse_ti_cfg_processing",
+      [](const std::string& text, const std::string& source) {
+        TiProcessingCfg c;
+        const Status s = parse_ti_cfg_processing(text.data(), text.size(), &c);
+        if (!s.is_ok()) {
+          std::string ctx = source;
+          if (s.line() > 0) ctx += ":" + std::to_string(s.line());
+          raise_status(s, ctx);
+        }
+        py::dict d;
+        if (c.has_clutter_removal) d["clutter_removal"] = c.clutter_removal;
+        if (c.has_calib_dc) {
+          d["calib_dc_enabled"] = c.calib_dc_enabled;
+          d["calib_dc_negative_bin"] = c.calib_dc_negative_bin;
+          d["calib_dc_positive_bin"] = c.calib_dc_positive_bin;
+          d["calib_dc_num_avg"] = c.calib_dc_num_avg;
+        }
+        return d;
+      },
+      py::arg("text"), py::arg("source") = "<cfg>",
+      "The clutterRemoval / calibDcRangeSig commands of a TI .cfg (present keys only).");
 
   py::class_<PyDetector>(m, "Detector",
                          "The detection chain, configured once; process() per frame.")
