@@ -219,7 +219,9 @@ void register_detect(py::module_& m) {
   FT_FIELD(min_snr_db, min_snr_db);
   p.def_property(
       "peak_selection",
-      [](const DetectorParams& s) { return std::string(peak_selection_name(s.peak.peak_selection)); },
+      [](const DetectorParams& s) {
+        return std::string(peak_selection_name(s.peak.peak_selection));
+      },
       [](DetectorParams& s, const std::string& v) {
         check(parse_peak_selection(v.c_str(), &s.peak.peak_selection), "DetectorParams");
       });
@@ -288,15 +290,15 @@ void register_detect(py::module_& m) {
               std::memcpy(a.mutable_data(), src, static_cast<std::size_t>(n) * sizeof(float));
               return a;
             };
-            return py::make_tuple(copy(d.det_.peak_selection().range_envelope(), s.samples / 2 + 1),
-                                  copy(d.det_.peak_selection().doppler_envelope(), s.loops / 2 + 1),
-                                  copy(d.det_.angle_envelope(), d.det_.params().angle.angle_bins / 2 + 1));
+            return py::make_tuple(
+                copy(d.det_.peak_selection().range_envelope(), s.samples / 2 + 1),
+                copy(d.det_.peak_selection().doppler_envelope(), s.loops / 2 + 1),
+                copy(d.det_.angle_envelope(), d.det_.params().angle.angle_bins / 2 + 1));
           },
           "(range, Doppler, angle) worst-case sidelobe envelopes, linear power relative to the "
           "peak, by bin offset 0..n/2 (sidelobe mode; zeros in pooling mode).")
       .def(
-          "reset_dc_calibration",
-          [](PyDetector& d) { d.det_.range_doppler().range_dc().reset(); },
+          "reset_dc_calibration", [](PyDetector& d) { d.det_.range_doppler().range_dc().reset(); },
           "dc_removal = calibration: forget the measured DC signature.")
       .def(
           "range_doppler_map",

@@ -159,6 +159,56 @@ class Detector:
     def noise_map(self) -> np.ndarray:
         return self._det.noise_map()
 
+    def sidelobe_envelopes(self) -> tuple:
+        """(range, Doppler, angle) worst-case sidelobe envelopes of the windows in use: linear
+        power relative to the peak sample, by bin offset 0..n/2 (docs/detect.md)."""
+        return self._det.sidelobe_envelopes()
+
+    def reset_dc_calibration(self) -> None:
+        """``dc_removal = "calibration"``: forget the DC signature; the next frames measure it."""
+        self._det.reset_dc_calibration()
+
+
+def cfg_processing(path: str | os.PathLike) -> dict:
+    """The ``clutterRemoval`` / ``calibDcRangeSig`` commands of a TI .cfg as DetectParams
+    fields (only those the file sets): ``static_clutter_removal``; ``dc_removal``
+    ("calibration" when enabled), ``dc_near_bins`` = positiveBinIdx + 1, ``dc_far_bins`` =
+    -negativeBinIdx, ``dc_calibration_chirps`` = numAvg."""
+    try:
+        with open(path, encoding="utf-8", errors="replace") as f:
+            text = f.read()
+    except OSError as e:
+        raise FmcwtrackError(f"{path}: cannot read config: {e.strerror or e}") from None
+    c = _core.parse_ti_cfg_processing(text, os.fspath(path))
+    out: dict = {}
+    if "clutter_removal" in c:
+        out["static_clutter_removal"] = bool(c["clutter_removal"])
+    if c.get("calib_dc_enabled"):
+        out["dc_removal"] = "calibration"
+        out["dc_near_bins"] = int(c["calib_dc_positive_bin"]) + 1
+        out["dc_far_bins"] = -int(c["calib_dc_negative_bin"])
+        out["dc_calibration_chirps"] = int(c["calib_dc_num_avg"])
+    return out
+
+
+def params_for_run(
+    params_path: str | os.PathLike | None = None,
+    cfg_path: str | os.PathLike | None = None,
+    static_clutter_removal: bool | None = None,
+):
+    """DetectParams of a command-line run. Precedence: the command-line option
+    (``static_clutter_removal`` not None), then keys set in the ``[detect]`` table of
+    ``params_path``, then the .cfg's ``clutterRemoval`` / ``calibDcRangeSig``, then defaults."""
+    table: dict = {}
+    if params_path:
+        table = dict(load_params_file(params_path).get("detect", {}))
+    merged = dict(cfg_processing(cfg_path)) if cfg_path else {}
+    merged.update(table)
+    if static_clutter_removal is not None:
+        merged["static_clutter_removal"] = bool(static_clutter_removal)
+    where = f"{params_path}: [detect]" if params_path else "[detect]"
+    return from_mapping(DetectParams, merged, where)
+
 
 def doppler_bins(loops: int) -> np.ndarray:
     """Signed Doppler bin of each index of the (unshifted) Doppler axis."""
@@ -218,6 +268,8 @@ def to_detections_schema(
 
 
 __all__ = [
+    "cfg_processing",
+    "params_for_run",
     "to_detections_schema",
     "DETECTION_DTYPE",
     "DetectParams",

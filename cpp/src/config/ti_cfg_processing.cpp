@@ -69,7 +69,8 @@ Status parse_ti_cfg_processing(const char* text, std::size_t length, TiProcessin
   const char* end = text + length;
   int line = 0;
   while (p < end) {
-    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+    const char* eol =
+        static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
     if (eol == nullptr) eol = end;
     ++line;
     const Fields f = split(p, eol);

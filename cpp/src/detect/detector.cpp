@@ -21,7 +21,8 @@ Status validate_detector_params(const DetectorParams& p, const RadarConfig& rada
   if (!(p.min_snr_db >= 0.0) || !(p.min_snr_db <= 100.0))
     return Status::invalid("min_snr_db", "must be in [0, 100] dB");
   FMCWTRACK_RETURN_IF_ERROR(validate_peak_selection_params(p.peak, radar.samples_per_chirp));
-  FMCWTRACK_RETURN_IF_ERROR(validate_range_dc_params(p.range_doppler.range_dc, radar.samples_per_chirp));
+  FMCWTRACK_RETURN_IF_ERROR(
+      validate_range_dc_params(p.range_doppler.range_dc, radar.samples_per_chirp));
   if (p.max_range_m > 0.0 && p.max_range_m <= p.min_range_m)
     return Status::invalid("max_range_m", "must be larger than min_range_m");
   return Status::ok();

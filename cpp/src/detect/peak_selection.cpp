@@ -59,7 +59,8 @@ void window_envelope(const float* w, int taper_length, int n, float* env) {
     for (int m = 0; m <= half; ++m) {
       const double a = dtft_power(w, taper_length, n, m - delta);
       const double b = dtft_power(w, taper_length, n, m + delta);
-      e[static_cast<std::size_t>(m)] = std::max(e[static_cast<std::size_t>(m)], std::max(a, b) / peak);
+      e[static_cast<std::size_t>(m)] =
+          std::max(e[static_cast<std::size_t>(m)], std::max(a, b) / peak);
     }
   }
   e[0] = 1.0;

@@ -5,19 +5,27 @@ from __future__ import annotations
 import sys
 
 NAME = "detect"
-HELP = "detect points in a raw DCA1000 capture (.bin or .pcap) and write a detections CSV"
+HELP = (
+    "detect points in a raw capture (.bin, .pcap or a numpy .npy cube) and write a detections CSV"
+)
 DESCRIPTION = (
     "Runs the detection chain (range/Doppler FFT, CFAR, max pooling, TDM-MIMO phase "
     "compensation, FFT or Capon beamforming) on every frame of CAPTURE and writes the "
     "detections schema (frame, time, x, y, range, azimuth, velocity, amplitude) to -o. "
-    "time = frame index * frame period. Parameters come from the [detect] table of --params."
+    "time = frame index * frame period. Parameters come from the [detect] table of --params; "
+    "the .cfg's clutterRemoval and calibDcRangeSig are honoured unless the table sets them. "
+    "A .npy file is a numpy I/Q cube (chirp, rx, sample) or (loop, virtual, sample), one frame "
+    "or with a leading frame axis, checked against --cfg (default for .npy: the OpenRadar "
+    "AWR1642 config). The first frame's I/Q order is checked once (docs/detect.md)."
 )
 ORDER = 20
 
 
 def add_arguments(p):
     p.add_argument(
-        "capture", metavar="CAPTURE", help="DCA1000 raw capture (.bin) or packet capture (.pcap)"
+        "capture",
+        metavar="CAPTURE",
+        help="DCA1000 raw capture (.bin), packet capture (.pcap) or numpy I/Q cube (.npy)",
     )
     p.add_argument(
         "--cfg", metavar="RADAR.cfg", help="TI mmWave SDK CLI config (default: built-in AWR1642)"
@@ -31,6 +39,22 @@ def add_arguments(p):
         action="store_true",
         default=None,
         help="samples are Q before I (overrides the config)",
+    )
+    clutter = p.add_mutually_exclusive_group()
+    clutter.add_argument(
+        "--static-clutter-removal",
+        dest="static_clutter_removal",
+        action="store_true",
+        default=None,
+        help="subtract the mean over chirps of every range bin: a STATIC radar watching movers "
+        "only; never on a moving radar, whose ego-motion estimate needs the static world "
+        "(overrides --params and the .cfg's clutterRemoval)",
+    )
+    clutter.add_argument(
+        "--no-static-clutter-removal",
+        dest="static_clutter_removal",
+        action="store_false",
+        help="keep static returns (overrides --params and the .cfg)",
     )
     p.add_argument(
         "--amplitude",
@@ -46,13 +70,23 @@ def add_arguments(p):
     )
 
 
-def detect_capture(capture, config, params=None, progress: bool = False, amplitude: str = "snr"):
-    """Runs the detector over every frame of ``capture``; returns a DETECTIONS_DTYPE array."""
+def detect_capture(
+    capture,
+    config,
+    params=None,
+    progress: bool = False,
+    amplitude: str = "snr",
+    source: str | None = None,
+):
+    """Runs the detector over every frame of ``capture``; returns a DETECTIONS_DTYPE array.
+    With ``source`` (the capture's name) the first frame's I/Q order is checked once."""
     import numpy as np
     from tqdm import tqdm
 
     from ..detect import Detector, to_detections_schema
     from ..io.schema import DETECTIONS_DTYPE
+
+    from ..io.iq_check import warn_if_swapped
 
     det = Detector(config, params)
     parts = []
@@ -65,21 +99,48 @@ def detect_capture(capture, config, params=None, progress: bool = False, amplitu
         desc="detect",
     )
     for index, cube in enumerate(frames):
+        if index == 0 and source is not None:
+            warn_if_swapped(cube, source)
         parts.append(
             to_detections_schema(det.process(cube), index, index * config.frame_period_s, amplitude)
         )
     return np.concatenate(parts) if parts else np.zeros(0, DETECTIONS_DTYPE)
 
 
+def _npy_capture(path, cfg_path, iq_swap):
+    """(list of cubes, config) of a numpy I/Q file; the OpenRadar AWR1642 config by default."""
+    import numpy as np
+
+    from ..config import RadarConfig
+    from ..errors import FmcwtrackError
+    from ..io.openradar_npy import load_npy_cubes, openradar_awr1642_config
+
+    if cfg_path:
+        config = RadarConfig.from_ti_cfg(cfg_path)
+    else:
+        try:
+            shape = np.load(path, mmap_mode="r", allow_pickle=False).shape
+        except (OSError, ValueError) as e:
+            raise FmcwtrackError(f"{path}: cannot load numpy array: {e}") from None
+        config = openradar_awr1642_config(single_antenna=len(shape) == 2)
+    cubes = load_npy_cubes(path, config)
+    if iq_swap:
+        cubes = [np.ascontiguousarray(c.imag + 1j * c.real, dtype=np.complex64) for c in cubes]
+    return cubes, config
+
+
 def run(args) -> int:
     from ..config import RadarConfig
-    from ..detect import DetectParams
+    from ..detect import params_for_run
     from ..io import open_capture
     from ..io.csv import write_detections
 
-    config = RadarConfig.from_ti_cfg(args.cfg) if args.cfg else RadarConfig.default()
-    params = DetectParams.from_toml(args.params) if args.params else DetectParams()
-    capture = open_capture(args.capture, config, iq_swap=args.iq_swap)
+    params = params_for_run(args.params, args.cfg, args.static_clutter_removal)
+    if str(args.capture).lower().endswith(".npy"):
+        capture, config = _npy_capture(args.capture, args.cfg, args.iq_swap)
+    else:
+        config = RadarConfig.from_ti_cfg(args.cfg) if args.cfg else RadarConfig.default()
+        capture = open_capture(args.capture, config, iq_swap=args.iq_swap)
     tail = getattr(capture, "tail_bytes", 0)
     if tail:
         sys.stderr.write(
@@ -87,7 +148,12 @@ def run(args) -> int:
             f"(truncated capture?) are ignored\n"
         )
     detections = detect_capture(
-        capture, config, params, progress=sys.stderr.isatty(), amplitude=args.amplitude
+        capture,
+        config,
+        params,
+        progress=sys.stderr.isatty(),
+        amplitude=args.amplitude,
+        source=str(args.capture),
     )
     write_detections(args.output, detections)
     n_frames = len(capture)

@@ -129,3 +129,58 @@ def virtual_array(cube: np.ndarray, num_tx: int) -> np.ndarray:
     if chirps % num_tx:
         raise FmcwtrackError(f"{chirps} chirps is not a whole number of {num_tx}-TX loops")
     return cube.reshape(chirps // num_tx, num_tx * rx, samples)
+
+
+def _as_signed_cube(a: np.ndarray, where: str) -> np.ndarray:
+    """complex array -> complex64; OpenRadar's unsigned 16-bit encoding (every part an integer
+    in 0..65535) is converted to the signed values."""
+    if not np.iscomplexobj(a):
+        raise FmcwtrackError(f"{where}: array of dtype {a.dtype} is not complex I/Q samples")
+    re, im = np.real(a), np.imag(a)
+    if a.size and all(
+        p.min() >= 0 and p.max() <= 65535 and np.all(p == np.round(p)) for p in (re, im)
+    ):
+        return unsigned_to_signed(a)
+    return a.astype(np.complex64)  # non-finite samples: the detector zeroes and counts them
+
+
+def load_npy_cubes(path: str | os.PathLike, config) -> list:
+    """A numpy I/Q array as a list of complex64 cubes ``(chirp, rx, sample)`` of ``config``.
+
+    Accepted shapes (a leading frame axis is optional): ``(chirp, rx, sample)`` with chirp =
+    loops * num_tx, or ``(loop, virtual, sample)`` with virtual = num_tx * num_rx (TX-major, as
+    OpenRadar), or ``(loop, sample)`` for one virtual element. The file is loaded with
+    ``numpy.load`` (no pickles) and never decoded as a DCA1000 byte stream. Any other shape is
+    an error naming the file, the shape and the two the config expects.
+    """
+    where = os.fspath(path)
+    try:
+        a = np.load(where, allow_pickle=False, mmap_mode="r")
+    except (OSError, ValueError) as e:
+        raise FmcwtrackError(f"{where}: cannot load numpy array: {e}") from None
+    if not isinstance(a, np.ndarray):
+        raise FmcwtrackError(f"{where}: expected one numpy array, found an archive")
+    t, r = int(config.num_tx), int(config.num_rx)
+    loops, n = int(config.loops_per_frame), int(config.samples_per_chirp)
+    chirp_shape, virtual_shape = (loops * t, r, n), (loops, t * r, n)
+    shape = tuple(a.shape)
+    frames = None
+    if len(shape) >= 3 and shape[-3:] in (chirp_shape, virtual_shape) and len(shape) <= 4:
+        body = shape[-3:]
+        frames = a.reshape((-1, *body))
+    elif t * r == 1 and len(shape) in (2, 3) and shape[-2:] == (loops, n):
+        body = (loops, 1, n)
+        frames = a.reshape((-1, *body))
+    if frames is None:
+        raise FmcwtrackError(
+            f"{where}: array shape {shape} does not match the radar config: expected "
+            f"(chirp, rx, sample) = {chirp_shape} or (loop, virtual, sample) = {virtual_shape}, "
+            "optionally with a leading frame axis (check --cfg)"
+        )
+    cubes = []
+    for f in frames:
+        x = _as_signed_cube(np.asarray(f), where)
+        if x.shape == virtual_shape and virtual_shape != chirp_shape:
+            x = x.reshape(loops, t, r, n).reshape(loops * t, r, n)
+        cubes.append(np.ascontiguousarray(x.reshape(chirp_shape)))
+    return cubes

@@ -93,9 +93,9 @@ class Detector {
   PeakSelection select_;
   std::vector<PeakSelection::Candidate> cand_;  // peaks_ as selection candidates
   std::vector<std::uint8_t> keep_;
-  std::vector<float> env_a_;  // FFT beamformer's sidelobe envelope over angle-grid bins
-  std::vector<cfloat> cov_;               // [k][V][V]
-  std::vector<std::uint8_t> cov_ready_;   // per range bin, this frame
+  std::vector<float> env_a_;             // FFT beamformer's sidelobe envelope over angle-grid bins
+  std::vector<cfloat> cov_;              // [k][V][V]
+  std::vector<std::uint8_t> cov_ready_;  // per range bin, this frame
   double range_res_ = 0.0, vel_res_ = 0.0;
   int min_bin_ = 0, max_bin_ = 0;
   float min_snr_ratio_ = 0.0f;  // 10^(min_snr_db / 10)

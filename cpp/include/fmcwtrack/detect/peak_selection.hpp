@@ -86,7 +86,7 @@ class PeakSelection {
   PeakSelectionParams params_;
   float margin_ = 1.0f;
   std::vector<float> env_r_, env_d_;
-  std::vector<float> sel_r_;  // env_r_ with the main-lobe cells 1..main_lobe_ set to 0
+  std::vector<float> sel_r_;        // env_r_ with the main-lobe cells 1..main_lobe_ set to 0
   std::vector<std::int32_t> head_;  // [k]: first kept peak of range bin k, -1 = none
   std::vector<std::int32_t> next_;  // [i]: next kept peak of the same range bin
 };

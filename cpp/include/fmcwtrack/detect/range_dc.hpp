@@ -32,8 +32,8 @@ const char* dc_removal_name(DcRemoval m);
 
 struct RangeDcParams {
   DcRemoval dc_removal = DcRemoval::kOff;
-  int dc_near_bins = 9;  // bins [0, n) (TI calibDcRangeSig positiveBinIdx + 1)
-  int dc_far_bins = 5;   // bins [N - n, N) (TI calibDcRangeSig -negativeBinIdx)
+  int dc_near_bins = 9;             // bins [0, n) (TI calibDcRangeSig positiveBinIdx + 1)
+  int dc_far_bins = 5;              // bins [N - n, N) (TI calibDcRangeSig -negativeBinIdx)
   int dc_calibration_chirps = 256;  // kCalibration: chirps averaged (TI numAvg), whole frames
 };
 
@@ -56,9 +56,9 @@ class RangeDc {
  private:
   int N_ = 0, L_ = 0, V_ = 0;
   RangeDcParams params_;
-  std::vector<int> bin_;        // the DC bins, near then far
-  std::vector<cfloat> sum_;     // [n][b]: kCalibration, sum of the chirp means * chirps
-  std::vector<cfloat> mean_;    // [n][b]: the signature applied this frame
+  std::vector<int> bin_;      // the DC bins, near then far
+  std::vector<cfloat> sum_;   // [n][b]: kCalibration, sum of the chirp means * chirps
+  std::vector<cfloat> mean_;  // [n][b]: the signature applied this frame
   long chirps_seen_ = 0;
 };
 
