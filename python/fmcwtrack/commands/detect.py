@@ -84,9 +84,8 @@ def detect_capture(
     from tqdm import tqdm
 
     from ..detect import Detector, to_detections_schema
-    from ..io.schema import DETECTIONS_DTYPE
-
     from ..io.iq_check import warn_if_swapped
+    from ..io.schema import DETECTIONS_DTYPE
 
     det = Detector(config, params)
     parts = []
