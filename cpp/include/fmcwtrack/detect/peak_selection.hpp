@@ -39,7 +39,7 @@ struct PeakSelectionParams {
   // kSidelobe: pooled peaks explained by the window sidelobes of a stronger peak are dropped.
   PeakSelectionMode peak_selection = PeakSelectionMode::kSidelobe;
   // A peak must exceed the sidelobe envelope of every stronger kept peak by this much [dB].
-  double sidelobe_margin_db = 6.0;
+  double sidelobe_margin_db = 0.0;
   // Range bins never reported at either end of the range axis: bins [0, near) hold the DC and
   // antenna-coupling return, bins [N - far, N) its wrapped skirt and the IF filter's edge.
   int range_edge_near_bins = 2;
