@@ -29,7 +29,9 @@ def main() -> int:
     cfg = fmcwtrack.RadarConfig.default()
     sc = scatterers([6.0], [0.0], [0.0], [10 ** (33.5 / 20)])
     cube = synthesize_cube(cfg, sc, noise_std=1.0, rng=0)
-    old = Detector(cfg, dict(peak_selection="pooling", range_edge_near_bins=0, range_edge_far_bins=0))
+    old = Detector(
+        cfg, dict(peak_selection="pooling", range_edge_near_bins=0, range_edge_far_bins=0)
+    )
     new = Detector(cfg, DetectParams())
     d_old, d_new = old.process(cube), new.process(cube)
     pm = np.asarray(new.power_map())
@@ -50,19 +52,38 @@ def main() -> int:
         (axes[0], d_old, f"before: max pooling only ({len(d_old)} detections)"),
         (axes[1], d_new, f"after: sidelobe-aware selection ({len(d_new)} detections)"),
     ):
-        ax.plot(bins * rr, profile, color="0.3", lw=1.2, label="range profile at the target's Doppler bin")
-        ax.plot(bins * rr, env, color="tab:orange", lw=1.2, ls="--",
-                label=f"Hann worst-case sidelobe envelope + {margin:g} dB")
+        ax.plot(
+            bins * rr,
+            profile,
+            color="0.3",
+            lw=1.2,
+            label="range profile at the target's Doppler bin",
+        )
+        ax.plot(
+            bins * rr,
+            env,
+            color="tab:orange",
+            lw=1.2,
+            ls="--",
+            label="Hann worst-case sidelobe envelope" + (f" + {margin:g} dB" if margin else ""),
+        )
         sel = d[np.abs(d["velocity"]) < cfg.velocity_resolution_m_per_s]
-        ax.plot(sel["range_bin"] * rr, profile[sel["range_bin"]], "o", mfc="none", mec="tab:red",
-                ms=7, label="detections")
+        ax.plot(
+            sel["range_bin"] * rr,
+            profile[sel["range_bin"]],
+            "o",
+            mfc="none",
+            mec="tab:red",
+            ms=7,
+            label="detections",
+        )
         ax.set_xlim(3.5, 8.5)
         ax.set_ylim(-10, 85)
         ax.set_xlabel("range [m]")
         ax.set_title(title, fontsize=10)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("power above the noise floor [dB]")
-    axes[1].legend(loc="upper right", fontsize=8)
+    axes[1].legend(loc="lower center", fontsize=8)
     fig.suptitle("Point reflector at 6.0 m, ~75 dB above the noise after the 2D FFT", fontsize=11)
     fig.tight_layout()
     fig.savefig(args.output, dpi=110)

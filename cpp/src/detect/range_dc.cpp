@@ -33,7 +33,7 @@ const char* dc_removal_name(DcRemoval m) {
 Status validate_range_dc_params(const RangeDcParams& p, int range_bins) {
   if (p.dc_near_bins < 0) return Status::invalid("dc_near_bins", "must be >= 0");
   if (p.dc_far_bins < 0) return Status::invalid("dc_far_bins", "must be >= 0");
-  if (p.dc_near_bins + p.dc_far_bins > range_bins / 2)
+  if (p.dc_removal != DcRemoval::kOff && p.dc_near_bins + p.dc_far_bins > range_bins / 2)
     return Status::invalid("dc_near_bins", "dc_near_bins + dc_far_bins must be <= range bins / 2");
   if (p.dc_calibration_chirps < 1) return Status::invalid("dc_calibration_chirps", "must be >= 1");
   return Status::ok();
