@@ -50,7 +50,7 @@ CASES = [
     Case("detect", "truncated", ("detect", "{d}/trunc.bin", "-o", f"{OUT}/d.csv"), (), code=0,
          stderr_has="bytes after the last whole frame"),
     Case("detect", "not a capture", ("detect", "{d}/det.csv", "-o", f"{OUT}/d.csv"),
-         ("det.csv", "shorter than one frame")),
+         ("det.csv", "a text file, not a DCA1000 raw capture")),
     Case("detect", "wrong cube shape", ("detect", "{d}/capture.bin", "--cfg", "{d}/big.cfg",
          "-o", f"{OUT}/d.csv"), ("capture.bin", "shorter than one frame")),
     Case("detect", "bad config", ("detect", "{d}/capture.bin", "--cfg", "{d}/bad.cfg", "-o",
@@ -79,7 +79,7 @@ CASES = [
     Case("cluster", "NaN", ("cluster", "{d}/nan.csv", "-o", f"{OUT}/c.csv"),
          ("nan.csv", "line 4", "column 'y'", "non-finite")),
     Case("cluster", "bad parameters", ("cluster", "{d}/det.csv", "--params", "{d}/badp.toml",
-         "-o", f"{OUT}/c.csv"), ("badp.toml", "[cluster]", "bogus")),
+         "-o", f"{OUT}/c.csv"), ("badp.toml", "[detect]", "bogus")),
     Case("cluster", "unwritable output", ("cluster", "{d}/det.csv", "-o",
          f"{UNWRITABLE_DIR}/c.csv"), ("/sys/c.csv",)),
     Case("cluster", "disk full", ("cluster", "{d}/det.csv", "-o", "/dev/full"),
@@ -114,6 +114,17 @@ CASES = [
     Case("track", "bad parameters: unknown preset", ("track", "{d}/det.csv", "--preset", "nope",
          "-o", f"{OUT}/t.csv"), ("unknown preset 'nope'", "indoor-people")),
     # evaluate ------------------------------------------------------------------------------
+    # batch / sweep / tune: checked before any Dask cluster starts ----------------------------
+    Case("batch", "file missing", ("batch", "{d}/nope.csv", "-o", f"{OUT}/b"),
+         ("nope.csv", "no such file")),
+    Case("batch", "bad parameters", ("batch", "{d}/det.csv", "--params", "{d}/badp.toml", "-o",
+         f"{OUT}/b"), ("badp.toml",)),
+    Case("sweep", "file missing", ("sweep", "{d}/det.csv", "--space", "{d}/nope.toml", "-o",
+         f"{OUT}/s"), ("nope.toml", "cannot read")),
+    Case("sweep", "truncated", ("sweep", "{d}/det.csv", "--space", "{d}/trunc.toml", "-o",
+         f"{OUT}/s"), ("trunc.toml", "malformed TOML")),
+    Case("tune", "file missing", ("tune", "{d}/det.csv", "--space", "{d}/nope.toml", "-o",
+         f"{OUT}/t"), ("nope.toml", "cannot read")),
     Case("evaluate", "file missing", ("evaluate", "--tracks", "{d}/nope.csv", "--truth",
          "{d}/truth.csv"), ("nope.csv", "cannot open")),
     Case("evaluate", "empty", ("evaluate", "--tracks", "{d}/tracks.csv", "--truth",
@@ -260,7 +271,7 @@ def _scratch(d: pathlib.Path) -> None:
     tracks = (d / "tracks.csv").read_text()
     (d / "tracks_trunc.csv").write_text(tracks[: len(tracks) // 2].rsplit(",", 3)[0])
     (d / "bad.cfg").write_text("channelCfg 15 3 0\nadcCfg 2 -1\n")
-    big = sim.radar_to_ti_cfg(cfg).replace("frameCfg 0 1 128", "frameCfg 0 1 512")
+    big = sim.radar_to_ti_cfg(cfg).replace("frameCfg 0 1 128 0 50", "frameCfg 0 1 512 0 100")
     (d / "big.cfg").write_text(big)
     (d / "badp.toml").write_text("[detect]\nbogus = 1\n[cluster]\nbogus = 1\n")
     (d / "badweights.toml").write_text("[track]\nw_distance = 0.9\n")
@@ -427,10 +438,10 @@ def _api_cases(d: pathlib.Path):
         ("Tracker.step", "NaN time", lambda: tracker.step(np.zeros(0, _det_dtype()),
          float("nan")), se, "not finite"),
         ("Tracker.step", "NaN plots", lambda: _nan_plots_ignored(fmcwtrack.Tracker()), None, ""),
-        ("cluster.cluster", "NaN plots", lambda: _nan_plots_ignored(None), None, ""),
-        ("metrics.evaluate", "empty truth", lambda: metrics.evaluate(
-            csvio.read_tracks(d / "tracks.csv"), np.zeros(0, csvio.schema.TRUTH_DTYPE)), fe,
-         "truth has no rows"),
+        ("cluster.cluster_points", "NaN plots", lambda: _nan_plots_ignored(None), None, ""),
+        ("metrics.evaluate", "no rows at all", lambda: metrics.evaluate(
+            csvio.read_tracks(d / "tracks.csv")[:0], np.zeros(0, csvio.schema.TRUTH_DTYPE)), fe,
+         "no frames to evaluate"),
         ("io.atomic.atomic_write", "unwritable output", lambda: write_to(
             f"{UNWRITABLE_DIR}/x.csv"), OSError, "/sys/x.csv"),
         ("io.atomic.atomic_write", "disk full", lambda: write_to("/dev/full"), OSError,
@@ -457,7 +468,7 @@ def _nan_plots_ignored(tracker):
     pts["y"] = 5.0
     pts["amplitude"] = 20.0
     if tracker is None:
-        labels, _ = importlib.import_module("fmcwtrack.cluster").cluster(pts)
+        labels, _ = importlib.import_module("fmcwtrack.cluster").cluster_points(pts)
     else:
         tracker.step(pts, 0.0)
         labels = tracker.last["labels"]

@@ -96,6 +96,8 @@ def detect_capture(
         file=sys.stderr,
         disable=not progress,
         desc="detect",
+        leave=False,
+        dynamic_ncols=True,
     )
     for index, cube in enumerate(frames):
         if index == 0 and source is not None:
@@ -133,6 +135,7 @@ def run(args) -> int:
     from ..detect import params_for_run
     from ..io import open_capture
     from ..io.csv import write_detections
+    from . import _progress as progress
 
     params = params_for_run(args.params, args.cfg, args.static_clutter_removal)
     if str(args.capture).lower().endswith(".npy"):
@@ -150,11 +153,14 @@ def run(args) -> int:
         capture,
         config,
         params,
-        progress=sys.stderr.isatty(),
+        progress=progress.enabled(args),
         amplitude=args.amplitude,
         source=str(args.capture),
     )
-    write_detections(args.output, detections)
+    with progress.status(
+        args, f"writing {args.output} ({detections.size} rows)", when=detections.size >= 100_000
+    ):
+        write_detections(args.output, detections)
     n_frames = len(capture)
     print(f"{args.output}: {detections.size} detections in {n_frames} frames", file=sys.stderr)
     return 0
