@@ -36,6 +36,10 @@ TEST(DetectorFuzzRegression, HugeFiniteSamplesGiveNoNonFiniteDetections) {
   p.pooling.pool_range = p.pooling.pool_doppler = 3;
   p.range_doppler.static_clutter_removal = true;
   p.tdm_compensation = false;
+  // Plain pooling: with the sidelobe selection an overflowed (infinite) cell explains every
+  // weaker one, and this regression is about the finite cells reported beside it.
+  p.peak.peak_selection = fmcwtrack::PeakSelectionMode::kPooling;
+  p.peak.range_edge_near_bins = p.peak.range_edge_far_bins = 0;
   p.cfar.cfar_window_range = 1;
   p.cfar.cfar_window_doppler = 3;
   p.cfar.cfar_guard_range = 0;
