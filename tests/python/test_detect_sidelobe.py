@@ -304,7 +304,7 @@ def test_detect_npy_layouts_and_shape_errors(tmp_path, cfg, capsys):
     np.save(bad, cube[:, :, :100])
     assert main(["detect", str(bad), "--cfg", str(cfgfile), "-o", str(tmp_path / "x.csv")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "bad.npy: array shape (256, 4, 100) does not match" in err[0]
+    assert len(err) == 1 and "bad.npy: numpy array of shape (256, 4, 100)" in err[0]
     real = tmp_path / "real.npy"
     np.save(real, np.abs(cube))
     assert main(["detect", str(real), "--cfg", str(cfgfile), "-o", str(tmp_path / "y.csv")]) == 2

@@ -173,7 +173,8 @@ def load_npy_cubes(path: str | os.PathLike, config) -> list:
         frames = a.reshape((-1, *body))
     if frames is None:
         raise FmcwtrackError(
-            f"{where}: array shape {shape} does not match the radar config: expected "
+            f"{where}: numpy array of shape {shape} (read as an I/Q cube, not a DCA1000 stream) "
+            "does not match the radar config: expected "
             f"(chirp, rx, sample) = {chirp_shape} or (loop, virtual, sample) = {virtual_shape}, "
             "optionally with a leading frame axis (check --cfg)"
         )
