@@ -46,6 +46,7 @@ __all__: list[str] = [
     "linear_sum_assignment",
     "make_window",
     "parse_ti_cfg",
+    "parse_ti_cfg_processing",
     "ti_cfg_lines",
 ]
 
@@ -265,7 +266,9 @@ class DetectorParams:
     cfar_mode: str
     cfar_threshold: str
     cfar_type: str
+    dc_removal: str
     doppler_window: str
+    peak_selection: str
     range_window: str
     static_clutter_removal: bool
     tdm_compensation: bool
@@ -315,6 +318,18 @@ class DetectorParams:
     @cfar_window_range.setter
     def cfar_window_range(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None: ...
     @property
+    def dc_calibration_chirps(self) -> int: ...
+    @dc_calibration_chirps.setter
+    def dc_calibration_chirps(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def dc_far_bins(self) -> int: ...
+    @dc_far_bins.setter
+    def dc_far_bins(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def dc_near_bins(self) -> int: ...
+    @dc_near_bins.setter
+    def dc_near_bins(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
     def fov_deg(self) -> float: ...
     @fov_deg.setter
     def fov_deg(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
@@ -346,6 +361,18 @@ class DetectorParams:
     def pool_range(self) -> int: ...
     @pool_range.setter
     def pool_range(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def range_edge_far_bins(self) -> int: ...
+    @range_edge_far_bins.setter
+    def range_edge_far_bins(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def range_edge_near_bins(self) -> int: ...
+    @range_edge_near_bins.setter
+    def range_edge_near_bins(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None: ...
+    @property
+    def sidelobe_margin_db(self) -> float: ...
+    @sidelobe_margin_db.setter
+    def sidelobe_margin_db(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
 
 class DetectorCapacity:
     """
@@ -387,6 +414,20 @@ class Detector:
     def range_doppler_map(self) -> numpy.ndarray:
         """
         Zero-copy, read-only (range, Doppler) power map in dB of the last frame (unshifted Doppler axis); valid until the next process().
+        """
+    def reset_dc_calibration(self) -> None:
+        """
+        dc_removal = calibration: forget the measured DC signature.
+        """
+    def sidelobe_envelopes(
+        self,
+    ) -> tuple[
+        numpy.typing.NDArray[numpy.float32],
+        numpy.typing.NDArray[numpy.float32],
+        numpy.typing.NDArray[numpy.float32],
+    ]:
+        """
+        (range, Doppler, angle) worst-case sidelobe envelopes, linear power relative to the peak, by bin offset 0..n/2 (sidelobe mode; zeros in pooling mode).
         """
     def spectrum(self) -> numpy.ndarray:
         """
@@ -1289,6 +1330,11 @@ def make_window(
 def parse_ti_cfg(text: str, source: str = "<cfg>") -> RadarConfig:
     """
     Parses TI mmWave SDK CLI config text; errors name source:line: field.
+    """
+
+def parse_ti_cfg_processing(text: str, source: str = "<cfg>") -> dict:
+    """
+    The clutterRemoval / calibDcRangeSig commands of a TI .cfg (present keys only).
     """
 
 def ti_cfg_lines(text: str) -> dict:
