@@ -43,7 +43,7 @@ struct PeakSelectionParams {
   // Range bins never reported at either end of the range axis: bins [0, near) hold the DC and
   // antenna-coupling return, bins [N - far, N) its wrapped skirt and the IF filter's edge.
   int range_edge_near_bins = 2;
-  int range_edge_far_bins = 2;
+  int range_edge_far_bins = 2;  // range bins never reported at the far end of the range axis
 };
 
 Status validate_peak_selection_params(const PeakSelectionParams& p, int range_bins);

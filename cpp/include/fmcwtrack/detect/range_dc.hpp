@@ -31,6 +31,9 @@ Status parse_dc_removal(const char* name, DcRemoval* out);  // "off", "frame", "
 const char* dc_removal_name(DcRemoval m);
 
 struct RangeDcParams {
+  // "off", "frame" (per-bin mean over the frame's chirps) or "calibration" (a mean measured
+  // once over dc_calibration_chirps); off by default, since it also removes a static object
+  // within the DC bins.
   DcRemoval dc_removal = DcRemoval::kOff;
   int dc_near_bins = 9;             // bins [0, n) (TI calibDcRangeSig positiveBinIdx + 1)
   int dc_far_bins = 5;              // bins [N - n, N) (TI calibDcRangeSig -negativeBinIdx)
