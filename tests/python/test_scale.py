@@ -361,3 +361,19 @@ def test_report_batch_lists_every_recording_with_a_plot(recordings, serial, tmp_
         _cli("report", "--batch", str(tmp_path / "missing.parquet"), "-o", str(tmp_path / "r2"))
         == 2
     )
+
+
+def test_a_space_over_an_unset_optional_parameter_still_starts_from_the_base(tmp_path):
+    import optuna
+
+    from fmcwtrack.scale.tune import _enqueue_base
+
+    space_file = tmp_path / "s.toml"
+    space_file.write_text(
+        "[cluster]\nvelocity_scale_s = { low = 0.5, high = 8.0 }\neps_m = { low = 1.0, high = 3.0 }\n"
+    )
+    space = load_space(space_file)
+    study = optuna.create_study(direction="maximize")
+    _enqueue_base(study, space, {})
+    trial = study.ask()
+    assert trial.suggest_float("cluster.eps_m", 1.0, 3.0) == 2.0  # the default, from the base

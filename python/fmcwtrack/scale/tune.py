@@ -38,6 +38,8 @@ def _enqueue_base(study, space: Space, base: dict) -> None:
     start = {}
     for name, v in space.current(base).items():
         d = next(x for x in space.dims if x.name == name)
+        if v is None:  # unset (a mode-dependent default): the sampler draws it in trial 0
+            continue
         ok = v in d.values if d.values is not None else (d.low <= v <= d.high)
         if ok:
             start[name] = v
