@@ -81,9 +81,25 @@ def add_arguments(p):
     p.add_argument("--params", metavar="P.toml", help="parameters ([detect], [cluster], [track])")
     p.add_argument("--preset", metavar="NAME", help="a parameter set shipped with fmcwtrack")
     swap = p.add_mutually_exclusive_group()
-    swap.add_argument("--iq-swap", dest="iq_swap", action="store_true", default=None)
-    swap.add_argument("--no-iq-swap", dest="iq_swap", action="store_false")
-    p.add_argument("--amplitude", choices=("snr", "power"), default="snr")
+    swap.add_argument(
+        "--iq-swap",
+        dest="iq_swap",
+        action="store_true",
+        default=None,
+        help="samples are Q before I (overrides the config)",
+    )
+    swap.add_argument(
+        "--no-iq-swap",
+        dest="iq_swap",
+        action="store_false",
+        help="samples are I before Q (overrides the config)",
+    )
+    p.add_argument(
+        "--amplitude",
+        choices=("snr", "power"),
+        default="snr",
+        help="amplitude column of the detections: SNR or power, dB (default: snr)",
+    )
     p.add_argument("--sdk", choices=("auto", "2", "3"), default="auto", help="UART TLV layout")
     o = p.add_argument_group("outputs")
     o.add_argument("--detections", metavar="D.csv", help="write the detections CSV")
