@@ -142,7 +142,7 @@ Chirp and array parameters of an FMCW TDM-MIMO radar. Defaults: the paper's AWR1
             cal.num_tx = static_cast<int>(gains.size() / 4);
             for (std::size_t i = 0; i < gains.size(); ++i)
               cal.gain[i] = std::complex<float>(static_cast<float>(gains[i].real()),
-                                              static_cast<float>(gains[i].imag()));
+                                                static_cast<float>(gains[i].imag()));
             RadarConfig probe = r;
             probe.calibration = cal;
             check(probe.validate(), "calibration");

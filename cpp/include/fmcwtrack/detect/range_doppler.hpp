@@ -25,7 +25,7 @@ struct RangeDopplerParams {
   WindowKind range_window = WindowKind::kHann;    // window over a chirp's samples (hann, ...)
   WindowKind doppler_window = WindowKind::kHann;  // window over the loops of a frame
   bool static_clutter_removal = false;  // subtract the mean over loops, per range bin & element
-  RangeDcParams range_dc;                // DC / coupling removal on the near and far bins
+  RangeDcParams range_dc;               // DC / coupling removal on the near and far bins
 };
 
 // Sizes fixed at configure time.
