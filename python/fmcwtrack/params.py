@@ -25,6 +25,25 @@ from .errors import FmcwtrackError
 SECTIONS = ("detect", "cluster", "track", "ego")
 
 
+def toml_value(v) -> str:
+    """``v`` (bool, int, float, str, or a list of them) as a TOML value."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} to TOML")
+
+
 def load_params_file(path: str | os.PathLike | None) -> dict[str, dict[str, Any]]:
     """Reads a TOML parameter file into {section: {key: value}}; None gives {}."""
     if path is None:

@@ -25,7 +25,7 @@ import tomllib
 from typing import Any
 
 from ..errors import FmcwtrackError
-from ..params import SECTIONS
+from ..params import SECTIONS, toml_value
 
 
 @dataclasses.dataclass(frozen=True)
@@ -220,29 +220,11 @@ def load_space(path: str | os.PathLike) -> Space:
     return Space(tuple(dims), where)
 
 
-def _toml_scalar(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return (
-            repr(v)
-            if math.isfinite(v)
-            else ("nan" if math.isnan(v) else ("inf" if v > 0 else "-inf"))
-        )
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_scalar(x) for x in v) + "]"
-    raise FmcwtrackError(f"cannot write {v!r} to a parameter file")
-
-
 def to_toml(table: dict, header: str = "") -> str:
     """A parameter file (``--params``) holding ``table``."""
     lines = [f"# {ln}" for ln in header.splitlines()] if header else []
     for section in SECTIONS:
         if section in table and table[section]:
             lines += ["", f"[{section}]"] if lines else [f"[{section}]"]
-            lines += [f"{k} = {_toml_scalar(v)}" for k, v in sorted(table[section].items())]
+            lines += [f"{k} = {toml_value(v)}" for k, v in sorted(table[section].items())]
     return "\n".join(lines) + "\n"

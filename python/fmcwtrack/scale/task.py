@@ -21,19 +21,9 @@ import time
 import zlib
 from typing import Any
 
-#: Metric columns every row has (None where a recording has no truth or the run failed).
-METRICS = (
-    "mota",
-    "motp",
-    "idf1",
-    "id_switches",
-    "precision",
-    "recall",
-    "f1",
-    "cme",
-    "bbor",
-    "gospa",
-)
+from ..metrics.evaluate import METRIC_KEYS as METRICS
+
+#: Every row has the METRICS columns (None without truth or when the run failed) and these.
 COUNTS = ("frames", "detections", "tracks", "track_rows", "coverage")
 
 

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FmcwtrackError
+from ..params import toml_value as _toml_value
 
 #: Object classes and their default footprint (length along the heading, width across), metres.
 CLASS_SIZES: dict[str, tuple[float, float]] = {
@@ -565,22 +566,6 @@ def load_scenario_file(path: str | os.PathLike) -> Scenario:
     except UnicodeDecodeError as e:
         raise FmcwtrackError(f"{path}: not a UTF-8 text file (byte {e.start})") from None
     return scenario_from_mapping(data, where=path, base_dir=os.path.dirname(os.path.abspath(path)))
-
-
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {v!r} to TOML")
 
 
 def _dataclass_lines(obj, skip=()) -> list[str]:
