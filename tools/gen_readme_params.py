@@ -109,7 +109,8 @@ def _fmt(v) -> str:
 
 def _sections():
     dev = REPO / "python" / "fmcwtrack"
-    if any(p.name.startswith("_core") for p in dev.iterdir()):  # a development build in-tree
+    # A development build in-tree (the extension itself, not its committed .pyi stub).
+    if any(p.name.startswith("_core.") and p.suffix in (".so", ".pyd") for p in dev.iterdir()):
         sys.path.insert(0, str(REPO / "python"))
     from fmcwtrack import ClusterParams, DetectParams, TrackParams
     from fmcwtrack.ego import EgoParams

@@ -85,7 +85,11 @@ def test_params_defaults_come_from_core():
     core = _core.EgoParams()
     p = EgoParams()
     for f in dataclasses.fields(p):
-        assert getattr(p, f.name) == pytest.approx(getattr(core, f.name), rel=1e-6), f.name
+        ours, theirs = getattr(p, f.name), getattr(core, f.name)
+        if isinstance(theirs, str):
+            assert ours == theirs, f.name
+        else:
+            assert ours == pytest.approx(theirs, rel=1e-6), f.name
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.delta_v0_mps = 1.0  # type: ignore[misc]
     with pytest.raises(TypeError):

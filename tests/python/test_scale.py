@@ -16,13 +16,13 @@ import pytest
 pytest.importorskip("distributed")
 pytest.importorskip("pyarrow")
 
+import fmcwtrack  # noqa: E402
 from fmcwtrack import sim  # noqa: E402
 from fmcwtrack.errors import FmcwtrackError  # noqa: E402
 from fmcwtrack.scale import discover, engine  # noqa: E402
 from fmcwtrack.scale.space import load_space  # noqa: E402
 from fmcwtrack.sim.output import write_run  # noqa: E402
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SCENES = ("crossing", "B-pedestrian-radial", "B-bicycle-tangential", "C")
 #: Columns that differ between two runs of the same unit (wall time), or are bookkeeping.
 VOLATILE = ("seconds",)
@@ -138,10 +138,8 @@ def test_a_bad_recording_gives_an_error_row_and_the_batch_goes_on(recordings, tm
 
 
 def _batch_cli(args, **kw):
-    env = dict(
-        os.environ,
-        PYTHONPATH=os.path.join(REPO, "python") + os.pathsep + os.environ.get("PYTHONPATH", ""),
-    )
+    # The package this test imported (an in-tree build or the installed one), not the source tree.
+    env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(fmcwtrack.__file__)))
     return subprocess.Popen(
         [sys.executable, "-m", "fmcwtrack", "batch", *args],
         stdout=subprocess.PIPE,

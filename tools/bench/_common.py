@@ -18,7 +18,10 @@ import time
 # Use the in-tree package when a development build put the extension there (tools/dev-build);
 # otherwise the installed package (tools/setup), never a source tree without its extension.
 _REPO_PY = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python")
-if any(n.startswith("_core") for n in os.listdir(os.path.join(_REPO_PY, "fmcwtrack"))):
+if any(
+    n.startswith("_core.") and n.endswith((".so", ".pyd"))
+    for n in os.listdir(os.path.join(_REPO_PY, "fmcwtrack"))
+):
     sys.path.insert(0, os.path.abspath(_REPO_PY))
 
 # One core for numpy/scipy/sklearn peers, set before they are imported.
