@@ -4,6 +4,7 @@
 // of the default configuration per stage, timing hooks and the error contract.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -241,7 +242,11 @@ Memory measure(const ChainConfig& cfg) {
   fmcwtrack::test::AllocationScope s;
   chain.make_frame(&out);
   m.track_frame = s.bytes();
-  m.plots = cfg.detect_capacity.max_detections * sizeof(fmcwtrack::Plot);
+  // The plot buffer takes a frame of detections or, through step(), of plots given directly:
+  // the larger of the two capacities.
+  m.plots =
+      std::max<std::size_t>(cfg.detect_capacity.max_detections, cfg.cluster_capacity.max_plots) *
+      sizeof(fmcwtrack::Plot);
   return m;
 }
 

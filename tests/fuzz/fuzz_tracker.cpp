@@ -84,7 +84,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fmcwtrack::fuzz::Reader in(data, size);
   fmcwtrack::PerceptionChain pipe;
   fmcwtrack::TrackerParams tp;
-  if (size > 0 && (data[0] & 4)) tp.associator = fmcwtrack::Associator::kMahalanobisGnn;
+  if (size > 0 && (data[0] & 4)) tp.association.associator = fmcwtrack::Associator::kMahalanobisGnn;
   fmcwtrack::ClusterParams cp;
   cp.min_pts = 1;
   const fmcwtrack::ClusterCapacity cc{kMaxPlots, kMaxClusters};

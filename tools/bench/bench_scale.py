@@ -89,7 +89,7 @@ def main() -> int:
     speedup = one["median_ms"] / two["median_ms"]
     per = {
         k: {"median_ms": v["median_ms"] / n, "min_ms": v["min_ms"] / n}
-        for k, v in (("two", two), ("here", here))
+        for k, v in (("one", one), ("here", here))
     }
     desc = f"{n} recordings x {frames} frames"
     rows = [
