@@ -152,10 +152,8 @@ def check_virtual_array(cfg, source: str) -> None:
         raise FmcwtrackError(f"{source}: {e}") from None
 
 
-def _with_board(cfg, board=None, antenna=None, source: str = "<config>", lines=None):
-    """A copy of ``cfg`` with a board preset or an antenna TOML applied (at most one)."""
-    if board is not None and antenna is not None:
-        raise FmcwtrackError("give a board or an antenna file, not both")
+def with_geometry(cfg, board=None, antenna=None):
+    """A copy of ``cfg`` with the geometry of a board preset or of an antenna TOML (or none)."""
     out = copy.copy(cfg)
     if board is not None:
         if board not in RadarConfig.board_names():
@@ -165,6 +163,14 @@ def _with_board(cfg, board=None, antenna=None, source: str = "<config>", lines=N
         out.set_board(board)
     elif antenna is not None:
         _apply_antenna(out, load_antenna(antenna), os.fspath(antenna))
+    return out
+
+
+def _with_board(cfg, board=None, antenna=None, source: str = "<config>", lines=None):
+    """A copy of ``cfg`` with a board preset or an antenna TOML applied (at most one)."""
+    if board is not None and antenna is not None:
+        raise FmcwtrackError("give a board or an antenna file, not both")
+    out = with_geometry(cfg, board, antenna)
     if lines is not None and (board is not None or antenna is not None):
         _check_fit(out, lines, source)
     check_virtual_array(out, source)

@@ -27,6 +27,24 @@ def add_board_arguments(p, cfg: bool = True) -> None:
     )
 
 
+def add_iq_swap_arguments(p) -> None:
+    """--iq-swap / --no-iq-swap (mutually exclusive; unset: the config's own I/Q order)."""
+    swap = p.add_mutually_exclusive_group()
+    swap.add_argument(
+        "--iq-swap",
+        dest="iq_swap",
+        action="store_true",
+        default=None,
+        help="samples are Q before I (overrides the config)",
+    )
+    swap.add_argument(
+        "--no-iq-swap",
+        dest="iq_swap",
+        action="store_false",
+        help="samples are I before Q (overrides the config)",
+    )
+
+
 def load_radar(args, default=None):
     """The RadarConfig of --cfg (or ``default``, or the built-in one) with --board/--antenna
     applied; checks that the virtual array is defined (a 3-TX config needs a board). Without

@@ -22,7 +22,7 @@ ORDER = 20
 
 
 def add_arguments(p):
-    from ._radar import add_board_arguments
+    from ._radar import add_board_arguments, add_iq_swap_arguments
 
     p.add_argument(
         "capture",
@@ -35,14 +35,7 @@ def add_arguments(p):
     add_board_arguments(p)
     p.add_argument("--params", metavar="P.toml", help="parameter file; its [detect] table is used")
     p.add_argument("-o", "--output", metavar="detections.csv", required=True, help="output CSV")
-    swap = p.add_mutually_exclusive_group()
-    swap.add_argument(
-        "--iq-swap",
-        dest="iq_swap",
-        action="store_true",
-        default=None,
-        help="samples are Q before I (overrides the config)",
-    )
+    add_iq_swap_arguments(p)
     clutter = p.add_mutually_exclusive_group()
     clutter.add_argument(
         "--static-clutter-removal",
@@ -64,12 +57,6 @@ def add_arguments(p):
         choices=("snr", "power"),
         default="snr",
         help="what the amplitude column holds: SNR in dB (default) or integrated power in dB",
-    )
-    swap.add_argument(
-        "--no-iq-swap",
-        dest="iq_swap",
-        action="store_false",
-        help="samples are I before Q (overrides the config)",
     )
 
 

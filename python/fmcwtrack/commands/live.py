@@ -28,6 +28,8 @@ SUPPORTED_BOARDS = ("awr1642boost",)
 
 
 def add_arguments(p):
+    from ._radar import add_iq_swap_arguments
+
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument(
         "--dca1000", action="store_true", help="raw ADC from a DCA1000EVM over Ethernet"
@@ -80,20 +82,7 @@ def add_arguments(p):
     )
     p.add_argument("--params", metavar="P.toml", help="parameters ([detect], [cluster], [track])")
     p.add_argument("--preset", metavar="NAME", help="a parameter set shipped with fmcwtrack")
-    swap = p.add_mutually_exclusive_group()
-    swap.add_argument(
-        "--iq-swap",
-        dest="iq_swap",
-        action="store_true",
-        default=None,
-        help="samples are Q before I (overrides the config)",
-    )
-    swap.add_argument(
-        "--no-iq-swap",
-        dest="iq_swap",
-        action="store_false",
-        help="samples are I before Q (overrides the config)",
-    )
+    add_iq_swap_arguments(p)
     p.add_argument(
         "--amplitude",
         choices=("snr", "power"),

@@ -627,19 +627,11 @@ def scenario_to_toml(s: Scenario) -> str:
 def radar_for_board(cfg, board: str | None = None, antenna=None):
     """``cfg`` with a board's geometry (or an antenna TOML) and its chirp slots: all its TX,
     in the order TI's demo profiles use (TX0, TX2, TX1 for 3 TX)."""
-    from ..config import RadarConfig, _apply_antenna, load_antenna
+    from ..config import with_geometry
 
-    out = copy.copy(cfg)
-    if board is not None:
-        if board not in RadarConfig.board_names():
-            raise FmcwtrackError(
-                f"unknown board {board!r} (boards: {', '.join(RadarConfig.board_names())})"
-            )
-        out.set_board(board)
-    elif antenna is not None:
-        _apply_antenna(out, load_antenna(antenna), str(antenna))
-    else:
-        return out
+    if board is None and antenna is None:
+        return copy.copy(cfg)
+    out = with_geometry(cfg, board, antenna)
     n_tx = out.antenna_tx_count
     out.rx_channels = list(range(out.antenna_rx_count))
     out.tx_order = [0, 2, 1] if n_tx == 3 else list(range(n_tx))
