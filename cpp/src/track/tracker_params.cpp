@@ -66,6 +66,13 @@ const TrackerParamField kFields[] = {
     FMCWTRACK_FIELD(static_merge_enabled, kBool, static_merge.enabled),
     FMCWTRACK_FIELD(static_merge_margin_m, kFloat, static_merge.margin_m),
     FMCWTRACK_FIELD(static_merge_speed_mps, kFloat, static_merge.speed_mps),
+    FMCWTRACK_FIELD(static_extent_enabled, kBool, static_extent.enabled),
+    FMCWTRACK_FIELD(static_extent_max_length_m, kFloat, static_extent.max_length_m),
+    FMCWTRACK_FIELD(static_extent_max_width_m, kFloat, static_extent.max_width_m),
+    FMCWTRACK_FIELD(static_extent_min_length_m, kFloat, static_extent.min_length_m),
+    FMCWTRACK_FIELD(static_extent_gap_m, kFloat, static_extent.gap_m),
+    FMCWTRACK_FIELD(static_extent_line_width_m, kFloat, static_extent.line_width_m),
+    FMCWTRACK_FIELD(static_extent_doppler_mps, kFloat, static_extent.doppler_mps),
     FMCWTRACK_FIELD(moving_merge_enabled, kBool, moving_merge.enabled),
     FMCWTRACK_FIELD(moving_merge_margin_m, kFloat, moving_merge.margin_m),
     FMCWTRACK_FIELD(moving_merge_speed_mps, kFloat, moving_merge.speed_mps),
@@ -197,6 +204,7 @@ TrackerParams TrackerParams::paper() noexcept {
   p.containment.enabled = false;
   p.fragments.enabled = false;
   p.static_merge.enabled = false;
+  p.static_extent.enabled = false;
   p.moving_merge.enabled = false;
   p.hold_out.enabled = false;
   p.duplicates.enabled = false;
@@ -244,8 +252,16 @@ Status TrackerParams::validate() const noexcept {
       {extent_memory.memory_s, "extent_memory_s", 0.0f},
       {containment.weight, "containment_weight", 1.0f},
       {containment.min_area_m2, "containment_min_area_m2", 0.0f},
+      {static_extent.max_length_m, "static_extent_max_length_m", 0.0f},
+      {static_extent.max_width_m, "static_extent_max_width_m", 0.0f},
+      {static_extent.min_length_m, "static_extent_min_length_m", 0.0f},
+      {static_extent.gap_m, "static_extent_gap_m", 0.0f},
+      {static_extent.line_width_m, "static_extent_line_width_m", 0.0f},
+      {static_extent.doppler_mps, "static_extent_doppler_mps", 0.0f},
   };
   for (const auto& r : more) FMCWTRACK_RETURN_IF_ERROR(non_negative(r.v, r.name, r.upper));
+  if (static_extent.max_length_m > 0.0f && static_extent.max_width_m > static_extent.max_length_m)
+    return Status::invalid("static_extent_max_width_m", "must be <= static_extent_max_length_m");
   return Status::ok();
 }
 

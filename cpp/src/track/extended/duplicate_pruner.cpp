@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fmcwtrack/track/extended/extent_model.hpp"
+
 namespace fmcwtrack {
 
 using namespace state_index;
@@ -16,10 +18,61 @@ void DuplicatePruner::configure(std::size_t nt, const TrackerParams& p) {
   moving_tol_ = p.moving_merge.speed_mps;
   min_doppler_ = p.moving_merge.min_doppler_mps;
   max_hits_ = p.moving_merge.duplicate_max_hits;
+  const StaticExtentRule& se = p.static_extent;
+  extent_on_ = p.duplicates.enabled && se.enabled && se.max_length_m > 0.0f;
+  on_ = on_ || extent_on_;
+  extent_gap_ = se.gap_m;
+  extent_min_len_ = se.min_length_m;
+  extent_line_ = se.line_width_m;
+  extent_doppler_ = se.doppler_mps;
+  for (int k = 0; k < kHeadings; ++k) {
+    const double th = 0.5 * 3.14159265358979323846 * k / (kHeadings - 1);
+    const double c = std::cos(th), s = std::sin(th);
+    prior_w_[static_cast<std::size_t>(k)] =
+        static_cast<float>(se.max_width_m * c + se.max_length_m * s);
+    prior_h_[static_cast<std::size_t>(k)] =
+        static_cast<float>(se.max_width_m * s + se.max_length_m * c);
+  }
   duplicate_.assign(nt, 0);
   keys_.assign(nt, KeyIndex{0.0f, 0});
   order_.assign(nt, 0);
   sorted_px_.assign(nt, 0.0f);
+}
+
+bool DuplicatePruner::fits_prior(float w, float h) const noexcept {
+  for (int k = 0; k < kHeadings; ++k)
+    if (w <= prior_w_[static_cast<std::size_t>(k)] && h <= prior_h_[static_cast<std::size_t>(k)])
+      return true;
+  return false;
+}
+
+DuplicatePruner::StaticPair DuplicatePruner::judge_static(const TrackState& a,
+                                                          const TrackState& b) const noexcept {
+  const float wa = a(kBxMax) - a(kBxMin), ha = a(kByMax) - a(kByMin);
+  const float wb = b(kBxMax) - b(kBxMin), hb = b(kByMax) - b(kByMin);
+  const float la = std::max(wa, ha), lb = std::max(wb, hb);
+  const float len = extent_min_len_;
+  // Sections of a line (a rail, a fence): both thin and long.
+  if (std::min(wa, ha) <= extent_line_ && std::min(wb, hb) <= extent_line_ && la >= len &&
+      lb >= len)
+    return StaticPair::kLine;
+  if (la < len && lb < len) return StaticPair::kTwo;  // two small objects (a pedestrian, a post)
+  // The gap between the two boxes, per axis (negative when they overlap).
+  const float gx = std::max(b(kBxMin) - a(kBxMax), a(kBxMin) - b(kBxMax));
+  const float gy = std::max(b(kByMin) - a(kByMax), a(kByMin) - b(kByMax));
+  if (gx > extent_gap_ || gy > extent_gap_) return StaticPair::kTwo;
+  const float w = std::max(a(kBxMax), b(kBxMax)) - std::min(a(kBxMin), b(kBxMin));
+  const float h = std::max(a(kByMax), b(kByMax)) - std::min(a(kByMin), b(kByMin));
+  return fits_prior(w, h) ? StaticPair::kOneObject : StaticPair::kTwo;
+}
+
+std::size_t DuplicatePruner::static_loser(const Track& a, std::size_t i, const Track& b,
+                                          std::size_t j) noexcept {
+  // The smaller box is a part of the object the larger one holds; at equal areas the younger goes.
+  const auto area = [](const TrackState& x) {
+    return (x(kBxMax) - x(kBxMin)) * (x(kByMax) - x(kByMin));
+  };
+  return area(a.kf.state()) < area(b.kf.state()) ? i : j;
 }
 
 void DuplicatePruner::run(Span<const Track> tracks, Span<const std::uint8_t> is_static,
@@ -42,7 +95,7 @@ void DuplicatePruner::run(Span<const Track> tracks, Span<const std::uint8_t> is_
   const float mf = fragment_m_;
   const float ms = std::max(mf, 0.5f * static_m_);
   const float mm = std::max(mf, 0.5f * moving_m_);
-  const float m = std::max(ms, mm);  // bounds the sweep
+  const float m = std::max(std::max(ms, mm), extent_on_ ? 0.5f * extent_gap_ : 0.0f);  // sweep
   const float tol = moving_tol_;
   float reach = 0.0f;  // widest box half-extent in x: bounds the sweep
   for (std::size_t t = 0; t < nt; ++t) {
@@ -57,6 +110,7 @@ void DuplicatePruner::run(Span<const Track> tracks, Span<const std::uint8_t> is_
   for (std::size_t i = 0; i < nt; ++i) {
     const Track& a = tracks[i];
     if (a.status == TrackStatus::kTentative || duplicate_[i]) continue;
+    const bool a_static = extent_on_ && static_track(a, ego, extent_doppler_);
     const auto& xa = a.kf.state();
     auto it =
         order_.begin() +
@@ -68,6 +122,17 @@ void DuplicatePruner::run(Span<const Track> tracks, Span<const std::uint8_t> is_
       const auto& xb = tracks[j].kf.state();
       if (xb(kPx) > xa(kBxMax) + 2.0f * m + reach) break;
       if (j == i || tracks[j].id < a.id || duplicate_[j]) continue;
+      if (a_static && static_track(tracks[j], ego, extent_doppler_)) {
+        // Static extent: the size prior decides.
+        const StaticPair verdict = judge_static(xa, xb);
+        if (verdict == StaticPair::kOneObject) {
+          const std::size_t loser = static_loser(a, i, tracks[j], j);
+          duplicate_[loser] = 1;
+          if (loser == i) break;
+          continue;
+        }
+        if (verdict == StaticPair::kTwo) continue;
+      }
       // Rigid-body duplicates: both moving, the younger one still young (two mature tracks moving
       // apart at the same radial velocity, e.g. two pedestrians crossing, stay two).
       const bool rigid =

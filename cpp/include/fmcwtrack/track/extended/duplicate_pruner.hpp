@@ -5,8 +5,13 @@
 // or (rigid-body duplicates, MovingMergeRule) when both move, the younger has fewer than
 // moving_duplicate_max_hits hits, each velocity gives the other's radial velocity within
 // moving_merge_speed_mps and both show Doppler of their own. Off when no margin is set.
+// Static extent (StaticExtentRule): two static tracks (static_track()) are judged by the size
+// prior instead: one object when the union of their boxes fits one static object, the boxes lie
+// within static_extent_gap_m and one of them is extended (the one with less evidence goes, even
+// when it is the older); otherwise never duplicates, unless both are sections of a line.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -26,7 +31,19 @@ class DuplicatePruner {
            const EgoMotion* ego) noexcept;
   bool duplicate(std::size_t t) const noexcept { return duplicate_[t] != 0; }
 
+  // Whether an axis-aligned box of width w (along x) and height h (along y) fits the
+  // axis-aligned box of one static object of the size prior at some heading.
+  bool fits_prior(float w, float h) const noexcept;
+
  private:
+  enum class StaticPair : std::uint8_t { kOneObject, kTwo, kLine };
+  StaticPair judge_static(const TrackState& a, const TrackState& b) const noexcept;
+  // The one of tracks i, j (i older) that goes when they are one static object: the smaller box.
+  static std::size_t static_loser(const Track& a, std::size_t i, const Track& b,
+                                  std::size_t j) noexcept;
+  // Headings of the size prior's test, 0 to 90 degrees.
+  static constexpr int kHeadings = 19;
+
   struct KeyIndex {
     float key;
     std::int32_t index;
@@ -35,6 +52,9 @@ class DuplicatePruner {
   float fragment_m_ = 0.0f, static_m_ = 0.0f, moving_m_ = 0.0f;
   float speed_ = 0.0f, moving_tol_ = 0.0f, min_doppler_ = 0.0f;
   int max_hits_ = 0;
+  bool extent_on_ = false;
+  float extent_gap_ = 0.0f, extent_min_len_ = 0.0f, extent_line_ = 0.0f, extent_doppler_ = 0.0f;
+  std::array<float, kHeadings> prior_w_{}, prior_h_{};  // the prior's box at each heading
   std::vector<std::uint8_t> duplicate_;
   std::vector<KeyIndex> keys_;       // per track: (px, index), sorted
   std::vector<std::int32_t> order_;  // track indices by px

@@ -7,16 +7,29 @@
 //    similarity also tries (0, 1 = the radar-side completion, 2 = also toward the prediction).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
 #include "fmcwtrack/cluster/features.hpp"
+#include "fmcwtrack/core/motion.hpp"
 #include "fmcwtrack/core/span.hpp"
 #include "fmcwtrack/track/track.hpp"
 #include "fmcwtrack/track/tracker_params.hpp"
 
 namespace fmcwtrack {
+
+// A static track for the static extent rule: confirmed (it has had M hits to show motion), not
+// flagged moving, and with the radial velocity of a static point at its position within
+// doppler_mps (a walker seen radially is not static before its moving flag turns on).
+inline bool static_track(const Track& track, const EgoMotion* ego, float doppler_mps) noexcept {
+  if (track.moving || track.status == TrackStatus::kTentative) return false;
+  const auto& x = track.kf.state();
+  using namespace state_index;
+  const float vr = radial_velocity(x(kVx), x(kVy), x(kPx), x(kPy));
+  return std::fabs(vr - static_radial_velocity(ego, x(kPx), x(kPy))) < doppler_mps;
+}
 
 class ExtentModel {
  public:
