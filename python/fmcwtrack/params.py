@@ -87,9 +87,13 @@ def section_keys() -> dict[str, frozenset[str]]:
 
     out = {}
     for section, (module, name) in _SECTION_CLASSES.items():
-        cls = getattr(importlib.import_module(module), name)
+        mod = importlib.import_module(module)
+        cls = getattr(mod, name)
         aliases = frozenset(getattr(cls, "ALIASES", {}))
-        out[section] = frozenset(f.name for f in dataclasses.fields(cls)) | aliases
+        # ``preset = NAME`` where the table's from_mapping starts from a named constructor
+        # (``[track] preset = "paper"``, fmcwtrack.track.PRESETS).
+        named = frozenset({"preset"}) if getattr(mod, "PRESETS", None) else frozenset()
+        out[section] = frozenset(f.name for f in dataclasses.fields(cls)) | aliases | named
     return out
 
 

@@ -75,31 +75,40 @@ def run_tracker(result, track_params: TrackParams, cluster_params: ClusterParams
     return np.concatenate(out) if out else np.zeros(0, fmcwtrack.io.schema.TRACKS_DTYPE)
 
 
-def evaluate_scene(name: str, seeds, track_params, cluster_params) -> dict:
-    scenario = sim.load_scenario(name)
-    per_seed = []
+def pool_runs(runs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Several runs ``(tracks, truth, frames)`` as one long run, for metrics pooled over seeds:
+    frames and ids are offset per run so that runs never mix. Returns (tracks, truth, frames)."""
     pooled_tracks, pooled_truth, pooled_frames = [], [], []
-    for k, seed in enumerate(seeds):
-        r = sim.simulate_points(scenario, seed=int(seed))
-        tracks = run_tracker(r, track_params, cluster_params)
-        m = metrics.evaluate(tracks, r.truth, frames=range(r.num_frames))
-        per_seed.append({"seed": int(seed), **{key: m[key] for key in KEYS}})
-        # Pool the runs as one long evaluation: offset frames and ids so runs do not mix.
+    for k, (tracks, truth, frames) in enumerate(runs):
         off_frame = k * 1_000_000
         tr = tracks.copy()
         tr["frame"] += off_frame
         tr["track_id"] += k * 1_000_000_000
-        gt = r.truth.copy()
+        gt = truth.copy()
         gt["frame"] += off_frame
         gt["id"] += k * 1_000_000
         pooled_tracks.append(tr)
         pooled_truth.append(gt)
-        pooled_frames.append(off_frame + np.arange(r.num_frames))
-    pooled = metrics.evaluate(
+        pooled_frames.append(off_frame + np.asarray(frames, dtype=np.int64))
+    return (
         np.concatenate(pooled_tracks),
         np.concatenate(pooled_truth),
-        frames=np.concatenate(pooled_frames),
+        np.concatenate(pooled_frames),
     )
+
+
+def evaluate_scene(name: str, seeds, track_params, cluster_params) -> dict:
+    scenario = sim.load_scenario(name)
+    per_seed = []
+    runs = []
+    for seed in seeds:
+        r = sim.simulate_points(scenario, seed=int(seed))
+        tracks = run_tracker(r, track_params, cluster_params)
+        m = metrics.evaluate(tracks, r.truth, frames=range(r.num_frames))
+        per_seed.append({"seed": int(seed), **{key: m[key] for key in KEYS}})
+        runs.append((tracks, r.truth, np.arange(r.num_frames)))
+    tracks, truth, frames = pool_runs(runs)
+    pooled = metrics.evaluate(tracks, truth, frames=frames)
     return {
         "scene": name,
         "seeds": [int(s) for s in seeds],

@@ -22,6 +22,7 @@ __all__ = [
     "PAPER_FIGURES",
     "format_paper_table",
     "paper_table",
+    "retrack_experiment",
     "run_adc_experiment",
     "run_points_experiment",
 ]
@@ -247,6 +248,51 @@ def run_points_experiment(
 
     tracks = _track_frames(tracker, frames_iter(), result, timings)
     return _result_dict(scen, result.seed, "points", result.detections, tracks, result, timings, {})
+
+
+def retrack_experiment(run, cluster_params=None, track_params=None, associator=None):
+    """A result of :func:`run_adc_experiment` or :func:`run_points_experiment` tracked again
+    from its own detections with other clustering / tracking parameters (every frame stepped,
+    the ego motion passed as in the run): the same keys, with new ``tracks``, ``metrics``,
+    ``metrics_moving`` and ``timings`` (``track_s``, ``evaluate_s``). Equal to running the
+    experiment with those parameters, without simulating and detecting again."""
+    from types import SimpleNamespace
+
+    from ..track import Tracker
+
+    det = run["detections"]
+    frames = run["frames"]
+    result = SimpleNamespace(truth=run["truth"], ego=run["ego"], num_frames=len(frames))
+    tracker = Tracker(_track_params(track_params, associator), _cluster_params(cluster_params))
+    period = float(run["ego"]["time"][1] - run["ego"]["time"][0]) if len(run["ego"]) > 1 else 0.0
+    lo = np.searchsorted(det["frame"], np.asarray(frames), side="left")
+    hi = np.searchsorted(det["frame"], np.asarray(frames), side="right")
+
+    def frames_iter():
+        for k, a, b in zip(frames, lo, hi, strict=True):
+            yield int(k), int(k) * period, det[a:b]
+
+    timings = {"track_s": 0.0}
+    tracks = _track_frames(tracker, frames_iter(), result, timings)
+    extra = {k: v for k, v in run.items() if k not in _RESULT_KEYS}
+    scen = SimpleNamespace(name=run["scenario"])
+    return _result_dict(scen, run["seed"], run["level"], det, tracks, result, timings, extra)
+
+
+_RESULT_KEYS = (
+    "scenario",
+    "seed",
+    "level",
+    "detections",
+    "tracks",
+    "truth",
+    "ego",
+    "frames",
+    "metrics",
+    "metrics_moving",
+    "timings",
+    "detections_per_frame",
+)
 
 
 # ---------------------------------------------------------------------------------------------

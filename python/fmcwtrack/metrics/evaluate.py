@@ -61,6 +61,7 @@ METRIC_KEYS = (
     "gospa",
 )
 COUNTED_STATUSES = ("confirmed", "coasting")
+MATCH_DTYPE = np.dtype([("frame", np.int64), ("id", np.int64), ("track_id", np.int64)])
 
 
 @dataclass
@@ -72,6 +73,9 @@ class Evaluation:
     #: ``bbor`` over those matches (None when never matched). CME and BBOR above are the
     #: tp-weighted means of these.
     per_object: list = field(default_factory=list)
+    #: The CLEAR-MOT matches, one row per matched pair: ``frame``, truth ``id``, ``track_id``
+    #: (MATCH_DTYPE, sorted by frame).
+    matches: np.ndarray = field(default_factory=lambda: np.zeros(0, MATCH_DTYPE))
 
 
 def _boxes(a, world: bool) -> np.ndarray:
@@ -285,7 +289,11 @@ def evaluate_detailed(
         entry["cme"] = float(dist[sel].mean()) if n else None
         entry["bbor"] = float(iou[sel].mean()) if n else None
         per_object.append(entry)
-    return Evaluation(metrics=metrics, counts=counts, per_object=per_object)
+    matches = np.zeros(n_tp, MATCH_DTYPE)
+    matches["frame"] = gt["frame"][tp_gt]
+    matches["id"] = gt_ids[tp_gt]
+    matches["track_id"] = tr_ids[tp_tr]
+    return Evaluation(metrics=metrics, counts=counts, per_object=per_object, matches=matches)
 
 
 def evaluate(

@@ -8,6 +8,10 @@ preset's values and ``--params P.toml`` overrides them key by key on top.
 - ``indoor-people``: people walking indoors, seen by a TI IWR6843 people-counting point cloud
   (``fmcwtrack import ti-pc3``), 10 Hz frames. Tuned on the Joybien PC3 recordings
   (docs/real_data.md says how, and on which files).
+- ``baseline``: the plain baseline kept beside the defaults in reports (``fmcwtrack report``,
+  ``fmcwtrack.eval.motion``): standard DBSCAN (scikit-learn's, eps 1.5 m, MinPts 2), the
+  Mahalanobis GNN associator, the constant-velocity Kalman filter and none of the
+  extended-object rules (``[track] preset = "paper"``). Not tuned.
 """
 
 from __future__ import annotations

@@ -89,6 +89,13 @@ class SimResult:
     def num_frames(self) -> int:
         return self.scenario.num_frames
 
+    @property
+    def objects(self) -> np.ndarray:
+        """Per-object truth (``truth.OBJECT_DTYPE``: id, class, static = never moves)."""
+        from .truth import object_rows
+
+        return object_rows(self.scenario)
+
     def frame_scatterers(self, frame: int) -> np.ndarray:
         """The scatterers of one frame (fields range, velocity, azimuth, amplitude, ...)."""
         f = self.scatterers["frame"]

@@ -59,9 +59,14 @@ class EgoSpec:
 class ObjectSpec:
     """One object: its class, footprint and trajectory in the scene frame.
 
-    The trajectory is either a constant velocity from ``position`` at ``start_time`` or
-    piecewise-linear ``waypoints`` ``(t, x, y)``. The object exists in [start_time, end_time]
-    (for waypoints: by default their first and last times). ``heading_deg`` is the footprint's
+    The trajectory is one of: a constant velocity from ``position`` at ``start_time``;
+    piecewise-linear ``waypoints`` ``(t, x, y)``; or a ``route`` (a polyline of ``(x, y)``
+    points, driven from its first point at ``start_time``) with a ``speed_profile`` of
+    ``(t, v)`` knots (absolute times in s, speeds in m/s >= 0): the speed ramps linearly between
+    knots (constant acceleration: smooth braking, a standstill where it is 0, driving off) and
+    stays at the first knot's speed before it and the last knot's after it; the object leaves
+    the scene at the route's end. The object exists in [start_time, end_time] (for waypoints:
+    by default their first and last times). ``heading_deg`` is the footprint's
     orientation (length axis, CCW from scene +y); None follows the direction of motion (0 when
     static). ``rcs_scale`` multiplies every scatterer's RCS.
     """
@@ -73,6 +78,8 @@ class ObjectSpec:
     position: tuple[float, float] = (0.0, 10.0)  # m, at start_time
     velocity: tuple[float, float] = (0.0, 0.0)  # m/s, scene frame
     waypoints: tuple[tuple[float, float, float], ...] = ()  # (t s, x m, y m)
+    route: tuple[tuple[float, float], ...] = ()  # (x m, y m): the path of a speed profile
+    speed_profile: tuple[tuple[float, float], ...] = ()  # (t s, v m/s) along the route
     heading_deg: float | None = None
     start_time: float = 0.0  # s
     end_time: float = math.inf  # s
@@ -88,6 +95,9 @@ class ObjectSpec:
 
     @property
     def is_static(self) -> bool:
+        """True for an object that never moves (a static world object)."""
+        if self.route:
+            return all(v == 0.0 for _, v in self.speed_profile)
         return not self.waypoints and self.velocity[0] == 0.0 and self.velocity[1] == 0.0
 
     def time_span(self) -> tuple[float, float]:
@@ -256,6 +266,11 @@ def _validate(s: Scenario, where: str = "scenario") -> None:
                 raise _err(f"{w}.position", "positions, velocities and waypoints must be finite")
             if not o.rcs_scale > 0:
                 raise _err(f"{w}.rcs_scale", f"must be > 0, got {o.rcs_scale!r}")
+            nums += [v for p in (*o.route, *o.speed_profile) for v in p]
+            if not all(math.isfinite(v) for v in nums):
+                raise _err(f"{w}.route", "routes and speed profiles must be finite")
+            if o.route or o.speed_profile:
+                _validate_route(o, w)
             if o.waypoints:
                 if len(o.waypoints) < 2:
                     raise _err(f"{w}.waypoints", "need at least two (t, x, y) waypoints")
@@ -266,14 +281,77 @@ def _validate(s: Scenario, where: str = "scenario") -> None:
             if not t1 > t0:
                 raise _err(f"{w}.end_time", f"must be after start_time ({t0} >= {t1})")
             if group == "clutter" and not o.is_static:
-                raise _err(f"{w}.velocity", "clutter must be static (no velocity, no waypoints)")
+                raise _err(
+                    f"{w}.velocity", "clutter must be static (no velocity, waypoints or route)"
+                )
     ids = [o.id for o in s.all_objects if o.id]
     if len(ids) != len(set(ids)):
         raise _err(f"{where}: objects.id", "object ids must be unique")
 
 
+def _validate_route(o: ObjectSpec, w: str) -> None:
+    if o.waypoints:
+        raise _err(f"{w}.route", "give either waypoints or a route, not both")
+    if len(o.route) < 2:
+        raise _err(f"{w}.route", "need at least two (x, y) points")
+    if not o.speed_profile:
+        raise _err(f"{w}.speed_profile", "a route needs a speed profile of (t, v) knots")
+    if any(a == b for a, b in zip(o.route, o.route[1:], strict=False)):
+        raise _err(f"{w}.route", "consecutive points must differ")
+    ts = [k[0] for k in o.speed_profile]
+    if any(b <= a for a, b in zip(ts, ts[1:], strict=False)):
+        raise _err(f"{w}.speed_profile", "times must be strictly increasing")
+    if any(v < 0 for _, v in o.speed_profile):
+        raise _err(f"{w}.speed_profile", "speeds must be >= 0")
+    if o.velocity != (0.0, 0.0):
+        raise _err(f"{w}.velocity", "a route's speed comes from its speed profile")
+
+
 # ----------------------------------------------------------------------------------------------
 # Trajectories (vectorised over frame times)
+
+
+def route_distance(profile, t: np.ndarray, start_time: float = 0.0):
+    """Distance along a route and speed at times ``t`` for a ``speed_profile`` of (t, v) knots:
+    the speed is piecewise linear between knots (constant acceleration), constant before the
+    first and after the last; the distance is 0 at ``start_time``. Returns (s, v)."""
+    k = np.asarray(profile, dtype=float).reshape(-1, 2)
+    kt, kv = k[:, 0], k[:, 1]
+    # Distance at each knot from the first knot (trapezoids: exact for linear speed).
+    ks = np.concatenate([[0.0], np.cumsum(0.5 * (kv[1:] + kv[:-1]) * np.diff(kt))])
+
+    def dist(tt):
+        tt = np.asarray(tt, dtype=float)
+        seg = np.clip(np.searchsorted(kt, tt, side="right") - 1, 0, len(kt) - 1)
+        t0, v0, s0 = kt[seg], kv[seg], ks[seg]
+        nxt = np.minimum(seg + 1, len(kt) - 1)
+        span = kt[nxt] - t0
+        a = np.where(span > 0, (kv[nxt] - v0) / np.where(span > 0, span, 1.0), 0.0)
+        before = tt < kt[0]
+        dt = tt - t0
+        after = (seg == len(kt) - 1) | before
+        a = np.where(after, 0.0, a)
+        return s0 + v0 * dt + 0.5 * a * dt * dt, v0 + a * dt
+
+    s, v = dist(t)
+    s_start, _ = dist(start_time)
+    return s - s_start, np.maximum(v, 0.0)
+
+
+def route_point(route, s: np.ndarray):
+    """Position and unit tangent on a polyline ``route`` at arc lengths ``s`` (clamped to the
+    route): (x, y, tx, ty, length)."""
+    p = np.asarray(route, dtype=float).reshape(-1, 2)
+    d = np.diff(p, axis=0)
+    seg_len = np.hypot(d[:, 0], d[:, 1])
+    cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+    total = float(cum[-1])
+    sc = np.clip(s, 0.0, total)
+    seg = np.clip(np.searchsorted(cum, sc, side="right") - 1, 0, len(seg_len) - 1)
+    f = (sc - cum[seg]) / seg_len[seg]
+    x = p[seg, 0] + f * d[seg, 0]
+    y = p[seg, 1] + f * d[seg, 1]
+    return x, y, d[seg, 0] / seg_len[seg], d[seg, 1] / seg_len[seg], total
 
 
 def rot(heading: np.ndarray):
@@ -314,7 +392,14 @@ def object_states(o: ObjectSpec, t: np.ndarray):
     """Object state at times ``t``: (alive, x, y, vx, vy, heading rad), scene frame."""
     t0, t1 = o.time_span()
     alive = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
-    if o.waypoints:
+    if o.route:
+        dist, speed = route_distance(o.speed_profile, t, o.start_time)
+        x, y, tx, ty, total = route_point(o.route, dist)
+        alive &= dist <= total + 1e-9  # it leaves at the route's end
+        vx, vy = speed * tx, speed * ty
+        if o.heading_deg is None:  # the route's direction, also while standing
+            return alive, x, y, vx, vy, np.arctan2(-tx, ty)
+    elif o.waypoints:
         wp = np.asarray(o.waypoints, dtype=float)
         x = np.interp(t, wp[:, 0], wp[:, 1])
         y = np.interp(t, wp[:, 0], wp[:, 2])
@@ -451,6 +536,21 @@ def _object(data, where) -> ObjectSpec:
                 raise _err(f"{where}.waypoints[{j}]", f"expected [t, x, y] numbers, got {wp!r}")
             out.append(tuple(float(v) for v in wp))
         kwargs["waypoints"] = tuple(out)
+    for key, n, names in (("route", 2, "[x, y]"), ("speed_profile", 2, "[t, v]")):
+        if key in data:
+            items = data.pop(key)
+            if not isinstance(items, list):
+                raise _err(f"{where}.{key}", f"expected a list of {names}")
+            pts = []
+            for j, it in enumerate(items):
+                if not (
+                    isinstance(it, list)
+                    and len(it) == n
+                    and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in it)
+                ):
+                    raise _err(f"{where}.{key}[{j}]", f"expected {names} numbers, got {it!r}")
+                pts.append(tuple(float(v) for v in it))
+            kwargs[key] = tuple(pts)
     simple = {
         "id": 0,
         "heading_deg": 0.0,
@@ -462,7 +562,16 @@ def _object(data, where) -> ObjectSpec:
     }
     for k, v in data.items():
         if k not in simple:
-            known = ("class", "size", "position", "velocity", "waypoints", *simple)
+            known = (
+                "class",
+                "size",
+                "position",
+                "velocity",
+                "waypoints",
+                "route",
+                "speed_profile",
+                *simple,
+            )
             raise _err(f"{where}.{k}", f"unknown key (known: {', '.join(known)})")
         kwargs[k] = _check_type(v, simple[k], f"{where}.{k}")
     return ObjectSpec(**kwargs)
@@ -607,6 +716,9 @@ def scenario_to_toml(s: Scenario) -> str:
             out.append(f"size = {_toml_value([float(v) for v in o.size])}")
             if o.waypoints:
                 out.append(f"waypoints = {_toml_value([list(w) for w in o.waypoints])}")
+            elif o.route:
+                out.append(f"route = {_toml_value([list(p) for p in o.route])}")
+                out.append(f"speed_profile = {_toml_value([list(k) for k in o.speed_profile])}")
             else:
                 out.append(f"position = {_toml_value([float(v) for v in o.position])}")
                 if not o.is_static:

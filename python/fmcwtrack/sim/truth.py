@@ -7,6 +7,10 @@ the footprint's four corners in the radar frame, ``world_x, world_y`` the centre
 frame (the radar frame at the first frame), ``vx, vy`` the object's velocity over the ground in
 the radar frame's axes, and ``moving`` is 1 while its ground speed exceeds ``MOVING_SPEED``.
 
+Objects (``object_rows``): one row per object of the scenario: ``id``, ``class`` and ``static``,
+true for a static world object (one that never moves in the scenario: clutter, parked cars,
+posts; an object that stops and goes on is not static).
+
 Ego (``ego.csv``): the radar's own velocity over the ground in its own frame and its yaw rate
 (rad/s), plus optional odometry noise from ``scenario.ego``.
 """
@@ -23,6 +27,19 @@ from .targets import footprint_corners
 
 #: Ground speed (m/s) above which a truth object is flagged as moving.
 MOVING_SPEED = 0.1
+
+
+OBJECT_DTYPE = np.dtype([("id", np.int64), ("class", "U16"), ("static", np.bool_)])
+
+
+def object_rows(scenario: Scenario) -> np.ndarray:
+    """One row per object (OBJECT_DTYPE), objects then clutter, as ``scenario.all_objects``."""
+    objs = scenario.all_objects
+    rows = np.zeros(len(objs), dtype=OBJECT_DTYPE)
+    rows["id"] = [o.id for o in objs]
+    rows["class"] = [o.cls for o in objs]
+    rows["static"] = [o.is_static for o in objs]
+    return rows
 
 
 def frame_times(scenario: Scenario) -> np.ndarray:

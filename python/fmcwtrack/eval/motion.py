@@ -1,0 +1,532 @@
+"""Motion acceptance: scenes x seeds x parameter variants x levels, the defaults beside a plain
+baseline.
+
+Every run simulates a scene (``fmcwtrack.sim``) with one seed, tracks it with one parameter
+variant at the point level (``experiments.run_points_experiment``: the simulator's plots) or the
+raw-ADC level (``experiments.run_adc_experiment``: synthesised cubes -> ``Detector`` ->
+``Tracker``) and scores the confirmed and coasting tracks against the full truth (every object,
+static ones included; ``metrics.evaluate``, gate 2 m). Reported per run and pooled over seeds
+(the runs as one long run, ``defaults.pool_runs``):
+
+- MOTA, IDF1 and ID switches (``metrics.evaluate``);
+- ``max_ids``: the most distinct track ids matched (CLEAR-MOT) to one truth object, and
+  ``split_objects``: the objects matched to more than one id;
+- ``static_as_moving``: static world objects (``sim.truth.object_rows``: never move in the
+  scene) matched to a track row that says it moves (``moving`` = 1, or a ``motion`` column equal
+  to ``moving`` when the tracker writes one).
+
+Seeds 1-3 are the training seeds, 4-6 the held-out ones (docs/tuning.md): the tables pool each
+group separately. Variants: ``defaults`` (the library defaults), ``baseline``
+(``fmcwtrack/presets/baseline.toml``: standard DBSCAN, Mahalanobis GNN, constant velocity, no
+extended-object rules), and optionally the defaults with ``--set`` overrides, a ``--params``
+file or a ``--preset``.
+
+    python3 tools/tune/evaluate_motion.py [--scenes NAME ...] [--seeds 1 2 ...]
+        [--level points|adc|both] [--frames N] [--jobs N] [--quick] [--json OUT]
+        [--set track.KEY=VALUE ...] [--params FILE] [--preset NAME]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Seeds used for tuning, and the held-out seeds reported separately.
+TRAIN_SEEDS = (1, 2, 3)
+HELD_OUT_SEEDS = (4, 5, 6)
+#: Every existing scene, then the motion scenes (sim.GROUPS["motion"]).
+EXISTING_SCENES = (
+    "A",
+    "B-pedestrian-radial",
+    "B-pedestrian-tangential",
+    "B-bicycle-radial",
+    "B-bicycle-tangential",
+    "B-sedan-radial",
+    "B-sedan-tangential",
+    "C",
+    "crossing",
+    "dense",
+    "default",
+)
+LEVELS = ("points", "adc")
+KEYS = ("mota", "idf1", "id_switches", "max_ids", "split_objects", "static_as_moving")
+#: Frames of each raw-ADC run with --quick.
+QUICK_ADC_FRAMES = 40
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A named parameter set: ``[track]`` and ``[cluster]`` tables (``TrackParams.from_mapping``
+    / ``ClusterParams.from_mapping``; empty = the defaults)."""
+
+    name: str
+    track: dict = field(default_factory=dict)
+    cluster: dict = field(default_factory=dict)
+
+    def params(self):
+        from ..cluster import ClusterParams
+        from ..track import TrackParams
+
+        tp = TrackParams.from_mapping(self.track, f"{self.name}: [track]")
+        cp = ClusterParams.from_mapping(self.cluster, f"{self.name}: [cluster]")
+        return tp, cp
+
+
+def defaults_variant() -> Variant:
+    return Variant("defaults")
+
+
+def preset_variant(name: str) -> Variant:
+    """The ``[track]`` and ``[cluster]`` tables of a shipped preset."""
+    from ..presets import load_preset
+
+    tables = load_preset(name)
+    return Variant(name, dict(tables.get("track", {})), dict(tables.get("cluster", {})))
+
+
+def baseline_variant() -> Variant:
+    return preset_variant("baseline")
+
+
+def file_variant(path: str) -> Variant:
+    from ..params import load_params_file
+
+    tables = load_params_file(path)
+    return Variant(f"params {path}", dict(tables.get("track", {})), dict(tables.get("cluster", {})))
+
+
+def static_ids(scenario) -> set[int]:
+    """Ids of the scenario's static world objects (never moving)."""
+    from ..sim.truth import object_rows
+
+    rows = object_rows(scenario)
+    return set(rows["id"][rows["static"]].tolist())
+
+
+def _track_moving(tracks: np.ndarray) -> np.ndarray:
+    """Per track row: does the track say it moves? The ``motion`` state when present."""
+    names = tracks.dtype.names or ()
+    if "motion" in names:
+        return np.char.strip(np.asarray(tracks["motion"]).astype(str)) == "moving"
+    return np.asarray(tracks["moving"]) != 0
+
+
+def score(tracks: np.ndarray, truth: np.ndarray, frames, static: set[int]) -> dict:
+    """The harness's numbers for one run (or pooled runs): ``metrics.evaluate_detailed`` plus the
+    id counts per truth object and the static objects that became a moving track."""
+    from .. import metrics
+
+    ev = metrics.evaluate_detailed(tracks, truth, frames=frames)
+    mt = ev.matches
+    ids_per_object = {}
+    for oid in np.unique(truth["id"]).tolist():
+        ids_per_object[int(oid)] = int(np.unique(mt["track_id"][mt["id"] == oid]).size)
+    # Join the matches with the track rows (frame, track_id) -> moving.
+    moving = _track_moving(tracks)
+    key_tr = tracks["frame"].astype(np.int64) * (1 << 32) + tracks["track_id"].astype(np.int64)
+    moving_keys = set(key_tr[moving].tolist())
+    key_mt = mt["frame"] * (1 << 32) + mt["track_id"]
+    bad = sorted(
+        {
+            int(i)
+            for i, k in zip(mt["id"].tolist(), key_mt.tolist(), strict=True)
+            if i in static and k in moving_keys
+        }
+    )
+    return {
+        "mota": ev.metrics["mota"],
+        "idf1": ev.metrics["idf1"],
+        "id_switches": ev.metrics["id_switches"],
+        "max_ids": max(ids_per_object.values(), default=0),
+        "split_objects": sum(1 for n in ids_per_object.values() if n > 1),
+        "static_as_moving": len(bad),
+        "static_as_moving_ids": bad,
+        "ids_per_object": ids_per_object,
+    }
+
+
+def run_one(scene: str, seed: int, variant: Variant, level: str, frames: int | None) -> dict:
+    """One run: simulate, track, score. Returns the scores, the wall time and the arrays needed
+    for pooling (``_runs`` = (tracks, truth, frames))."""
+    return run_variants(scene, seed, [variant], level, frames)[0]
+
+
+def run_variants(
+    scene: str, seed: int, variants, level: str, frames: int | None = None
+) -> list[dict]:
+    """One scene and seed with every variant, at one level. The scene is simulated (and at the
+    raw-ADC level detected) once; the first variant runs the whole chain
+    (``experiments.run_points_experiment`` / ``run_adc_experiment``), the others re-track the
+    same detections (``experiments.retrack_experiment``), which gives the same tracks as a
+    whole run of their own. ``wall_s`` is the variant's own time (for the first: simulation and
+    detection included); ``chain_wall_s`` the first variant's whole chain."""
+    from .. import sim
+    from .experiments import retrack_experiment, run_adc_experiment, run_points_experiment
+
+    if level not in LEVELS:
+        raise ValueError(f"unknown level {level!r}")
+    scenario = sim.load_scenario(scene)
+    static = static_ids(scenario)
+    out = []
+    first = None
+    for v in variants:
+        tp, cp = v.params()
+        t0 = time.perf_counter()
+        if first is None:
+            if level == "points":
+                r = run_points_experiment(scenario, seed=seed, cluster_params=cp, track_params=tp)
+            else:
+                r = run_adc_experiment(
+                    scenario, seed=seed, cluster_params=cp, track_params=tp, frames=frames
+                )
+            first = r
+        else:
+            r = retrack_experiment(first, cluster_params=cp, track_params=tp)
+        wall = time.perf_counter() - t0
+        fr = np.asarray(list(r["frames"]), dtype=np.int64)
+        out.append(
+            {
+                "scene": scene,
+                "seed": int(seed),
+                "variant": v.name,
+                "level": level,
+                "frames": int(fr.size),
+                "wall_s": wall,
+                **score(r["tracks"], r["truth"], fr, static),
+                "_runs": (r["tracks"], r["truth"], fr),
+            }
+        )
+    chain = out[0]["wall_s"]
+    for row in out:
+        row["chain_wall_s"] = chain
+    return out
+
+
+def _run_task(task):
+    return run_variants(*task)
+
+
+def _pooled(rows: list[dict], scene: str) -> dict | None:
+    from .. import sim
+    from .defaults import pool_runs
+
+    if not rows:
+        return None
+    tracks, truth, frames = pool_runs([r["_runs"] for r in rows])
+    scen_static = static_ids(sim.load_scenario(scene))
+    # pool_runs offsets truth ids by k * 1e6 per run: the static set follows.
+    static = {i + k * 1_000_000 for k in range(len(rows)) for i in scen_static}
+    s = score(tracks, truth, frames, static)
+    s.pop("ids_per_object")
+    s.pop("static_as_moving_ids")
+    s["seeds"] = [r["seed"] for r in rows]
+    return s
+
+
+def evaluate(
+    scenes,
+    seeds,
+    variants,
+    levels=("points",),
+    frames: int | None = None,
+    jobs: int = 1,
+    progress: bool = False,
+) -> dict:
+    """Runs every (scene, seed, variant, level) and pools them. Returns ``{"runs": [...],
+    "pooled": [...]}``: one row per run, and per (scene, level, variant) the pooled scores over
+    the training seeds, the held-out seeds and all seeds (``group`` = train / held_out / all)."""
+    tasks = [
+        (sc, int(sd), list(variants), lv, frames if lv == "adc" else None)
+        for lv in levels
+        for sc in scenes
+        for sd in seeds
+    ]
+    if jobs > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            groups = list(_progress(pool.map(_run_task, tasks), progress, len(tasks)))
+    else:
+        groups = [_run_task(t) for t in _progress(tasks, progress, len(tasks))]
+    results = [row for g in groups for row in g]
+    pooled = []
+    for lv in levels:
+        for sc in scenes:
+            for v in variants:
+                rows = [
+                    r for r in results if (r["scene"], r["level"], r["variant"]) == (sc, lv, v.name)
+                ]
+                groups = {
+                    "train": [r for r in rows if r["seed"] in TRAIN_SEEDS],
+                    "held_out": [r for r in rows if r["seed"] in HELD_OUT_SEEDS],
+                    "all": rows,
+                }
+                for g, rs in groups.items():
+                    p = _pooled(rs, sc)
+                    if p is not None:
+                        pooled.append(
+                            {
+                                "scene": sc,
+                                "level": lv,
+                                "variant": v.name,
+                                "group": g,
+                                "wall_s": sum(r["wall_s"] for r in rs),
+                                **p,
+                            }
+                        )
+    runs = [{k: v for k, v in r.items() if k != "_runs"} for r in results]
+    return {"runs": runs, "pooled": pooled}
+
+
+def _progress(it, enabled: bool, total: int):
+    if not enabled:
+        return it
+    from tqdm import tqdm
+
+    return tqdm(it, total=total, file=sys.stderr, leave=False, unit="run")
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables
+
+
+def _f(v, spec=".3f"):
+    if v is None:
+        return "n/a"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    return format(float(v), spec)
+
+
+def _cells(r: dict | None) -> list[str]:
+    if r is None:
+        return ["", "", "", "", ""]
+    return [
+        _f(r["mota"]),
+        _f(r["idf1"]),
+        _f(r["id_switches"]),
+        _f(r["max_ids"]),
+        _f(r["static_as_moving"]),
+    ]
+
+
+def _loses(a: dict | None, b: dict | None) -> bool:
+    """The first variant's IDF1 is below the baseline's."""
+    if a is None or b is None or a["idf1"] is None or b["idf1"] is None:
+        return False
+    return a["idf1"] < b["idf1"] - 1e-9
+
+
+def _seed_label(seed: int) -> str:
+    if seed in TRAIN_SEEDS:
+        return f"seed {seed} (train)"
+    if seed in HELD_OUT_SEEDS:
+        return f"seed {seed} (held out)"
+    return f"seed {seed}"
+
+
+_GROUP_LABEL = {"train": "pooled, train", "held_out": "pooled, held out", "all": "pooled, all"}
+
+
+def format_tables(result: dict, variants: list[str]) -> str:
+    """Markdown: a summary (pooled IDF1 per scene, level, group and variant), then one table per
+    scene and level with every seed and the pooled groups; ``<`` marks a row where the first
+    variant's (the defaults') IDF1 is below the baseline's."""
+    runs, pooled = result["runs"], result["pooled"]
+    ref = "baseline" if "baseline" in variants else variants[-1]
+    first = variants[0]
+    out = []
+    scenes = list(dict.fromkeys(r["scene"] for r in runs))
+    levels = list(dict.fromkeys(r["level"] for r in runs))
+
+    def pick(rows, **kw):
+        for r in rows:
+            if all(r.get(k) == v for k, v in kw.items()):
+                return r
+        return None
+
+    head = (
+        "| scene | level | "
+        + " | ".join(f"{v} IDF1 train / held out" for v in variants)
+        + f" | {first} < {ref} |"
+    )
+    out += ["## Summary (IDF1 pooled over seeds)", "", head, "|" + "---|" * (head.count("|") - 1)]
+    for lv in levels:
+        for sc in scenes:
+            cells, loses = [], []
+            for v in variants:
+                tr = pick(pooled, scene=sc, level=lv, variant=v, group="train")
+                ho = pick(pooled, scene=sc, level=lv, variant=v, group="held_out")
+                cells.append(f"{_f(tr['idf1']) if tr else '-'} / {_f(ho['idf1']) if ho else '-'}")
+            if first != ref:
+                for sd in sorted(
+                    {r["seed"] for r in runs if r["scene"] == sc and r["level"] == lv}
+                ):
+                    a = pick(runs, scene=sc, level=lv, variant=first, seed=sd)
+                    b = pick(runs, scene=sc, level=lv, variant=ref, seed=sd)
+                    if _loses(a, b):
+                        loses.append(str(sd))
+            mark = "seeds " + ", ".join(loses) if loses else "no"
+            out.append(f"| {sc} | {lv} | " + " | ".join(cells) + f" | {mark} |")
+    out.append("")
+    sub = ["MOTA", "IDF1", "IDsw", "max ids", "static mov"]
+    for lv in levels:
+        for sc in scenes:
+            rows = [r for r in runs if r["scene"] == sc and r["level"] == lv]
+            frames = max((r["frames"] for r in rows), default=0)
+            wall = sum(r["wall_s"] for r in rows)
+            chain = [r["chain_wall_s"] / max(r["frames"], 1) for r in rows if r["variant"] == first]
+            ms = 1e3 * float(np.mean(chain)) if chain else 0.0
+            out += [
+                f"### {sc}, {lv} level ({frames} frames per run; {wall:.1f} s wall for "
+                f"{len(rows)} runs, whole chain {ms:.1f} ms per frame)",
+                "",
+            ]
+            head = "| run | " + " | ".join(f"{v} {s}" for v in variants for s in sub) + " | < |"
+            out += [head, "|" + "---|" * (head.count("|") - 1)]
+            for sd in sorted({r["seed"] for r in rows}):
+                rs = [pick(rows, variant=v, seed=sd) for v in variants]
+                a, b = pick(rows, variant=first, seed=sd), pick(rows, variant=ref, seed=sd)
+                mark = "<" if first != ref and _loses(a, b) else ""
+                cells = [c for r in rs for c in _cells(r)]
+                out.append(f"| {_seed_label(sd)} | " + " | ".join(cells) + f" | {mark} |")
+            for g in ("train", "held_out", "all"):
+                rs = [pick(pooled, scene=sc, level=lv, variant=v, group=g) for v in variants]
+                if all(r is None for r in rs):
+                    continue
+                a = pick(pooled, scene=sc, level=lv, variant=first, group=g)
+                b = pick(pooled, scene=sc, level=lv, variant=ref, group=g)
+                mark = "<" if first != ref and _loses(a, b) else ""
+                cells = [c for r in rs for c in _cells(r)]
+                out.append(f"| {_GROUP_LABEL[g]} | " + " | ".join(cells) + f" | {mark} |")
+            out.append("")
+    return "\n".join(out)
+
+
+# ---------------------------------------------------------------------------------------------
+# Command line
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .. import sim
+
+    ap = argparse.ArgumentParser(
+        prog="evaluate_motion",
+        description=__doc__.splitlines()[0],
+        epilog=f"Scenes: {', '.join(sim.names())}; groups: {', '.join(sim.GROUPS)}.",
+    )
+    ap.add_argument(
+        "--scenes",
+        nargs="+",
+        metavar="NAME",
+        help="scene names or groups (default: every built-in scene)",
+    )
+    ap.add_argument(
+        "--seeds",
+        type=int,
+        nargs="+",
+        metavar="SEED",
+        help="seeds (default 1-6: 1-3 training, 4-6 held out; --quick: 1 and 4)",
+    )
+    ap.add_argument("--level", choices=("points", "adc", "both"), default="points")
+    ap.add_argument(
+        "--frames",
+        type=int,
+        metavar="N",
+        help=f"raw-ADC level: shorten each run to N frames (default: the whole scene; "
+        f"--quick: {QUICK_ADC_FRAMES})",
+    )
+    ap.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (default 1)")
+    ap.add_argument(
+        "--quick", action="store_true", help="seeds 1 and 4, short raw-ADC runs (a smoke test)"
+    )
+    ap.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="TABLE.KEY=VALUE",
+        help="a further variant: the defaults with these overrides (track.KEY or cluster.KEY)",
+    )
+    ap.add_argument("--params", metavar="FILE", help="a further variant: a parameter file")
+    ap.add_argument("--preset", metavar="NAME", help="a further variant: a shipped preset")
+    ap.add_argument("--json", metavar="OUT", help="write every run and the pooled scores as JSON")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    return ap
+
+
+def _variants(args) -> list[Variant]:
+    from .defaults import parse_overrides
+
+    out = [defaults_variant(), baseline_variant()]
+    if args.set:
+        track, cluster = parse_overrides(args.set)
+        out.append(Variant("defaults+" + ",".join(args.set), track, cluster))
+    if args.params:
+        out.append(file_variant(args.params))
+    if args.preset:
+        out.append(preset_variant(args.preset))
+    for v in out:
+        v.params()  # bad keys or values fail here, before any run
+    return out
+
+
+def main(argv=None) -> int:
+    from .. import sim
+    from ..errors import FmcwtrackError
+
+    ap = build_parser()
+    args = ap.parse_args(argv)
+    try:
+        if args.jobs < 1:
+            raise FmcwtrackError(f"--jobs must be >= 1, got {args.jobs}")
+        if args.frames is not None and args.frames < 1:
+            raise FmcwtrackError(f"--frames must be >= 1, got {args.frames}")
+        if args.seeds and any(s < 0 for s in args.seeds):
+            raise FmcwtrackError("--seeds must be >= 0")
+        seeds = args.seeds or ([1, 4] if args.quick else [*TRAIN_SEEDS, *HELD_OUT_SEEDS])
+        scenes = []
+        for n in args.scenes or sim.names():
+            scenes.extend(sim.expand(n))
+        scenes = list(dict.fromkeys(scenes))
+        levels = LEVELS if args.level == "both" else (args.level,)
+        frames = args.frames if args.frames else (QUICK_ADC_FRAMES if args.quick else None)
+        variants = _variants(args)
+    except FmcwtrackError as e:
+        print(f"evaluate_motion: error: {e}", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    progress = not args.quiet and sys.stderr.isatty()
+    result = evaluate(scenes, seeds, variants, levels, frames, args.jobs, progress)
+    elapsed = time.perf_counter() - t0
+    names = [v.name for v in variants]
+    print(format_tables(result, names))
+    print(
+        f"{len(scenes)} scenes x {len(seeds)} seeds x {len(variants)} variants x "
+        f"{len(levels)} levels in {elapsed:.1f} s wall ({args.jobs} process(es))"
+    )
+    if args.json:
+        from ..io.atomic import atomic_write
+
+        payload = {
+            "seeds": seeds,
+            "train_seeds": list(TRAIN_SEEDS),
+            "held_out_seeds": list(HELD_OUT_SEEDS),
+            "levels": list(levels),
+            "adc_frames": frames,
+            "variants": [
+                {"name": v.name, "track": v.track, "cluster": v.cluster} for v in variants
+            ],
+            "elapsed_s": elapsed,
+            **result,
+        }
+        with atomic_write(args.json) as f:
+            f.write(json.dumps(payload, indent=2, default=float))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
