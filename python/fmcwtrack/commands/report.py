@@ -1,10 +1,14 @@
 """fmcwtrack report: the paper's three experiments and the harder scenes, at the raw-ADC level,
 as a Markdown report with figures.
 
-Every scene is simulated into raw ADC cubes, detected, clustered and tracked with the defaults
-(``fmcwtrack.eval.experiments.run_adc_experiment``). The ablation re-tracks the same detections with
-the Mahalanobis GNN baseline and with the weighted similarity minus each term in turn (the other
-weights renormalised), so only the association differs.
+Every scene (the paper's, the harder ones and the motion scenes: stops, standing people,
+parked objects) is simulated into raw ADC cubes, detected, clustered and tracked with the
+defaults (``fmcwtrack.eval.experiments.run_adc_experiment``). Every run's detections are
+clustered and tracked again with the ``baseline`` preset (standard DBSCAN, Mahalanobis GNN,
+constant velocity, no extended-object rules), listed beside the defaults per scene and seed.
+The ablation re-tracks the same detections with the Mahalanobis GNN associator and with the
+weighted similarity minus each term in turn (the other weights renormalised), so only the
+association differs.
 """
 
 from __future__ import annotations
@@ -15,7 +19,10 @@ import os
 import time
 
 NAME = "report"
-HELP = "run experiments A, B, C and the harder scenes (raw ADC) and write a Markdown report"
+HELP = (
+    "run experiments A, B, C, the harder and the motion scenes (raw ADC), defaults beside the "
+    "baseline preset, and write a Markdown report"
+)
 DESCRIPTION = __doc__
 ORDER = 50
 #: Output arguments (fmcwtrack.commands._paths).
@@ -61,7 +68,10 @@ def _variants():
     base = TrackParams()
     out = [
         ("weighted similarity (default)", base),
-        ("Mahalanobis GNN baseline", dataclasses.replace(base, associator="mahalanobis_gnn")),
+        (
+            "Mahalanobis GNN baseline",
+            dataclasses.replace(base, associator="mahalanobis_gnn"),
+        ),
     ]
     for w in WEIGHTS:
         rest = sum(getattr(base, x) for x in WEIGHTS if x != w)
@@ -74,23 +84,62 @@ def _variants():
     return out
 
 
-def _retrack(run, params):
-    """Tracks a run's detections again with other tracking parameters; returns the metrics."""
-    import numpy as np
+def _retrack(run, params, cluster_params=None):
+    """Tracks a run's detections again with other parameters; returns the metrics."""
+    from ..eval.experiments import retrack_experiment
 
-    from ..io.csv import frames_of
-    from ..metrics import evaluate
-    from ..track import Tracker
+    return retrack_experiment(run, cluster_params=cluster_params, track_params=params)["metrics"]
 
-    tracker = Tracker(params)
-    ego = run["ego"]
-    moving = ego.size > 0 and bool(np.any(ego["vx"] != 0) or np.any(ego["vy"] != 0))
-    parts = [
-        tracker.step(d, t, ego=ego[k] if moving else None, frame=k)
-        for k, t, d in frames_of(run["detections"])
-    ]
-    tracks = np.concatenate(parts) if parts else run["tracks"][:0]
-    return evaluate(tracks, run["truth"], frames=run["frames"])
+
+def _baseline_table(runs) -> tuple[str, list[dict]]:
+    """Markdown: per scene, the defaults' and the baseline preset's MOTA / IDF1 / ID switches
+    (mean over seeds) and the seeds where the defaults' IDF1 is below the baseline's; and the
+    rows (one per run) for report.json."""
+    from ..eval.motion import baseline_variant
+
+    tp, cp = baseline_variant().params()
+    rows = []
+    for r in runs:
+        b = _retrack(r, tp, cp)
+        rows.append(
+            {"scenario": r["scenario"], "seed": r["seed"], "defaults": r["metrics"], "baseline": b}
+        )
+    table = []
+    for name in dict.fromkeys(x["scenario"] for x in rows):
+        rs = [x for x in rows if x["scenario"] == name]
+
+        def mean(variant, key, rs=rs):
+            vals = [x[variant][key] for x in rs if x[variant][key] is not None]
+            return sum(vals) / len(vals) if vals else None
+
+        lose = [
+            str(x["seed"])
+            for x in rs
+            if x["defaults"]["idf1"] is not None
+            and x["baseline"]["idf1"] is not None
+            and x["defaults"]["idf1"] < x["baseline"]["idf1"]
+        ]
+        cells = [name, str(len(rs))]
+        for variant in ("defaults", "baseline"):
+            m, i = mean(variant, "mota"), mean(variant, "idf1")
+            sw = mean(variant, "id_switches")
+            cells.append(
+                f"{'n/a' if m is None else f'{m:.3f}'} / {'n/a' if i is None else f'{i:.3f}'}"
+                f" / {sw:.1f}"
+            )
+        cells.append(", ".join(lose) if lose else "none")
+        table.append(cells)
+    md = _md_table(
+        [
+            "scene",
+            "seeds",
+            "defaults MOTA / IDF1 / IDSW",
+            "baseline MOTA / IDF1 / IDSW",
+            "seeds where defaults IDF1 < baseline",
+        ],
+        table,
+    )
+    return md, rows
 
 
 def _md_table(header, rows) -> str:
@@ -172,7 +221,7 @@ def run(args) -> int:
     frames = args.frames if args.frames is not None else (40 if args.quick else None)
 
     jobs = []  # (scenario name, seed)
-    for name in ["A", *sim.expand("B"), "C", "crossing", "dense", "default"]:
+    for name in ["A", *sim.expand("B"), "C", "crossing", "dense", "default", *sim.expand("motion")]:
         scen = sim.load_scenario(name)
         seeds = list(scen.runs) if getattr(scen, "runs", None) else [scen.seed]
         if name.startswith("B-") and args.seeds is not None:
@@ -194,6 +243,9 @@ def run(args) -> int:
 
     # Experiment A per object: what limits its BBOR.
     a_md = _per_object_table([r for r in runs if r["scenario"] == "A"])
+
+    # The baseline preset beside the defaults, on the same detections.
+    base_md, base_rows = _baseline_table(runs)
 
     # Ablation on the same detections.
     variants = _variants()
@@ -327,6 +379,14 @@ def run(args) -> int:
             if a_md
             else []
         ),
+        "## Defaults and the baseline preset",
+        "",
+        "Every run's detections clustered and tracked again with the `baseline` preset "
+        "(standard DBSCAN eps 1.5 m / MinPts 2, Mahalanobis GNN, constant velocity, no "
+        "extended-object rules); means over the seeds, every object scored (gate 2 m).",
+        "",
+        base_md,
+        "",
         "## Ablation: the association",
         "",
         "The same detections re-tracked; only the association changes.",
@@ -351,6 +411,7 @@ def run(args) -> int:
         "paper_table": table,
         "experiment_a_per_object": a_md,
         "ablation": ablation,
+        "baseline": base_rows,
         "runs": [
             {
                 "scenario": r["scenario"],
@@ -366,6 +427,8 @@ def run(args) -> int:
     with atomic_write(os.path.join(out, "report.json")) as f:
         json.dump(summary, f, indent=2, default=float)
     print(paper_md)
+    print()
+    print(base_md)
     print()
     print(abl_md)
     print(

@@ -129,14 +129,16 @@ def score(tracks: np.ndarray, truth: np.ndarray, frames, static: set[int]) -> di
         ids_per_object[int(oid)] = int(np.unique(mt["track_id"][mt["id"] == oid]).size)
     # Join the matches with the track rows (frame, track_id) -> moving.
     moving = _track_moving(tracks)
-    key_tr = tracks["frame"].astype(np.int64) * (1 << 32) + tracks["track_id"].astype(np.int64)
-    moving_keys = set(key_tr[moving].tolist())
-    key_mt = mt["frame"] * (1 << 32) + mt["track_id"]
+    moving_rows = set(
+        zip(tracks["frame"][moving].tolist(), tracks["track_id"][moving].tolist(), strict=True)
+    )
     bad = sorted(
         {
             int(i)
-            for i, k in zip(mt["id"].tolist(), key_mt.tolist(), strict=True)
-            if i in static and k in moving_keys
+            for f, i, t in zip(
+                mt["frame"].tolist(), mt["id"].tolist(), mt["track_id"].tolist(), strict=True
+            )
+            if i in static and (f, t) in moving_rows
         }
     )
     return {
@@ -351,26 +353,39 @@ def format_tables(result: dict, variants: list[str]) -> str:
 
     head = (
         "| scene | level | "
-        + " | ".join(f"{v} IDF1 train / held out" for v in variants)
-        + f" | {first} < {ref} |"
+        + " | ".join(
+            f"{v} MOTA train / held out | {v} IDF1 train / held out | {v} IDsw | {v} static mov"
+            for v in variants
+        )
+        + f" | seeds {first} IDF1 < {ref} |"
     )
-    out += ["## Summary (IDF1 pooled over seeds)", "", head, "|" + "---|" * (head.count("|") - 1)]
+    out += [
+        "## Summary (pooled over seeds; IDsw and static mov: all seeds)",
+        "",
+        head,
+        "|" + "---|" * (head.count("|") - 1),
+    ]
     for lv in levels:
         for sc in scenes:
             cells, loses = [], []
             for v in variants:
                 tr = pick(pooled, scene=sc, level=lv, variant=v, group="train")
                 ho = pick(pooled, scene=sc, level=lv, variant=v, group="held_out")
-                cells.append(f"{_f(tr['idf1']) if tr else '-'} / {_f(ho['idf1']) if ho else '-'}")
+                al = pick(pooled, scene=sc, level=lv, variant=v, group="all")
+                for key in ("mota", "idf1"):
+                    a = _f(tr[key]) if tr else "-"
+                    b = _f(ho[key]) if ho else "-"
+                    cells.append(f"{a} / {b}")
+                cells.append(_f(al["id_switches"]) if al else "-")
+                cells.append(_f(al["static_as_moving"]) if al else "-")
             if first != ref:
-                for sd in sorted(
-                    {r["seed"] for r in runs if r["scene"] == sc and r["level"] == lv}
-                ):
+                seeds = sorted({r["seed"] for r in runs if r["scene"] == sc and r["level"] == lv})
+                for sd in seeds:
                     a = pick(runs, scene=sc, level=lv, variant=first, seed=sd)
                     b = pick(runs, scene=sc, level=lv, variant=ref, seed=sd)
                     if _loses(a, b):
                         loses.append(str(sd))
-            mark = "seeds " + ", ".join(loses) if loses else "no"
+            mark = ", ".join(loses) if loses else "none"
             out.append(f"| {sc} | {lv} | " + " | ".join(cells) + f" | {mark} |")
     out.append("")
     sub = ["MOTA", "IDF1", "IDsw", "max ids", "static mov"]
