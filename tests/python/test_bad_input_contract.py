@@ -228,6 +228,9 @@ CASES = [
     Case("demo", "bad parameters", ("demo", "--frames", "0", "-o", OUT), ("--frames",)),
     Case("demo", "unwritable output", ("demo", "--frames", "1", "-o", f"{UNWRITABLE_DIR}/demo"),
          ("/sys/demo",)),
+    Case("demo", "unknown scenario", ("demo", "--scenario", "nope", "-o", OUT), ("nope", "known")),
+    Case("demo", "a group, not a scenario", ("demo", "--scenario", "motion", "-o", OUT),
+         ("motion", "group", "stop_and_go")),
     # live / replay / replay-uart / export ---------------------------------------------------
     Case("live", "file missing", ("live", "--dca1000", "--cfg", "{d}/nope.cfg", "--mcap",
          f"{OUT}/r.mcap"), ("nope.cfg", "cannot read")),

@@ -353,3 +353,27 @@ def test_main_rejects_bad_options(capsys):
     assert "unknown scenario" in capsys.readouterr().err
     assert motion.main(["--set", "track.nope=1"]) == 2
     assert "nope" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["stop_and_go", "stop_and_go-moving"])
+def test_demo_runs_a_motion_scene(tmp_path, name):
+    import os
+    import subprocess
+    import sys
+
+    import fmcwtrack
+
+    env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(fmcwtrack.__file__)))
+    out = tmp_path / "d"
+    args = ["demo", "--scenario", name, "--frames", "30", "--no-plots", "--no-keep-capture"]
+    p = subprocess.run(
+        [sys.executable, "-m", "fmcwtrack", *args, "-o", str(out)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert p.returncode == 0, p.stderr
+    m = json.loads((out / "metrics.json").read_text())
+    # The moving radar's ego motion reaches the tracker: its static posts are tracked too.
+    assert m["mota"] > 0.7 and m["idf1"] > 0.8, m

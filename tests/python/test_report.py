@@ -29,6 +29,10 @@ def test_report_writes_tables_figures_and_json(tmp_path):
     for v in ("weighted similarity (default)", "Mahalanobis GNN baseline", "without velocity"):
         assert v in md, v
     assert "first 12 frames" in md
+    # The baseline preset beside the defaults on every scene, the motion scenes included.
+    assert "## Defaults and the baseline preset" in md
+    for scene in ("A", "crossing", "stop_and_go", "standing_people", "parked_pair"):
+        assert f"| {scene} | 1 |" in md, scene
     # Experiment A per object: all six objects, the posts among them.
     assert "## Experiment A per object" in md
     assert md.count("| post | 0.15 x 0.15 |") == 2 and "| sedan | 1.80 x 4.50 |" in md
@@ -41,6 +45,10 @@ def test_report_writes_tables_figures_and_json(tmp_path):
     keys = {"mota", "motp", "idf1", "id_switches", "precision", "recall", "f1", "cme", "bbor"}
     assert all(keys <= set(r["metrics"]) for r in rep["runs"])
     assert all(r["timings"]["frames"] == 12 for r in rep["runs"])
+    assert {(r["scenario"], r["seed"]) for r in rep["baseline"]} == {
+        (r["scenario"], r["seed"]) for r in rep["runs"]
+    }
+    assert all(keys <= set(r["baseline"]) and keys <= set(r["defaults"]) for r in rep["baseline"])
     assert "runs in" in p.stdout  # says how long it took
 
 

@@ -1,9 +1,11 @@
 """fmcwtrack demo: the whole chain on a built-in scenario, no user data needed.
 
-Simulates the ``default`` scenario (a static radar; a pedestrian, a bicycle and a sedan moving,
-a parked sedan and two posts; 200 frames at 20 Hz) at the raw-ADC level into a DCA1000 capture
-(about 200 MB for the default scenario; --no-keep-capture deletes it at the end), then runs
-detect -> cluster -> track -> evaluate -> plot on it, and writes everything to ``out/``.
+Simulates a built-in scenario (``--scenario``; by default ``default``: a static radar; a
+pedestrian, a bicycle and a sedan moving, a parked sedan and two posts; 200 frames at 20 Hz; or
+e.g. ``stop_and_go``, ``standing_people``, ``parked``, docs/sim.md) at the raw-ADC level into a
+DCA1000 capture (about 200 MB for the default scenario; --no-keep-capture deletes it at the
+end), then runs detect -> cluster -> track -> evaluate -> plot on it, and writes everything to
+``out/``. A moving radar's ego motion (``C``, ``stop_and_go-moving``) goes to the tracker.
 """
 
 from __future__ import annotations
@@ -24,8 +26,12 @@ OUTPUT_DIRS = ("out",)
 
 def add_arguments(p):
     p.add_argument("-o", "--out", default="out", help="output folder (default: out)")
+    from .. import sim
+
     p.add_argument(
-        "--scenario", default="default", help="built-in scenario name (default: default)"
+        "--scenario",
+        default="default",
+        help=f"built-in scenario name: {', '.join(sim.names())} (default: default)",
     )
     p.add_argument("--frames", type=int, default=None, help="simulate only the first N frames")
     p.add_argument(
@@ -64,6 +70,7 @@ def run(args) -> int:
     from .. import sim
     from ..detect import Detector, to_detections_schema
     from ..errors import FmcwtrackError
+    from ..eval import experiments
     from ..io import csv as fcsv
     from ..io import open_capture, write_dca1000
     from ..io.atomic import atomic_write
@@ -121,6 +128,8 @@ def run(args) -> int:
     det = Detector(config)
     with_z = bool(config.virtual_array()["has_elevation"])
     tracker = Tracker()
+    # A moving radar (C, stop_and_go-moving): the tracker gets the ego motion (docs/ego.md).
+    radar_moves = experiments.radar_moves(result.ego)
     detections, tracks = [], []
     rd_frame, rd_map, rd_dets = n // 2, None, None
     t_detect = t_track = 0.0
@@ -132,7 +141,8 @@ def run(args) -> int:
             if k == rd_frame:
                 rd_map, rd_dets = np.array(det.range_doppler_map()), d.copy()
             b = time.perf_counter()
-            tracks.append(tracker.step(d, t, frame=k))
+            ego = result.ego[k] if radar_moves else None
+            tracks.append(tracker.step(d, t, ego=ego, frame=k))
             t_track += time.perf_counter() - b
             t_detect += b - a
             detections.append(d)

@@ -22,6 +22,7 @@ __all__ = [
     "PAPER_FIGURES",
     "format_paper_table",
     "paper_table",
+    "radar_moves",
     "retrack_experiment",
     "run_adc_experiment",
     "run_points_experiment",
@@ -91,14 +92,20 @@ def _evaluate_all(tracks, truth, frames) -> tuple[dict, dict]:
     return m, mm
 
 
+def radar_moves(ego) -> bool:
+    """Whether a run's ego rows (EGO_DTYPE) say the radar moves: only then is the ego motion
+    given to the tracker (a static radar stays on the plain tracker path)."""
+    return ego.size > 0 and bool(
+        np.any(ego["vx"] != 0.0) or np.any(ego["vy"] != 0.0) or np.any(ego["yaw_rate"] != 0.0)
+    )
+
+
 def _track_frames(tracker, frames, result, timings):
     """Steps the tracker over (frame, time, detections) and collects the tracks. The ego motion
     is passed only when the radar moves (scenario C): a static radar stays on the plain tracker
     path (with ego motion given, the tracker runs its ego-motion pipeline, docs/ego.md)."""
     ego = result.ego
-    moving = ego.size > 0 and bool(
-        np.any(ego["vx"] != 0.0) or np.any(ego["vy"] != 0.0) or np.any(ego["yaw_rate"] != 0.0)
-    )
+    moving = radar_moves(ego)
     parts = []
     for k, t, dets in frames:
         t0 = _time.perf_counter()
