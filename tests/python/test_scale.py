@@ -321,6 +321,59 @@ def test_tune_finds_no_worse_than_base_and_resumes(recordings, client, tmp_path,
     assert "3 of 4 trials done" in capsys.readouterr().out
 
 
+def test_worst_group_value_is_the_smallest_group_gain():
+    from fmcwtrack.scale.tune import group_means, worst_group_value
+
+    groups = {"a1": "A", "a2": "A", "b1": "B"}
+    base = {"a1": 0.8, "a2": 0.6, "b1": 0.9}
+    now = {"a1": 0.9, "a2": 0.7, "b1": 0.85}  # A +0.10, B -0.05
+    assert group_means(now, groups) == pytest.approx({"A": 0.8, "B": 0.85})
+    assert worst_group_value(now, base, groups) == pytest.approx(-0.05 + 1e-3 * 0.025)
+    assert worst_group_value(base, base, groups) == 0.0
+    assert worst_group_value({**now, "b1": None}, base, groups) < -0.8  # a failure counts 0
+
+
+def test_tune_worst_group_never_lowers_a_training_group(recordings, client, tmp_path, capsys):
+    names = sorted(os.listdir(recordings))
+    scenes = sorted({n.rsplit("-s", 1)[0] for n in names})[:2]
+    m = tmp_path / "m.csv"
+    rows = ["recording,tags"]
+    for n in names:
+        scene, seed = n.rsplit("-s", 1)
+        if scene in scenes and seed in ("1", "2", "3"):
+            rows.append(
+                f"{os.path.join(recordings, n)},{'test' if seed == '3' else 'train'} {scene}"
+            )
+    m.write_text("\n".join(rows) + "\n")
+    space = tmp_path / "space.toml"
+    space.write_text("[track]\nacceptance_gate = { low = 0.1, high = 0.9 }\n")
+    out = tmp_path / "tune"
+    args = [str(m), "--space", str(space), "-o", str(out), "--quiet", "--seed", "2"]
+    args += ["--scheduler", client.scheduler.address, "--aggregate", "worst-group"]
+    assert _cli("tune", *args, "--trials", "4") == 0
+    printed = capsys.readouterr().out
+    assert "smallest IDF1 gain over 2 groups" in printed
+    trials = engine.read_table(str(out / "trials.parquet"))
+    assert trials[0]["value"] == 0.0  # the base trial
+    report = (out / "report.md").read_text()
+    assert "## train groups" in report and "## test groups" in report
+    table = engine.read_table(str(out / "tune.parquet"))
+    for scene in scenes:
+        per = {
+            cfg: np.mean(
+                [
+                    r["idf1"]
+                    for r in table
+                    if r["split"] == "train"
+                    and r["config"] == cfg
+                    and r["recording"].startswith(scene)
+                ]
+            )
+            for cfg in ("base", "best")
+        }
+        assert per["best"] >= per["base"] - 1e-12
+
+
 def test_batch_refuses_an_output_folder_holding_an_input(recordings, capsys):
     rec = os.path.join(recordings, sorted(os.listdir(recordings))[0])
     assert _cli("batch", rec, "-o", recordings, "--quiet") == 2

@@ -9,11 +9,14 @@ HELP = "tune parameters with Optuna (TPE) on train recordings; report on held-ou
 DESCRIPTION = (
     "Searches the space file (as for sweep) with Optuna's TPE sampler, maximising the mean "
     "IDF1 (or --objective mota) over the recordings tagged --train-tag; the study is kept in "
-    "OUT/study.db, so re-running resumes it. The first trial is the base parameters. Then the "
-    "base and the best parameters run on the train and on the --test-tag recordings, which the "
-    "search never saw. Writes OUT/best.toml (ready for --params), OUT/report.md with "
-    "OUT/history.png and OUT/importance.png, OUT/tune.parquet (train and test rows) and "
-    "OUT/trials.parquet. Guide: docs/scale.md."
+    "OUT/study.db, so re-running resumes it. The first trial is the base parameters. With "
+    "--aggregate worst-group a trial scores instead its smallest gain over the base among the "
+    "groups of training recordings (recordings sharing their other tags, such as one scene's "
+    "seeds), so the best never lowers a training group. Then the base and the best parameters "
+    "run on the train and on the --test-tag recordings, which the search never saw. Writes "
+    "OUT/best.toml (ready for --params), OUT/report.md with OUT/history.png and "
+    "OUT/importance.png, OUT/tune.parquet (train and test rows) and OUT/trials.parquet. "
+    "Guide: docs/scale.md."
 )
 OUTPUTS = ()
 OUTPUT_DIRS = ("out",)
@@ -41,6 +44,14 @@ def add_arguments(p):
         choices=("idf1", "mota"),
         default="idf1",
         help="metric to maximise, mean over the train recordings (default: idf1)",
+    )
+    p.add_argument(
+        "--aggregate",
+        choices=("mean", "worst-group"),
+        default="mean",
+        help="a trial's value: the mean over the train recordings, or its smallest gain over the "
+        "base among the groups of train recordings that share their other tags, e.g. one "
+        "scene's seeds (default: mean)",
     )
     p.add_argument(
         "--train-tag",
@@ -114,6 +125,8 @@ def run(args) -> int:
             args.gate,
             not args.quiet,
             args.timeout,
+            args.aggregate,
+            (args.train_tag, args.test_tag),
         )
     finally:
         engine.close_client(client)
@@ -123,5 +136,11 @@ def run(args) -> int:
         b, t = s[f"{split}_base_{obj}"], s[f"{split}_best_{obj}"]
         if b is not None and t is not None:
             print(f"  {split}: {obj.upper()} base {b:.4f} -> best {t:.4f} ({t - b:+.4f})")
+    for split in ("train", "test"):
+        w = s.get(f"{split}_worst_group_gain")
+        if w is not None and len(s["by_group"][split]) > 1:
+            print(
+                f"  {split}: smallest {obj.upper()} gain over {len(s['by_group'][split])} groups {w:+.4f}"
+            )
     print(f"wrote {args.out}/best.toml, {args.out}/report.md")
     return 0

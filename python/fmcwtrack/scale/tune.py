@@ -21,6 +21,9 @@ from . import engine
 from .space import Space, to_toml, with_overrides
 
 OBJECTIVES = ("idf1", "mota")
+AGGREGATES = ("mean", "worst-group")
+#: Weight of the mean gain beside the worst group's gain in the worst-group value (ties only).
+_MEAN_TIE_WEIGHT = 1e-3
 
 
 def _mean(vals):
@@ -32,6 +35,27 @@ def _value(rows, objective):
     return sum((r.get(objective) or 0.0) if r.get("error") is None else 0.0 for r in rows) / len(
         rows
     )
+
+
+def group_of(rec, split_tags) -> str:
+    """The group of a recording: its tags other than the split tags, or its name if none."""
+    rest = [t for t in rec.tags if t not in split_tags]
+    return " ".join(rest) if rest else rec.name
+
+
+def group_means(per_recording: dict, groups: dict) -> dict:
+    """Mean of ``per_recording`` values (None counts 0) per group, groups in first-seen order."""
+    acc: dict[str, list] = {}
+    for name, v in per_recording.items():
+        acc.setdefault(groups[name], []).append(v or 0.0)
+    return {g: sum(vs) / len(vs) for g, vs in acc.items()}
+
+
+def worst_group_value(per_recording: dict, base_per_recording: dict, groups: dict) -> float:
+    """The smallest gain over the base among the groups, plus a thousandth of the mean gain."""
+    now, base = group_means(per_recording, groups), group_means(base_per_recording, groups)
+    gains = [now[g] - base[g] for g in now]
+    return min(gains) + _MEAN_TIE_WEIGHT * sum(gains) / len(gains)
 
 
 def _enqueue_base(study, space: Space, base: dict) -> None:
@@ -59,8 +83,12 @@ def run_tune(
     gate: float = 2.0,
     progress: bool = True,
     timeout: float | None = None,
+    aggregate: str = "mean",
+    split_tags: tuple[str, ...] = ("train", "test"),
 ) -> dict:
     """Runs (or resumes) the study; returns a summary dict (also written to OUT)."""
+    if aggregate not in AGGREGATES:
+        raise FmcwtrackError(f"aggregate must be one of {', '.join(AGGREGATES)}, got {aggregate!r}")
     try:
         import optuna
     except ImportError:  # pragma: no cover - an extra
@@ -81,15 +109,22 @@ def run_tune(
     remaining = max(0, trials - len(complete))
     if complete:
         print(f"resuming the study in {out}: {len(complete)} of {trials} trials done")
+    groups = {r.name: group_of(r, split_tags) for r in train + test}
 
     def objective_fn(trial):
         point = space.suggest(trial)
         table = with_overrides(base, point)
         units = engine.make_units(train, [(f"trial{trial.number}", table, point)], gate)
         rows, _ = engine.run_units(client, units, parts, progress=False)
-        trial.set_user_attr("per_recording", {r["recording"]: r.get(objective) for r in rows})
+        per = {r["recording"]: (r.get(objective) if r.get("error") is None else 0.0) for r in rows}
+        trial.set_user_attr("per_recording", per)
         trial.set_user_attr("failed", sum(1 for r in rows if r.get("error")))
-        return _value(rows, objective)
+        if aggregate == "mean":
+            return _value(rows, objective)
+        base_trial = _base_trial(study)
+        if base_trial is None or base_trial.number == trial.number:
+            return 0.0
+        return worst_group_value(per, base_trial.user_attrs["per_recording"], groups)
 
     from tqdm import tqdm
 
@@ -113,10 +148,39 @@ def run_tune(
             )
     finally:
         bar.close()
-    return finish(client, study, space, base, train, test, out, objective, gate, progress)
+    return finish(
+        client, study, space, base, train, test, out, objective, gate, progress, aggregate, groups
+    )
 
 
-def finish(client, study, space, base, train, test, out, objective, gate, progress) -> dict:
+def _base_trial(study):
+    """The completed trial of the base parameters, if any."""
+    import optuna
+
+    return next(
+        (
+            t
+            for t in study.trials
+            if t.user_attrs.get("base") and t.state == optuna.trial.TrialState.COMPLETE
+        ),
+        None,
+    )
+
+
+def finish(
+    client,
+    study,
+    space,
+    base,
+    train,
+    test,
+    out,
+    objective,
+    gate,
+    progress,
+    aggregate="mean",
+    groups=None,
+) -> dict:
     best = study.best_trial
     best_table = with_overrides(base, best.params)
     with atomic_write(os.path.join(out, "best.toml")) as f:
@@ -147,6 +211,8 @@ def finish(client, study, space, base, train, test, out, objective, gate, progre
     ]
     engine.write_table_rows(trial_rows, os.path.join(out, "trials"))
     summary = _summary(rows, objective, best, study)
+    summary["aggregate"] = aggregate
+    summary["by_group"] = _by_group(summary, groups or {r.name: r.name for r in train + test})
     _plots(study, out, objective, summary)
     _report(out, summary, space, base, best_table, train, test)
     return summary
@@ -174,6 +240,23 @@ def _summary(rows, objective, best, study) -> dict:
                 )
     base_trial = next((t for t in study.trials if t.user_attrs.get("base")), None)
     out["base_train_value"] = base_trial.value if base_trial is not None else None
+    return out
+
+
+def _by_group(s, groups) -> dict:
+    """Per split and group: the base and best mean of each metric, and the worst group's gain."""
+    out = {}
+    for split in ("train", "test"):
+        per = s["by_split"][split]
+        table = {}
+        for cfg in ("base", "best"):
+            for key in OBJECTIVES:
+                vals = {n: v[cfg].get(key) for n, v in per.items() if cfg in v}
+                for g, m in group_means(vals, groups).items():
+                    table.setdefault(g, {})[f"{cfg}_{key}"] = m
+        out[split] = table
+        gains = [v["best_" + s["objective"]] - v["base_" + s["objective"]] for v in table.values()]
+        s[f"{split}_worst_group_gain"] = min(gains) if gains else None
     return out
 
 
@@ -230,11 +313,15 @@ def _f(v):
 
 def _report(out, s, space, base, best_table, train, test) -> None:
     obj = s["objective"].upper()
+    how = (
+        f"mean {obj} over the training recordings"
+        if s.get("aggregate", "mean") == "mean"
+        else f"the smallest {obj} gain over the base among the groups of training recordings"
+    )
     lines = [
         "# fmcwtrack tune",
         "",
-        f"Objective: mean {obj} over the training recordings; {s['trials']} trials (TPE); "
-        f"best: trial {s['best_trial']}.",
+        f"Objective: {how}; {s['trials']} trials (TPE); best: trial {s['best_trial']}.",
         f"Training recordings ({len(train)}): {', '.join(r.name for r in train)}.",
         f"Test recordings ({len(test)}, never seen by the tuner): {', '.join(r.name for r in test) or 'none'}.",
         "",
@@ -256,6 +343,26 @@ def _report(out, s, space, base, best_table, train, test) -> None:
             f"| {split} | {_f(s[f'{split}_base_idf1'])} | {_f(s[f'{split}_best_idf1'])} | "
             f"{_f(s[f'{split}_base_mota'])} | {_f(s[f'{split}_best_mota'])} |"
         )
+    for split in ("train", "test"):
+        groups = s.get("by_group", {}).get(split) or {}
+        if not groups:
+            continue
+        worst = s.get(f"{split}_worst_group_gain")
+        lines += [
+            "",
+            f"## {split} groups (mean over each group's recordings)",
+            "",
+            f"Smallest {obj} gain over the groups: {_f(worst)}.",
+            "",
+            f"| group | base {obj} | best {obj} | gain |",
+            "|---|---|---|---|",
+        ]
+        key = s["objective"]
+        for g, v in groups.items():
+            b, t = v.get(f"base_{key}"), v.get(f"best_{key}")
+            gain = None if b is None or t is None else t - b
+            mark = " (lower)" if gain is not None and gain < 0 else ""
+            lines.append(f"| {g} | {_f(b)} | {_f(t)} | {_f(gain)}{mark} |")
     for split in ("train", "test"):
         per = s["by_split"][split]
         if not per:
