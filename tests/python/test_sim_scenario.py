@@ -205,7 +205,8 @@ def test_docs_example_toml_loads(tmp_path):
     doc = pathlib.Path(__file__).resolve().parents[2] / "docs" / "sim.md"
     block = re.search(r"```toml\n(.*?)```", doc.read_text(), re.S).group(1)
     s = sim.load_scenario(write(tmp_path, block, "example.toml"))
-    assert s.name == "example" and len(s.objects) == 2 and len(s.clutter) == 2
+    assert s.name == "example" and len(s.objects) == 3 and len(s.clutter) == 2
+    assert s.objects[2].speed_profile[1] == (3.5, 0.0)
     r = sim.simulate_points(s)
     assert r.num_frames == 120 and len(r.detections) > 0
 
