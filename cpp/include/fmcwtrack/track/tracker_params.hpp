@@ -176,17 +176,16 @@ struct StaticMergeRule {
 };
 
 // Static extent: a static object (a confirmed track not flagged moving, with a static point's
-// radial velocity) is one rigid body of at most
-// max_length_m x max_width_m at any heading (a car), and its strongest point (a car's corner)
-// and its weaker sides often arrive as separate clusters that seed separate tracks in the same
-// frame. Two static tracks whose boxes lie within gap_m of each other are one object when the
-// union of their boxes fits that size prior and at least one of them is extended (the longer
-// side of its box at least min_length_m); the one with the smaller box goes, even when it is
-// the older (at equal areas the younger). Two static tracks that fail
-// the test are never duplicates of each other, however close: two parked cars 1 m apart (their
-// union exceeds one car) and a pedestrian beside a post (neither is extended) stay two. Pairs
-// that are both thin and long (sections of a guard rail or a fence, see line_width_m) keep the
-// duplicate rule.
+// radial velocity) is one rigid body of at most max_length_m x max_width_m at any heading (a
+// car). Its strongest point (a car's corner) and its weaker sides often arrive as separate
+// clusters that seed separate tracks in the same frame. Two static tracks whose boxes lie within
+// gap_m of each other are one object when the union of their boxes fits that size prior and at
+// least one of them is extended (the longer side of its box at least min_length_m); the one with
+// the smaller box goes, even when it is the older (at equal areas the younger). Two static
+// tracks that fail the test are never duplicates of each other, however close: two parked cars
+// 1 m apart (their union exceeds one car) and a pedestrian beside a post (neither is extended)
+// stay two. Pairs of narrow sections (a guard rail, a fence; line_width_m) keep the duplicate
+// rule.
 struct StaticExtentRule {
   // The static extent rule on; false turns it off, as paper() does.
   bool enabled = true;  // static_extent_enabled
@@ -198,8 +197,9 @@ struct StaticExtentRule {
   float min_length_m = 1.2f;  // static_extent_min_length_m
   // Largest gap between the two boxes of one object's pieces [m].
   float gap_m = 0.75f;  // static_extent_gap_m
-  // Two static tracks whose boxes are both at most this thin and at least min_length_m long
-  // are sections of a linear structure (a rail): the duplicate rule decides [m].
+  // Two static tracks whose boxes are both at most this wide (their shorter side), one of them
+  // at least min_length_m long, are sections of a long narrow structure (a guard rail, a fence):
+  // the duplicate rule decides [m].
   float line_width_m = 1.5f;  // static_extent_line_width_m
   // A confirmed track not flagged moving is static when its radial velocity is within this of a
   // static point's there [m/s].

@@ -52,9 +52,9 @@ DuplicatePruner::StaticPair DuplicatePruner::judge_static(const TrackState& a,
   const float wb = b(kBxMax) - b(kBxMin), hb = b(kByMax) - b(kByMin);
   const float la = std::max(wa, ha), lb = std::max(wb, hb);
   const float len = extent_min_len_;
-  // Sections of a line (a rail, a fence): both thin and long.
-  if (std::min(wa, ha) <= extent_line_ && std::min(wb, hb) <= extent_line_ && la >= len &&
-      lb >= len)
+  // Sections of a line (a rail, a fence): both narrow, at least one of them long.
+  if (std::min(wa, ha) <= extent_line_ && std::min(wb, hb) <= extent_line_ &&
+      std::max(la, lb) >= len)
     return StaticPair::kLine;
   if (la < len && lb < len) return StaticPair::kTwo;  // two small objects (a pedestrian, a post)
   // The gap between the two boxes, per axis (negative when they overlap).
