@@ -64,6 +64,7 @@ CONFIGS: dict[str, dict] = {
         "fragment_margin_m": 0.0,
         "moving_merge_margin_m": 0.0,
         "static_merge_margin_m": 0.0,
+        "static_extent_max_length_m": 0.0,
         "extent_match_min_area_m2": 0.0,
         "extent_memory_s": 0.0,
         "merged_coast_s": 0.0,
