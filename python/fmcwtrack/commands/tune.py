@@ -131,7 +131,8 @@ def run(args) -> int:
     finally:
         engine.close_client(client)
     obj = args.objective
-    print(f"best trial {s['best_trial']} of {s['trials']}: {s['best_params']}")
+    base_note = " (the base parameters: no trial scored higher)" if s.get("best_is_base") else ""
+    print(f"best trial {s['best_trial']} of {s['trials']}{base_note}: {s['best_params']}")
     for split in ("train", "test"):
         b, t = s[f"{split}_base_{obj}"], s[f"{split}_best_{obj}"]
         if b is not None and t is not None:

@@ -240,6 +240,7 @@ def _summary(rows, objective, best, study) -> dict:
                 )
     base_trial = next((t for t in study.trials if t.user_attrs.get("base")), None)
     out["base_train_value"] = base_trial.value if base_trial is not None else None
+    out["best_is_base"] = base_trial is not None and base_trial.number == best.number
     return out
 
 
@@ -321,7 +322,8 @@ def _report(out, s, space, base, best_table, train, test) -> None:
     lines = [
         "# fmcwtrack tune",
         "",
-        f"Objective: {how}; {s['trials']} trials (TPE); best: trial {s['best_trial']}.",
+        f"Objective: {how}; {s['trials']} trials (TPE); best: trial {s['best_trial']}"
+        + (" (the base parameters: no trial scored higher)." if s.get("best_is_base") else "."),
         f"Training recordings ({len(train)}): {', '.join(r.name for r in train)}.",
         f"Test recordings ({len(test)}, never seen by the tuner): {', '.join(r.name for r in test) or 'none'}.",
         "",
