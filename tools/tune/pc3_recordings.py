@@ -17,7 +17,6 @@ ground truth. Then, for example (the `indoor-people` preset was tuned so):
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import pathlib
 import sys
@@ -30,6 +29,7 @@ sys.path.insert(0, str(REPO / "python"))
 from fmcwtrack.io import csv as fcsv  # noqa: E402
 from fmcwtrack.io import schema  # noqa: E402
 from fmcwtrack.io.ti_pc3 import import_pc3  # noqa: E402
+from fmcwtrack.scale.recordings import write_manifest  # noqa: E402
 
 FOLDER = "joybien-pc3-iwr6843"
 #: short name -> file
@@ -87,10 +87,7 @@ def main() -> int:
         fcsv.write_truth(os.path.join(out, "truth.csv"), gtrack_truth(ti, det))
         tag = "test" if name in args.test else "train"
         rows.append({"recording": name, "name": name, "tags": f"{tag} {name}"})
-    with open(os.path.join(args.out, "manifest.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["recording", "name", "tags"])
-        w.writeheader()
-        w.writerows(rows)
+    write_manifest(args.out, rows)
     print(f"{len(rows)} recordings -> {args.out}/manifest.csv")
     return 0
 

@@ -14,13 +14,13 @@ them with their tags. Then, for example:
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "python"))
 
 from fmcwtrack import sim  # noqa: E402
+from fmcwtrack.scale.recordings import write_manifest  # noqa: E402
 from fmcwtrack.sim.output import write_run  # noqa: E402
 
 
@@ -55,10 +55,7 @@ def main() -> int:
                     sim.simulate_points(scen, seed=seed), os.path.join(args.out, name), args.level
                 )
                 rows.append({"recording": name, "name": name, "tags": f"{tag} {scene}"})
-    with open(os.path.join(args.out, "manifest.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=["recording", "name", "tags"])
-        w.writeheader()
-        w.writerows(rows)
+    write_manifest(args.out, rows)
     print(f"{len(rows)} recordings -> {args.out}/manifest.csv")
     return 0
 

@@ -274,3 +274,16 @@ def discover(inputs: list[str]) -> list[Recording]:
 
 def with_tag(recs: list[Recording], tag: str) -> list[Recording]:
     return [r for r in recs if tag in r.tags]
+
+
+def write_manifest(folder: str, rows: list[dict]) -> str:
+    """Writes ``folder/manifest.csv`` (atomically) from rows with the keys ``recording`` (a path
+    relative to ``folder``), ``name`` and ``tags`` (space-separated); returns its path."""
+    from ..io.atomic import atomic_write
+
+    path = os.path.join(folder, "manifest.csv")
+    with atomic_write(path) as f:
+        w = csv.DictWriter(f, fieldnames=["recording", "name", "tags"], lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+    return path
