@@ -397,7 +397,7 @@ TEST(Similarity, ContainedViewsScoreTheContainmentRatio) {
 TEST(TrackerParams, FlatNamesReachEveryFieldOnce) {
   std::size_t n = 0;
   const TrackerParamField* fields = tracker_param_fields(&n);
-  ASSERT_EQ(n, 63u);  // 52 values and 11 enabled flags
+  ASSERT_EQ(n, 70u);  // 58 values and 12 enabled flags
   TrackerParams p;
   std::vector<const void*> seen;
   for (std::size_t i = 0; i < n; ++i) {
@@ -425,8 +425,8 @@ TEST(TrackerParams, PaperDisablesEveryExtendedRuleOnly) {
   EXPECT_TRUE(p.validate().is_ok());
   for (bool on : {p.box_centre.enabled, p.extent_memory.enabled, p.extent_match.enabled,
                   p.containment.enabled, p.fragments.enabled, p.static_merge.enabled,
-                  p.moving_merge.enabled, p.hold_out.enabled, p.duplicates.enabled,
-                  p.birth_exclusion.enabled, p.merged_coast.enabled})
+                  p.static_extent.enabled, p.moving_merge.enabled, p.hold_out.enabled,
+                  p.duplicates.enabled, p.birth_exclusion.enabled, p.merged_coast.enabled})
     EXPECT_FALSE(on);
   EXPECT_EQ(p.association.w_distance, d.association.w_distance);
   EXPECT_EQ(p.management.confirm_hits, d.management.confirm_hits);
