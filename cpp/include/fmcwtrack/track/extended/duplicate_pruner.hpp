@@ -7,8 +7,9 @@
 // moving_merge_speed_mps and both show Doppler of their own. Off when no margin is set.
 // Static extent (StaticExtentRule): two static tracks (static_track()) are judged by the size
 // prior instead: one object when the union of their boxes fits one static object, the boxes lie
-// within static_extent_gap_m and one of them is extended (the one with less evidence goes, even
-// when it is the older); otherwise never duplicates, unless both are sections of a line.
+// within static_extent_gap_m and one of them is extended (the smaller box goes, even when it is
+// the older); otherwise never duplicates, unless both are narrow sections of a rail (then the
+// rules above decide).
 #pragma once
 
 #include <array>
