@@ -8,7 +8,8 @@
 
 - point level: the simulated plots of every frame through the C++ ``Tracker`` (clustering +
   tracking) in several parameter sets (``CONFIGS``: the defaults, every extended-object rule on,
-  the GNN associator, the greedy solver, the paper's Algorithm 2), with the ego motion given to
+  the GNN associator, the greedy solver, the paper's Algorithm 2 by overrides and by the
+  ``paper`` preset), with the ego motion given to
   the tracker for a moving radar, and the similarity diagnostics of every frame; for a moving
   radar also the ego-motion pipeline (``fmcwtrack.Tracker`` with ego) in the defaults;
 - raw-ADC level: the first ``--adc-frames`` frames synthesised as cubes, through the Python
@@ -70,6 +71,8 @@ CONFIGS: dict[str, dict] = {
         "hold_out_max_speed_mps": 0.0,
         "containment_weight": 0.0,
     },
+    # TrackerParams::paper() (`[track] preset = "paper"`).
+    "paper": {"preset": "paper"},
 }
 
 MAGIC = b"FMCWTRK1"
@@ -179,7 +182,7 @@ def run_points(res, config: str, f) -> int:
     from fmcwtrack import _core
     from fmcwtrack.track import TrackParams
 
-    params = TrackParams(**CONFIGS[config])
+    params = TrackParams.from_mapping(CONFIGS[config])
     cap, core = params.to_core(diagnostics=True)
     # The chain of stages (clustering + tracking); _core.Tracker in builds before it existed.
     chain = getattr(_core, "PerceptionChain", None) or _core.Tracker

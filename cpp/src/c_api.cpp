@@ -130,7 +130,7 @@ Status to_cpp(const fmcw_config& c, fmcwtrack::ChainConfig* out) noexcept {
   cfg.cluster.velocity_threshold_mps = c.cluster.velocity_threshold_mps;
   cfg.track.management.confirm_hits = c.track.confirm_hits;
   cfg.track.management.confirm_window = c.track.confirm_window;
-  cfg.track.management.delete_misses = c.track.delete_misses;
+  cfg.track.management.confirm_max_s = c.track.confirm_max_s;
   cfg.track.management.max_coast_s = c.track.max_coast_s;
   if (c.plot_amplitude != FMCW_PLOT_AMPLITUDE_SNR && c.plot_amplitude != FMCW_PLOT_AMPLITUDE_POWER)
     return Status::invalid("plot_amplitude", "must be FMCW_PLOT_AMPLITUDE_SNR or _POWER");
@@ -174,7 +174,7 @@ void fmcw_default_config(fmcw_config* config) {
   c.cluster.velocity_threshold_mps = d.cluster.velocity_threshold_mps;
   c.track.confirm_hits = d.track.management.confirm_hits;
   c.track.confirm_window = d.track.management.confirm_window;
-  c.track.delete_misses = d.track.management.delete_misses;
+  c.track.confirm_max_s = d.track.management.confirm_max_s;
   c.track.max_coast_s = d.track.management.max_coast_s;
   c.plot_amplitude = FMCW_PLOT_AMPLITUDE_SNR;
   *config = c;
@@ -278,7 +278,7 @@ fmcw_status fmcw_process(fmcw_pipeline* pipeline, const fmcw_complex* cube, size
     t.hits = r.hits;
     t.misses = r.misses;
     t.cluster = r.cluster;
-    t.reserved = 0;
+    t.motion = static_cast<std::int32_t>(r.motion);
   }
   *num_tracks = n;
   if (written < n)

@@ -15,13 +15,15 @@ namespace fmcwtrack::bindings {
 
 namespace {
 
-// {"id", "status", "moving", "state" (m, 8), "covariance" (m, 8, 8), "world" (m, 2),
+// {"id", "status", "moving", "motion" (MotionState), "state" (m, 8), "covariance" (m, 8, 8),
+// "world" (m, 2),
 //  "amplitude", "age", "hits", "misses", "cluster"}: one row per live track.
 py::dict track_arrays(const TrackFrame& frame) {
   const std::size_t m = frame.tracks.size();
   py::array_t<std::uint64_t> id(m);
   py::array_t<std::uint8_t> status(m);
   py::array_t<bool> moving(m);
+  py::array_t<std::uint8_t> motion(m);
   py::array_t<float> state({m, std::size_t{8}});
   py::array_t<float> cov({m, std::size_t{8}, std::size_t{8}});
   py::array_t<float> world({m, std::size_t{2}});
@@ -32,6 +34,7 @@ py::dict track_arrays(const TrackFrame& frame) {
     id.mutable_at(i) = r.id;
     status.mutable_at(i) = static_cast<std::uint8_t>(r.status);
     moving.mutable_at(i) = r.moving;
+    motion.mutable_at(i) = static_cast<std::uint8_t>(r.motion);
     std::memcpy(state.mutable_data(i, 0), r.state, sizeof(r.state));
     std::memcpy(cov.mutable_data(i, 0, 0), r.covariance, sizeof(r.covariance));
     world.mutable_at(i, 0) = r.world_x_m;
@@ -46,6 +49,7 @@ py::dict track_arrays(const TrackFrame& frame) {
   d["id"] = id;
   d["status"] = status;
   d["moving"] = moving;
+  d["motion"] = motion;
   d["state"] = state;
   d["covariance"] = cov;
   d["world"] = world;

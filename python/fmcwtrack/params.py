@@ -7,7 +7,8 @@ per bound field, with the same name and the C++ default (one source of names and
 meaning of each field is its one-line comment in the C++ header, gathered into
 docs/parameters.md by tools/gen_params_doc.py). Nested C++ structs are bound with flat names,
 so a TOML table stays flat. Unknown keys and wrong types are errors that name the file, the
-table and the key; renamed keys listed in a class's ``ALIASES`` are still accepted.
+table and the key; renamed keys listed in a class's ``ALIASES`` are still accepted, and a key
+listed in its ``REMOVED`` gets a message naming the key that replaced it.
 """
 
 from __future__ import annotations
@@ -97,7 +98,13 @@ def unknown_key_message(section: str | None, key: str, known: dict | None = None
     """One line for an unknown ``key`` in table ``section``: the table it belongs in, a close
     match, or where the keys are listed."""
     import difflib
+    import importlib
 
+    if section in _SECTION_CLASSES:  # a key that was replaced: what to write instead
+        module, name = _SECTION_CLASSES[section]
+        removed = getattr(getattr(importlib.import_module(module), name), "REMOVED", {})
+        if key in removed:
+            return f"'{key}' is no longer a key: {removed[key]}"
     known = section_keys() if known is None else known
     owners = [s for s, keys in known.items() if key in keys and s != section]
     if owners:

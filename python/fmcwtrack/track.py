@@ -61,6 +61,16 @@ class TrackParams:
     (``cpp/include/fmcwtrack/track/tracker_params.hpp``; units in the names; docs/parameters.md).
     """
 
+    #: Keys that counted frames, replaced by time constants in seconds (a preset then means the
+    #: same at any frame rate): the message says what to write instead.
+    REMOVED = {
+        "delete_misses": "deletion counts seconds now: write max_coast_s = K / frame rate "
+        "(K = 6 frames at 20 Hz is max_coast_s = 0.3)",
+        "amplitude_alpha": "the amplitude smoothing is a time constant now: write "
+        "amplitude_tau_s = -T / ln(1 - alpha) for frame period T (alpha 0.3 at 20 Hz is "
+        "amplitude_tau_s = 0.14018366)",
+    }
+
     def __post_init__(self):
         weights = {k: getattr(self, k) for k in WEIGHTS}
         for k, v in weights.items():
@@ -307,6 +317,7 @@ def tracks_array(out: dict, keep: np.ndarray, frame: int, time: float) -> np.nda
     rows["track_id"] = out["id"][keep].astype(np.int64)
     rows["status"] = np.asarray(schema.TRACK_STATUSES)[out["status"][keep]]
     rows["moving"] = out["moving"][keep]
+    rows["motion"] = np.asarray(schema.TRACK_MOTIONS)[out["motion"][keep]]
     rows["x"], rows["y"], rows["vx"], rows["vy"] = st[:, 0], st[:, 1], st[:, 2], st[:, 3]
     rows["xmax"], rows["xmin"], rows["ymax"], rows["ymin"] = st[:, 4], st[:, 5], st[:, 6], st[:, 7]
     rows["world_x"] = out["world"][keep, 0]

@@ -135,6 +135,7 @@ static void test_tracks_a_moving_target(void) {
       const double speed = hypot(tracks[i].state[2], tracks[i].state[3]);
       ++confirmed;
       CHECK(fabs(speed - 1.5) < 0.5);
+      CHECK(tracks[i].moving == 1 && tracks[i].motion == FMCW_MOTION_MOVING);
       CHECK(tracks[i].id >= 1);
       CHECK(tracks[i].covariance[0] > 0.0f);
     }

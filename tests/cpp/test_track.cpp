@@ -397,7 +397,7 @@ TEST(Similarity, ContainedViewsScoreTheContainmentRatio) {
 TEST(TrackerParams, FlatNamesReachEveryFieldOnce) {
   std::size_t n = 0;
   const TrackerParamField* fields = tracker_param_fields(&n);
-  ASSERT_EQ(n, 63u);  // 52 values and 11 enabled flags
+  ASSERT_EQ(n, 70u);  // 58 values and 12 enabled flags
   TrackerParams p;
   std::vector<const void*> seen;
   for (std::size_t i = 0; i < n; ++i) {
@@ -424,9 +424,9 @@ TEST(TrackerParams, PaperDisablesEveryExtendedRuleOnly) {
   const TrackerParams p = TrackerParams::paper(), d;
   EXPECT_TRUE(p.validate().is_ok());
   for (bool on : {p.box_centre.enabled, p.extent_memory.enabled, p.extent_match.enabled,
-                  p.containment.enabled, p.fragments.enabled, p.static_merge.enabled,
-                  p.moving_merge.enabled, p.hold_out.enabled, p.duplicates.enabled,
-                  p.birth_exclusion.enabled, p.merged_coast.enabled})
+                  p.motion.enabled, p.containment.enabled, p.fragments.enabled,
+                  p.static_merge.enabled, p.moving_merge.enabled, p.hold_out.enabled,
+                  p.duplicates.enabled, p.birth_exclusion.enabled, p.merged_coast.enabled})
     EXPECT_FALSE(on);
   EXPECT_EQ(p.association.w_distance, d.association.w_distance);
   EXPECT_EQ(p.management.confirm_hits, d.management.confirm_hits);
@@ -521,25 +521,31 @@ TEST(Tracker, SingleTargetConfirmsWithinNAndKeepsOneId) {
   EXPECT_TRUE(r.moving);
 }
 
-TEST(Tracker, CoastsThenDeletesAfterKMisses) {
-  TrackerParams p;
-  Rig rig(p);
-  double t = 0;
-  for (int k = 0; k < 10; ++k, t += 0.05)
-    ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, t).is_ok());
-  const std::uint64_t id = rig.frame.tracks[0].id;
-  for (int k = 1; k <= p.management.delete_misses; ++k, t += 0.05) {
-    ASSERT_TRUE(rig.step({}, t).is_ok());
-    if (k < p.management.delete_misses) {
-      ASSERT_EQ(rig.frame.tracks.size(), 1u);
-      EXPECT_EQ(rig.frame.tracks[0].status, TrackStatus::kCoasting);
-      EXPECT_EQ(rig.frame.tracks[0].misses, k);
-    } else {
-      EXPECT_EQ(rig.frame.tracks.size(), 0u);
+// Deletion counts seconds: the same max_coast_s deletes after 6 missed frames at 20 Hz and after
+// 3 at 10 Hz (the first frame at which the track has been unmatched for max_coast_s).
+TEST(Tracker, CoastsThenDeletesAfterMaxCoastSecondsAtAnyRate) {
+  for (const double period : {0.05, 0.1}) {
+    TrackerParams p = TrackerParams::paper();
+    ASSERT_FLOAT_EQ(p.management.max_coast_s, 0.3f);
+    const int frames_to_delete = static_cast<int>(std::lround(0.3 / period));
+    Rig rig(p);
+    double t = 0;
+    for (int k = 0; k < 10; ++k, t += period)
+      ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, t).is_ok());
+    const std::uint64_t id = rig.frame.tracks[0].id;
+    for (int k = 1; k <= frames_to_delete; ++k, t += period) {
+      ASSERT_TRUE(rig.step({}, t).is_ok());
+      if (k < frames_to_delete) {
+        ASSERT_EQ(rig.frame.tracks.size(), 1u) << period << " " << k;
+        EXPECT_EQ(rig.frame.tracks[0].status, TrackStatus::kCoasting);
+        EXPECT_EQ(rig.frame.tracks[0].misses, k);
+      } else {
+        EXPECT_EQ(rig.frame.tracks.size(), 0u) << period;
+      }
     }
+    ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, t).is_ok());
+    EXPECT_GT(rig.frame.tracks[0].id, id);  // ids never reused
   }
-  ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, t).is_ok());
-  EXPECT_GT(rig.frame.tracks[0].id, id);  // ids never reused
 }
 
 TEST(Tracker, DroppedFramesUseTimeStamps) {
@@ -1114,6 +1120,149 @@ TEST(Tracker, MovingTrackHoldsOutAStaticLookingNeighbour) {
       EXPECT_EQ(confirmed_tracks(rig.frame), 2u) << "the post has a track of its own";
     } else {
       EXPECT_EQ(merged, 4);
+    }
+  }
+}
+
+// --- Time constants in seconds and the motion state ---------------------------------------------
+
+// The amplitude smoothing is a time constant: after the same time, a step in amplitude has
+// decayed by the same factor exp(-t / tau) at 10 Hz and at 20 Hz.
+TEST(Tracker, AmplitudeSmoothingIsATimeConstantAtAnyRate) {
+  const TrackerParams p;
+  float decayed[2] = {0.0f, 0.0f};
+  for (int r = 0; r < 2; ++r) {
+    const double period = r == 0 ? 0.05 : 0.1;
+    Rig rig(p);
+    double t = 0.0;
+    ASSERT_TRUE(rig.step({make_cluster(0, 10, 0, 10.0f)}, t).is_ok());
+    for (int k = 1; k <= static_cast<int>(std::lround(1.0 / period)); ++k) {
+      t = period * k;
+      ASSERT_TRUE(rig.step({make_cluster(0, 10, 0, 30.0f)}, t).is_ok());
+    }
+    ASSERT_EQ(rig.frame.tracks.size(), 1u);
+    decayed[r] = (30.0f - rig.frame.tracks[0].amplitude_db) / 20.0f;  // exp(-1 s / tau)
+  }
+  const float expected = std::exp(-1.0f / p.filter.amplitude_tau_s);
+  EXPECT_NEAR(decayed[0], expected, 1e-5f);
+  EXPECT_NEAR(decayed[1], expected, 1e-5f);
+  // At 20 Hz the default gives the weight 0.3 per frame exactly (the paper preset's output).
+  const float w =
+      static_cast<float>(1.0 - std::exp(-0.05 / static_cast<double>(p.filter.amplitude_tau_s)));
+  EXPECT_EQ(w, 0.3f);
+}
+
+// M-of-N counts frames, bounded in seconds: at 1/0.6 Hz five frames last 2.4 s, but a tentative
+// track is deleted once it is older than confirm_max_s (1 s) without being confirmed.
+TEST(Tracker, ConfirmationWindowIsBoundedInSeconds) {
+  TrackerParams p;
+  p.management.confirm_hits = 4;
+  p.management.confirm_window = 5;
+  for (const double period : {0.05, 0.6}) {
+    Rig rig(p);
+    for (int k = 0; k < 3; ++k) ASSERT_TRUE(rig.step({make_cluster(0, 10, 0)}, period * k).is_ok());
+    // Three hits: still tentative at 20 Hz (0.1 s old); 1.2 s old at the slow rate: deleted.
+    if (period < 0.1) {
+      ASSERT_EQ(rig.frame.tracks.size(), 1u);
+      EXPECT_EQ(rig.frame.tracks[0].status, TrackStatus::kTentative);
+    } else {
+      EXPECT_EQ(rig.frame.tracks.size(), 0u);
+    }
+  }
+}
+
+// A walker: born static, moving once the flag is on and it has travelled start_travel_m, stopped
+// when it stands (flag off), moving again after walking start_travel_m from where it stopped.
+TEST(MotionState, WalkerGoesStaticMovingStoppedMoving) {
+  TrackerParams p;
+  Rig rig(p);
+  double t = 0.0;
+  float x = -3.0f;
+  const float y = 12.0f;
+  std::vector<MotionState> seen;
+  float x_moving = 0.0f;
+  auto step = [&](float vx) {
+    x += vx * 0.05f;
+    const float vr = vx * std::sin(std::atan2(x, y));
+    ASSERT_TRUE(rig.step({make_cluster(x, y, vr)}, t).is_ok());
+    t += 0.05;
+    ASSERT_EQ(rig.frame.tracks.size(), 1u);
+    const MotionState m = rig.frame.tracks[0].motion;
+    if (seen.empty() || seen.back() != m) {
+      seen.push_back(m);
+      if (m == MotionState::kMoving && x_moving == 0.0f) x_moving = x;
+    }
+  };
+  for (int k = 0; k < 60; ++k) step(1.5f);  // 3 s walking
+  for (int k = 0; k < 80; ++k) step(0.0f);  // 4 s standing
+  for (int k = 0; k < 60; ++k) step(1.5f);  // walking on
+  const std::vector<MotionState> expected = {MotionState::kStatic, MotionState::kMoving,
+                                             MotionState::kStopped, MotionState::kMoving};
+  EXPECT_EQ(seen, expected);
+  EXPECT_GE(x_moving - (-3.0f), p.motion.start_travel_m);  // not before it travelled
+  EXPECT_EQ(rig.frame.tracks[0].id, 1u);
+}
+
+// A static object whose centroid jitters enough for the moving flag to turn on now and then
+// never becomes a moving track: it does not travel. The paper's flag is left as it is.
+TEST(MotionState, JitteringStaticObjectStaysStatic) {
+  TrackerParams p;
+  p.management.moving_significance = 0.0f;  // the flag on from jitter alone
+  p.filter.meas_pos_sigma_m = 0.05f;        // a filter that follows the jitter
+  Rig rig(p);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> n(0.0f, 0.2f);
+  int flagged = 0;
+  for (int k = 0; k < 400; ++k) {
+    ASSERT_TRUE(rig.step({make_cluster(2.0f + n(rng), 10.0f + n(rng), 0.0f)}, 0.05 * k).is_ok());
+    for (const TrackRecord& r : rig.frame.tracks) {
+      flagged += r.moving ? 1 : 0;
+      EXPECT_NE(r.motion, MotionState::kMoving) << k;
+    }
+  }
+  EXPECT_GT(flagged, 0);  // the flag did turn on: the state's travel test is what held
+}
+
+// The coast of a confirmed track is its motion state's: a stopped track outlives a static one,
+// and with the motion states off (paper) both use max_coast_s.
+TEST(MotionState, CoastDependsOnTheState) {
+  for (const bool enabled : {true, false}) {
+    TrackerParams p;
+    p.motion.enabled = enabled;
+    p.motion.stopped_coast_s = 2.0f;
+    p.motion.static_coast_s = 0.5f;
+    Rig rig(p);
+    double t = 0.0;
+    // Track 1 walks and stops (stopped); track 2 stands from its birth (static).
+    float x = -4.0f;
+    for (int k = 0; k < 120; ++k, t += 0.05) {
+      if (k < 60) x += 1.5f * 0.05f;
+      const float vr = (k < 60 ? 1.5f : 0.0f) * std::sin(std::atan2(x, 12.0f));
+      ASSERT_TRUE(
+          rig.step({make_cluster(x, 12.0f, vr), make_cluster(4.0f, 6.0f, 0.0f)}, t).is_ok());
+    }
+    ASSERT_EQ(rig.frame.tracks.size(), 2u);
+    if (enabled) {
+      EXPECT_EQ(rig.frame.tracks[0].motion, MotionState::kStopped);
+      EXPECT_EQ(rig.frame.tracks[1].motion, MotionState::kStatic);
+    } else {
+      EXPECT_EQ(rig.frame.tracks[0].motion, MotionState::kStatic);
+    }
+    const double last_hit = t - 0.05;
+    double gone[2] = {0.0, 0.0};
+    for (; t < last_hit + 3.0; t += 0.05) {
+      ASSERT_TRUE(rig.step({}, t).is_ok());
+      for (int i = 0; i < 2; ++i) {
+        bool alive = false;
+        for (const TrackRecord& r : rig.frame.tracks)
+          alive = alive || r.id == static_cast<std::uint64_t>(i + 1);
+        if (!alive && gone[i] == 0.0) gone[i] = t - last_hit;
+      }
+    }
+    const double coast[2] = {enabled ? 2.0 : 0.3, enabled ? 0.5 : 0.3};
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GE(gone[i], coast[i] - 1e-6) << enabled << i;
+      EXPECT_LT(gone[i], coast[i] + 0.05) << enabled << i;
     }
   }
 }

@@ -110,6 +110,8 @@ def test_csv_round_trip_all_schemas(tmp_path, rng):
             a["class"] = "pedestrian"
         if "status" in dtype.names:
             a["status"] = "confirmed"
+        if "motion" in dtype.names:
+            a["motion"] = "stopped"
         if name == "detections":
             a["x"], a["y"] = fmcwtrack.conventions.polar_to_xy(a["range"], a["azimuth"])
         path = tmp_path / f"{name}.csv"

@@ -289,6 +289,8 @@ def test_readers_accept_the_files_their_writers_write(tmp_path):
         arr["frame"] = np.arange(5)
         if "status" in dtype.names:
             arr["status"] = "confirmed"
+        if "motion" in dtype.names:
+            arr["motion"] = "stopped"
         if "class" in dtype.names:
             arr["class"] = "sedan"
         if kind == "detections":  # derived columns must agree with x, y

@@ -68,7 +68,8 @@ def test_reader_skip_covers_every_reader(tmp_path):
     for kind in ("ego", "truth", "tracks"):
         path = tmp_path / f"{kind}.csv"
         columns = getattr(csvio.schema, f"{kind.upper()}_COLUMNS")
-        good = ["confirmed" if c == "status" else "car" if c == "class" else "1" for c in columns]
+        text = {"status": "confirmed", "class": "car", "motion": "moving"}
+        good = [text.get(c, "1") for c in columns]
         bad = ["bogus" if c == "status" else "x" for c in columns]
         path.write_text(",".join(columns) + "\n" + ",".join(good) + "\n" + ",".join(bad) + "\n")
         reader = getattr(csvio, f"read_{kind}")

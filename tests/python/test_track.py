@@ -330,3 +330,72 @@ def test_ego_motion_world_frame_and_moving_flag():
     assert out["world_x"][0] == pytest.approx(2.0, abs=0.2)
     assert out["world_y"][0] == pytest.approx(20.0, abs=0.3)
     assert out["vy"][0] == pytest.approx(-5.0, abs=0.2)
+
+
+# --- Motion states and time constants in seconds ----------------------------------------------
+
+
+def _stop_and_go_rows(params=None):
+    """A walker at y = 12: 3 s at 1.5 m/s, 3 s standing, 3 s on; one step per 50 ms."""
+    tr = Tracker(params)
+    rows, x = [], -4.0
+    for k in range(180):
+        v = 0.0 if 60 <= k < 120 else 1.5
+        x += v * 0.05
+        vr = v * np.sin(np.arctan2(x, 12.0))
+        rows.append(tr.step_clusters(np.array([box_cluster(x, 12.0, vr)]), 0.05 * k, frame=k))
+    return tr, np.concatenate(rows)
+
+
+def test_motion_column_follows_the_walker_through_its_stop(tmp_path):
+    from fmcwtrack.io import csv as fcsv
+
+    tr, rows = _stop_and_go_rows()
+    assert set(np.unique(rows["track_id"])) == {1}  # one id through the stop
+    states = [s for k, s in enumerate(rows["motion"]) if k == 0 or s != rows["motion"][k - 1]]
+    assert states == ["static", "moving", "stopped", "moving"]
+    # `moving` is the paper's flag: on whenever the state is moving (the state also needs travel).
+    assert (rows["moving"][rows["motion"] == "moving"] == 1).all()
+    assert tr.last["motion"].dtype == np.uint8 and tr.last["motion"][0] == 1
+    # tracks.csv has the column next to `moving` and reads it back.
+    p = tmp_path / "tracks.csv"
+    fcsv.write_tracks(p, rows)
+    header = p.read_text().splitlines()[0].split(",")
+    assert header[header.index("moving") + 1] == "motion"
+    back = fcsv.read_tracks(p)
+    np.testing.assert_array_equal(back["motion"], rows["motion"])
+
+
+def test_motion_column_is_optional_on_input_and_checked(tmp_path):
+    from fmcwtrack.io import csv as fcsv
+
+    _, rows = _stop_and_go_rows()
+    p = tmp_path / "tracks.csv"
+    fcsv.write_tracks(p, rows)
+    lines = p.read_text().splitlines()
+    col = lines[0].split(",").index("motion")
+    drop = [",".join(c for i, c in enumerate(line.split(",")) if i != col) for line in lines]
+    old = tmp_path / "old.csv"
+    old.write_text("\n".join(drop) + "\n")
+    back = fcsv.read_tracks(old)  # a file without the column: moving / static from `moving`
+    np.testing.assert_array_equal(back["motion"] == "moving", rows["moving"] == 1)
+    bad = tmp_path / "bad.csv"
+    bad.write_text(p.read_text().replace(",stopped,", ",parked,", 1))
+    with pytest.raises(FmcwtrackError, match=r"line \d+: column 'motion': 'parked' is not one of"):
+        fcsv.read_tracks(bad)
+
+
+def test_paper_preset_has_no_motion_states():
+    _, rows = _stop_and_go_rows(TrackParams.paper())
+    assert set(rows["motion"]) == {"static"}
+    assert rows["moving"].any()  # the paper's flag is there
+
+
+@pytest.mark.parametrize(
+    ("key", "new"), [("delete_misses", "max_coast_s"), ("amplitude_alpha", "amplitude_tau_s")]
+)
+def test_frame_counts_are_rejected_naming_the_key_in_seconds(tmp_path, key, new):
+    p = tmp_path / "p.toml"
+    p.write_text(f"[track]\n{key} = 6\n")
+    with pytest.raises(FmcwtrackError, match=rf"'{key}' is no longer a key: .*{new} ="):
+        TrackParams.from_file(p)

@@ -175,7 +175,8 @@ class Reference:
                 t["x"] = t["x"] + K @ (z - t["x"])
                 t["P"] = ikh @ t["P"] @ ikh.T + K @ R @ K.T
                 t["last"] = last
-                t["amp"] += p.amplitude_alpha * (c["amplitude"] - t["amp"])
+                weight = 1.0 - math.exp(-dt / p.amplitude_tau_s)  # time constant, frame period dt
+                t["amp"] += weight * (c["amplitude"] - t["amp"])
                 t["history"] = (t["history"] << 1) | 1
                 t["hits"] += 1
                 t["misses"] = 0
@@ -193,12 +194,12 @@ class Reference:
             if not self.in_fov(x[PX], x[PY]):
                 continue
             if t["status"] == 0:
+                if time - t["born"] > p.confirm_max_s:
+                    continue
                 if self.window_hits(t) + max(p.confirm_window - t["age"], 0) < p.confirm_hits:
                     continue
-            elif t["misses"] >= p.delete_misses or (
-                t["misses"] > 0 and time - t["last"][2] > p.max_coast_s
-            ):
-                continue
+            elif t["misses"] > 0 and time - t["last"][2] >= p.max_coast_s - 1e-6:
+                continue  # unmatched for max_coast_s (time stamps equal within 1 us)
             keep.append(t)
         self.tracks = keep
         order = sorted(
@@ -219,7 +220,7 @@ class Reference:
             )
             self.tracks.append(
                 dict(id=self.next_id, x=x, P=P, amp=c["amplitude"], last=(r, az, time),
-                     history=1, age=1, hits=1, misses=0, cluster=j,
+                     history=1, age=1, hits=1, misses=0, cluster=j, born=time,
                      status=1 if p.confirm_hits <= 1 else 0)
             )  # fmt: skip
             self.next_id += 1
@@ -268,10 +269,10 @@ def test_paper_mode_equals_the_reference_algorithm_2(name, seed):
 def test_paper_mode_is_the_defaults_with_every_extended_rule_off():
     p = TrackParams.paper()
     flags = [f for f in vars(p) if f.endswith("_enabled")]
-    assert len(flags) == 11 and not any(getattr(p, f) for f in flags)
+    assert len(flags) == 12 and not any(getattr(p, f) for f in flags)
     assert all(getattr(TrackParams(), f) for f in flags)
     # The paper's own terms keep their defaults.
-    for f in ("w_distance", "acceptance_gate", "confirm_hits", "delete_misses", "xi"):
+    for f in ("w_distance", "acceptance_gate", "confirm_hits", "max_coast_s", "xi"):
         assert getattr(p, f) == getattr(TrackParams(), f)
     # Differs from the defaults in behaviour on a scene with an extended object (a car).
     frames = frames_of("B-sedan-tangential", 1, 60)

@@ -88,9 +88,9 @@ typedef struct fmcw_cluster_params {
 
 typedef struct fmcw_track_params {
   int32_t confirm_hits;   /* M of M-of-N confirmation */
-  int32_t confirm_window; /* N */
-  int32_t delete_misses;  /* K consecutive misses delete a confirmed track */
-  float max_coast_s;      /* deleted when unmatched this long [s] */
+  int32_t confirm_window; /* N frames */
+  float confirm_max_s;    /* a tentative track not confirmed this long after its birth goes [s] */
+  float max_coast_s;      /* a confirmed (moving) track unmatched this long is deleted [s] */
 } fmcw_track_params;
 
 typedef enum fmcw_plot_amplitude {
@@ -113,6 +113,13 @@ typedef struct fmcw_ego {
   float yaw_rate_rad_per_s; /* counter-clockwise seen from above */
 } fmcw_ego;
 
+/* The motion state of a track (docs/track.md). */
+typedef enum fmcw_motion_state {
+  FMCW_MOTION_STATIC = 0, /* never seen moving */
+  FMCW_MOTION_MOVING = 1, /* moving over the ground */
+  FMCW_MOTION_STOPPED = 2 /* was moving, now at rest */
+} fmcw_motion_state;
+
 typedef enum fmcw_track_status {
   FMCW_TRACK_TENTATIVE = 0,
   FMCW_TRACK_CONFIRMED = 1,
@@ -133,8 +140,7 @@ typedef struct fmcw_track {
   int32_t hits;
   int32_t misses;
   int32_t cluster; /* cluster matched this frame, or -1 */
-  int32_t
-      reserved; /* 0; makes the size 336 bytes with no padding, so records compare with memcmp */
+  int32_t motion;  /* fmcw_motion_state; the size is 336 bytes with no padding (memcmp-able) */
 } fmcw_track;
 
 /* One detection of the last frame (fmcw_get_detections). */

@@ -11,9 +11,8 @@ using namespace state_index;
 
 void FilterStage::configure(const TrackerParams& params) noexcept {
   const FilterParams& p = params.filter;
-  accel_psd_ = p.accel_psd_m2_per_s3;
-  shape_psd_ = p.shape_psd_m2_per_s;
-  amplitude_alpha_ = p.amplitude_alpha;
+  amplitude_tau_s_ = p.amplitude_tau_s;
+  amplitude_weight_ = 0.0f;
   init_pos_sigma_ = p.init_pos_sigma_m;
   init_box_sigma_ = p.init_box_sigma_m;
   confirm_hits_ = params.management.confirm_hits;
@@ -25,12 +24,17 @@ void FilterStage::configure(const TrackerParams& params) noexcept {
   noise_.azimuth_sigma_rad = p.meas_azimuth_sigma_rad;
 }
 
-void FilterStage::predict(Span<Track> tracks, float dt, TrackerStats* stats) const noexcept {
-  const TrackCov Q = cv_process_noise(dt, accel_psd_, shape_psd_);
+void FilterStage::begin_frame(double dt_s) noexcept {
+  amplitude_weight_ =
+      static_cast<float>(1.0 - std::exp(-dt_s / static_cast<double>(amplitude_tau_s_)));
+}
+
+void FilterStage::predict(Span<Track> tracks, float dt, const MotionStateStage& motion,
+                          TrackerStats* stats) const noexcept {
   // A x and A P A^T by row/column operations (cv_apply), equal to cv_transition(dt) products.
   const auto transition = [dt](TrackState* x, TrackCov* P) { cv_apply(dt, x, P); };
   for (Track& t : tracks)
-    if (!t.kf.predict_with(transition, Q).is_ok()) stats->filter_failures++;
+    if (!t.kf.predict_with(transition, motion.process_noise(t)).is_ok()) stats->filter_failures++;
 }
 
 ClusterFeatures FilterStage::predicted_features(const Track& t) noexcept {
@@ -65,7 +69,7 @@ bool FilterStage::update(const ClusterFeatures& cf, double time_s, Track* tr,
     return false;
   }
   tr->last_centroid = PreviousCentroid{polar.range_m, polar.azimuth_rad, time_s};
-  tr->amplitude_db += amplitude_alpha_ * (cf.amplitude_db - tr->amplitude_db);
+  tr->amplitude_db += amplitude_weight_ * (cf.amplitude_db - tr->amplitude_db);
   stats->matched++;
   return true;
 }
@@ -98,6 +102,10 @@ bool FilterStage::init(const ClusterFeatures& c, double time_s, Track* t) const 
   t->hits = 1;
   t->misses = 0;
   t->moving = false;
+  t->motion = MotionState::kStatic;
+  t->birth_time_s = time_s;
+  t->rest_x_m = c.px_m;  // radar frame here; the tracker sets the world point after the births
+  t->rest_y_m = c.py_m;
   return true;
 }
 

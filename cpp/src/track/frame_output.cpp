@@ -30,6 +30,7 @@ void emit_tracks(const BoundedVector<Track>& tracks, const Pose2& pose, TrackFra
     rec.id = tr.id;
     rec.status = tr.status;
     rec.moving = tr.moving;
+    rec.motion = tr.motion;
     const auto& x = tr.kf.state();
     Eigen::Map<TrackState>(rec.state) = x;
     // P is symmetric, so its column-major storage is also its row-major one.

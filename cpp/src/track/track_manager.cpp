@@ -30,18 +30,22 @@ void TrackManager::on_miss(Track* t) const noexcept {
   if (t->status == TrackStatus::kConfirmed) t->status = TrackStatus::kCoasting;
 }
 
-bool TrackManager::should_delete(const Track& t, double time_s, bool hidden) const noexcept {
+bool TrackManager::should_delete(const Track& t, double time_s, float coast_s,
+                                 bool hidden) const noexcept {
+  // Time stamps are sums of frame periods: equal within this count as equal.
+  constexpr double kTimeTolerance_s = 1e-6;
   const auto& x = t.kf.state();
   if (!in_fov(x(state_index::kPx), x(state_index::kPy))) return true;
   if (t.status == TrackStatus::kTentative) {
+    if (time_s - t.birth_time_s > static_cast<double>(p_.confirm_max_s)) return true;
     // It can still be confirmed only if the frames left in its first N can bring M hits.
     const int left = p_.confirm_window - t.age;
     return window_hits(t) + (left > 0 ? left : 0) < p_.confirm_hits;
   }
-  if (hidden && t.misses > 0)
-    return time_s - t.last_centroid.time_s > static_cast<double>(merged_coast_s_);
-  if (t.misses >= p_.delete_misses) return true;
-  return t.misses > 0 && time_s - t.last_centroid.time_s > static_cast<double>(p_.max_coast_s);
+  if (t.misses == 0) return false;
+  const double unmatched_s = time_s - t.last_centroid.time_s;
+  if (hidden) return unmatched_s > static_cast<double>(merged_coast_s_);
+  return unmatched_s >= static_cast<double>(coast_s) - kTimeTolerance_s;
 }
 
 bool TrackManager::in_fov(float x_m, float y_m) const noexcept {

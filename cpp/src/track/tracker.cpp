@@ -27,6 +27,7 @@ Status Tracker::configure(const TrackerCapacity& capacity, const TrackerParams& 
   const std::size_t nt = capacity.max_tracks, nc = capacity.max_clusters;
   FMCWTRACK_RETURN_IF_ERROR(association_.configure(capacity, params));
   filter_.configure(params);
+  motion_.configure(params);
   extent_.configure(nt, params);
   index_.configure(nc);
   fragments_.configure(capacity, params);
@@ -85,14 +86,18 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
 void Tracker::predict(double dt, const EgoMotion* ego, TrackerStats* stats) noexcept {
   const float dtf = static_cast<float>(dt);
   nt_ = tracks_.size();
-  if (dt > 0.0) filter_.predict({tracks_.data(), nt_}, dtf, stats);
+  filter_.begin_frame(dt);
+  if (dt > 0.0) {
+    motion_.begin_frame(dtf);
+    filter_.predict({tracks_.data(), nt_}, dtf, motion_, stats);
+  }
   extent_.begin_frame(dtf);
   association_.begin(nt_, nc_);
   for (std::size_t t = 0; t < nt_; ++t) {
     predicted_[t] = FilterStage::predicted_features(tracks_[t]);
     fragments_.prepare_track(t, tracks_[t], ego);
     extent_.prepare_track(t, tracks_[t], predicted_[t]);
-    association_.prepare_track(t, tracks_[t]);
+    association_.prepare_track(t, tracks_[t], predicted_[t]);
   }
 }
 
@@ -127,13 +132,23 @@ void Tracker::update(double time_s, const EgoMotion* ego, TrackerStats* stats) n
       manager_.on_miss(&tr);
     }
   }
-  // The moving flag from the ground speed.
+  // The moving flag from the ground speed, then the motion state.
   for (std::size_t t = 0; t < nt_; ++t) {
     const auto& x = tracks_[t].kf.state();
     float vx = 0.0f, vy = 0.0f;
     ground_velocity(ego, x(kPx), x(kPy), x(kVx), x(kVy), &vx, &vy);
     manager_.update_moving(&tracks_[t], vx, vy);
+    float wx = 0.0f, wy = 0.0f;
+    world_xy(tracks_[t], &wx, &wy);
+    motion_.update(&tracks_[t], wx, wy);
   }
+}
+
+void Tracker::world_xy(const Track& t, float* wx, float* wy) const noexcept {
+  const auto& x = t.kf.state();
+  const double cy = std::cos(pose_.yaw_rad), sy = std::sin(pose_.yaw_rad);
+  *wx = static_cast<float>(pose_.x_m + cy * x(kPx) - sy * x(kPy));
+  *wy = static_cast<float>(pose_.y_m + sy * x(kPx) + cy * x(kPy));
 }
 
 void Tracker::manage(double time_s, const EgoMotion* ego, TrackFrame* out) noexcept {
@@ -150,7 +165,8 @@ void Tracker::manage(double time_s, const EgoMotion* ego, TrackFrame* out) noexc
       stats.deleted++;
       continue;
     }
-    if (manager_.should_delete(tracks_[t], time_s, merged_coast_.hidden(t))) {
+    if (manager_.should_delete(tracks_[t], time_s, motion_.coast_s(tracks_[t]),
+                               merged_coast_.hidden(t))) {
       stats.deleted++;
       continue;
     }
@@ -166,6 +182,11 @@ void Tracker::manage(double time_s, const EgoMotion* ego, TrackFrame* out) noexc
         !fragments_.held_out(c))
       initiator_.add(c);
   initiator_.spawn(clusters_.data(), time_s, manager_, filter_, &tracks_, &next_id_, &stats);
+  for (std::size_t t = w; t < tracks_.size(); ++t) {
+    float wx = 0.0f, wy = 0.0f;
+    world_xy(tracks_[t], &wx, &wy);
+    motion_.on_birth(&tracks_[t], wx, wy);
+  }
   if (capacity_.diagnostics) emit_diagnostics(&out->diagnostics);
 }
 

@@ -38,10 +38,10 @@ const TrackerParamField kFields[] = {
     FMCWTRACK_FIELD(meas_azimuth_sigma_rad, kFloat, filter.meas_azimuth_sigma_rad),
     FMCWTRACK_FIELD(init_pos_sigma_m, kFloat, filter.init_pos_sigma_m),
     FMCWTRACK_FIELD(init_box_sigma_m, kFloat, filter.init_box_sigma_m),
-    FMCWTRACK_FIELD(amplitude_alpha, kFloat, filter.amplitude_alpha),
+    FMCWTRACK_FIELD(amplitude_tau_s, kFloat, filter.amplitude_tau_s),
     FMCWTRACK_FIELD(confirm_hits, kInt, management.confirm_hits),
     FMCWTRACK_FIELD(confirm_window, kInt, management.confirm_window),
-    FMCWTRACK_FIELD(delete_misses, kInt, management.delete_misses),
+    FMCWTRACK_FIELD(confirm_max_s, kFloat, management.confirm_max_s),
     FMCWTRACK_FIELD(max_coast_s, kFloat, management.max_coast_s),
     FMCWTRACK_FIELD(fov_min_range_m, kFloat, management.fov_min_range_m),
     FMCWTRACK_FIELD(fov_max_range_m, kFloat, management.fov_max_range_m),
@@ -79,6 +79,13 @@ const TrackerParamField kFields[] = {
     FMCWTRACK_FIELD(birth_exclusion_m, kFloat, birth_exclusion.radius_m),
     FMCWTRACK_FIELD(merged_coast_enabled, kBool, merged_coast.enabled),
     FMCWTRACK_FIELD(merged_coast_s, kFloat, merged_coast.coast_s),
+    FMCWTRACK_FIELD(motion_enabled, kBool, motion.enabled),
+    FMCWTRACK_FIELD(motion_start_travel_m, kFloat, motion.start_travel_m),
+    FMCWTRACK_FIELD(motion_stopped_coast_s, kFloat, motion.stopped_coast_s),
+    FMCWTRACK_FIELD(motion_static_coast_s, kFloat, motion.static_coast_s),
+    FMCWTRACK_FIELD(motion_stopped_accel_psd_m2_per_s3, kFloat, motion.stopped_accel_psd_m2_per_s3),
+    FMCWTRACK_FIELD(motion_static_accel_psd_m2_per_s3, kFloat, motion.static_accel_psd_m2_per_s3),
+    FMCWTRACK_FIELD(motion_velocity_sigma_scale, kFloat, motion.velocity_sigma_scale),
 };
 #undef FMCWTRACK_FIELD
 
@@ -134,7 +141,8 @@ Status check_management(const ManagementParams& m) noexcept {
   if (m.confirm_hits < 1) return Status::invalid("confirm_hits", "must be >= 1");
   if (m.confirm_window < m.confirm_hits || m.confirm_window > 32)
     return Status::invalid("confirm_window", "must be in [confirm_hits, 32]");
-  if (m.delete_misses < 1) return Status::invalid("delete_misses", "must be >= 1");
+  if (!finite(m.confirm_max_s) || m.confirm_max_s <= 0.0f)
+    return Status::invalid("confirm_max_s", "must be > 0");
   if (!finite(m.max_coast_s) || m.max_coast_s <= 0.0f)
     return Status::invalid("max_coast_s", "must be > 0");
   return Status::ok();
@@ -155,6 +163,25 @@ Status check_fov_and_moving(const ManagementParams& m) noexcept {
   if (!finite(m.moving_hysteresis_mps) || m.moving_hysteresis_mps < 0.0f ||
       m.moving_hysteresis_mps > m.moving_speed_mps)
     return Status::invalid("moving_hysteresis_mps", "must be in [0, moving_speed_mps]");
+  return Status::ok();
+}
+
+Status check_motion(const MotionStateParams& m) noexcept {
+  const struct {
+    float v;
+    const char* name;
+  } positive[] = {
+      {m.stopped_coast_s, "motion_stopped_coast_s"},
+      {m.static_coast_s, "motion_static_coast_s"},
+      {m.stopped_accel_psd_m2_per_s3, "motion_stopped_accel_psd_m2_per_s3"},
+      {m.static_accel_psd_m2_per_s3, "motion_static_accel_psd_m2_per_s3"},
+  };
+  for (const auto& r : positive)
+    if (!finite(r.v) || r.v <= 0.0f) return Status::invalid(r.name, "must be > 0");
+  if (!finite(m.start_travel_m) || m.start_travel_m < 0.0f)
+    return Status::invalid("motion_start_travel_m", "must be >= 0");
+  if (!finite(m.velocity_sigma_scale) || m.velocity_sigma_scale < 0.0f)
+    return Status::invalid("motion_velocity_sigma_scale", "must be >= 0");
   return Status::ok();
 }
 
@@ -202,6 +229,7 @@ TrackerParams TrackerParams::paper() noexcept {
   p.duplicates.enabled = false;
   p.birth_exclusion.enabled = false;
   p.merged_coast.enabled = false;
+  p.motion.enabled = false;
   return p;
 }
 
@@ -211,9 +239,9 @@ Status TrackerParams::validate() const noexcept {
   FMCWTRACK_RETURN_IF_ERROR(check_management(management));
   FMCWTRACK_RETURN_IF_ERROR(non_negative(merged_coast.coast_s, "merged_coast_s", 60.0f));
   FMCWTRACK_RETURN_IF_ERROR(check_fov_and_moving(management));
-  if (!finite(filter.amplitude_alpha) || filter.amplitude_alpha <= 0.0f ||
-      filter.amplitude_alpha > 1.0f)
-    return Status::invalid("amplitude_alpha", "must be in (0, 1]");
+  if (!finite(filter.amplitude_tau_s) || filter.amplitude_tau_s <= 0.0f)
+    return Status::invalid("amplitude_tau_s", "must be > 0");
+  FMCWTRACK_RETURN_IF_ERROR(check_motion(motion));
   const struct {
     float v;
     const char* name;

@@ -30,7 +30,7 @@ from .atomic import atomic_write
 _OPTIONAL = {
     "detections": {"x", "y", "range", "azimuth"},  # one of the pairs (x, y), (range, azimuth)
     "truth": {"world_x", "world_y"},  # default: the radar-frame x, y
-    "tracks": {"world_x", "world_y"},
+    "tracks": {"world_x", "world_y", "motion"},  # motion default: from moving
     "ego": {"yaw_rate"},  # default 0
 }
 
@@ -135,6 +135,8 @@ def _read_fast(text, present, index, dtype):
         if kind == "U":
             if c == "status" and not np.isin(col, schema.TRACK_STATUSES).all():
                 return None
+            if c == "motion" and not np.isin(col, schema.TRACK_MOTIONS).all():
+                return None
             if not all(v and v.isprintable() and v == v.strip() for v in col.tolist()):
                 return None
     out = np.zeros(len(body), dtype=dtype)
@@ -173,6 +175,11 @@ def _parse(text, dt, path, line, column):
             raise FmcwtrackError(
                 f"{path}: line {line}: column 'status': {text!r} is not one of "
                 f"{', '.join(schema.TRACK_STATUSES)}"
+            )
+        if column == "motion" and text not in schema.TRACK_MOTIONS:
+            raise FmcwtrackError(
+                f"{path}: line {line}: column 'motion': {text!r} is not one of "
+                f"{', '.join(schema.TRACK_MOTIONS)}"
             )
         return text
     if dt.kind == "i":
@@ -276,6 +283,8 @@ def read_tracks(path, skip_bad_rows: bool = False):
         path, schema.TRACKS_COLUMNS, "tracks", schema.TRACKS_DTYPE, skip_bad_rows
     )
     _default_world(out, present)
+    if "motion" not in present:  # a file written without motion states: moving or static
+        out["motion"] = np.where(out["moving"] != 0, "moving", "static")
     _check_frames(out, path)
     return _result(out, skipped, skip_bad_rows)
 
@@ -348,6 +357,19 @@ def write_truth(path, arr) -> None:
 
 
 def write_tracks(path, arr) -> None:
+    """Writes tracks.csv. Rows without a ``motion`` state (no such field, or empty) get the one
+    their ``moving`` flag gives: moving or static."""
+    arr = np.asarray(arr)
+    names = arr.dtype.names or ()
+    others = all(c in names for c in schema.TRACKS_COLUMNS if c != "motion")
+    if others and ("motion" not in names or (arr["motion"] == "").any()):
+        full = np.zeros(arr.shape, schema.TRACKS_DTYPE)
+        for c in names:
+            if c in full.dtype.names:
+                full[c] = arr[c]
+        empty = full["motion"] == ""
+        full["motion"][empty] = np.where(full["moving"][empty] != 0, "moving", "static")
+        arr = full
     _write(path, arr, schema.TRACKS_COLUMNS)
 
 

@@ -65,7 +65,12 @@ def _read_rows(path, topic: str, dtype: np.dtype) -> np.ndarray:
         try:
             msg = json.loads(data)
             frame, time = int(msg["frame"]), float(msg["time"])
-            cols = {k: msg[k] for k in dtype.names if k not in ("frame", "time")}
+            # ``motion`` is absent from files written before the motion states: from ``moving``.
+            cols = {
+                k: msg[k]
+                for k in dtype.names
+                if k not in ("frame", "time") and (k != "motion" or k in msg)
+            }
         except (ValueError, KeyError, TypeError) as e:
             raise FmcwtrackError(f"{os.fspath(path)}: {topic}: bad message: {e}") from None
         n = len(next(iter(cols.values()))) if cols else 0
@@ -77,6 +82,8 @@ def _read_rows(path, topic: str, dtype: np.dtype) -> np.ndarray:
             if len(v) != n:
                 raise FmcwtrackError(f"{os.fspath(path)}: {topic}: frame {frame}: ragged '{k}'")
             rows[k] = v
+        if "motion" in dtype.names and "motion" not in cols:
+            rows["motion"] = np.where(rows["moving"] != 0, "moving", "static")
         parts.append(rows)
     if not seen:
         raise FmcwtrackError(f"{os.fspath(path)}: no {topic} messages (not made by fmcwtrack?)")

@@ -36,6 +36,7 @@ TRACKS_COLUMNS = (
     "track_id",
     "status",
     "moving",
+    "motion",
     "x",
     "y",
     "vx",
@@ -48,11 +49,14 @@ TRACKS_COLUMNS = (
     "world_y",
 )
 TRACK_STATUSES = ("tentative", "confirmed", "coasting")
+#: The ``motion`` column (the C++ MotionState, by value): never seen moving, moving over the
+#: ground, was moving and now at rest (docs/track.md).
+TRACK_MOTIONS = ("static", "moving", "stopped")
 # The columns truth and tracks share (same names, same meaning): a truth row read as a track.
 TRUTH_TRACK_COLUMNS = tuple(c for c in TRUTH_COLUMNS if c in TRACKS_COLUMNS)
 
 _INT = {"frame", "id", "track_id", "moving"}
-_STR = {"class": "U16", "status": "U10"}
+_STR = {"class": "U16", "status": "U10", "motion": "U8"}
 
 
 def dtype_for(columns) -> np.dtype:

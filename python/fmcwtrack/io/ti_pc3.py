@@ -336,6 +336,7 @@ def _tracks_and_box_mask(rec, moving_speed_m_per_s, default_box_m):
     out["x"], out["y"] = t["pos"][:, 0], t["pos"][:, 1]
     out["vx"], out["vy"] = t["vel"][:, 0], t["vel"][:, 1]
     out["moving"] = (np.hypot(out["vx"], out["vy"]) > moving_speed_m_per_s).astype(np.int64)
+    out["motion"] = np.where(out["moving"] != 0, "moving", "static")
     out["world_x"], out["world_y"] = out["x"], out["y"]
     half = default_box_m / 2
     out["xmin"], out["xmax"] = out["x"] - half, out["x"] + half

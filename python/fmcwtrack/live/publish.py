@@ -249,7 +249,7 @@ def _yaw_quaternion(yaw: float):
 
 def scene_update(rows: np.ndarray, ts, kind: str = "track"):
     """One entity per row (a track, or a truth object): a box from xmin..ymax, a label with id
-    and motion state, and for moving objects an arrow along the velocity (length = 1 s of
+    and motion state (the ``motion`` column: moving, stopped or static), and for moving objects an arrow along the velocity (length = 1 s of
     travel). All entities of the previous update are deleted first."""
     from foxglove.messages import (
         ArrowPrimitive,
@@ -284,7 +284,10 @@ def scene_update(rows: np.ndarray, ts, kind: str = "track"):
         sy = max(float(r["ymax"]) - float(r["ymin"]), 0.1)
         vx, vy = float(r["vx"]), float(r["vy"])
         speed = math.hypot(vx, vy)
-        state = "moving" if moving else "static"
+        names = r.dtype.names or ()
+        # The track's motion state (moving / stopped / static) when the rows carry one.
+        motion = str(r["motion"]) if "motion" in names else ""
+        state = motion or ("moving" if moving else "static")
         label = f"{oid} {state}" + ("" if kind == "truth" else f" {status}")
         if speed > 0:
             label += f" {speed:.1f} m/s"

@@ -7,6 +7,7 @@
 #include "fmcwtrack/cluster/features.hpp"
 #include "fmcwtrack/core/span.hpp"
 #include "fmcwtrack/track/measurement.hpp"
+#include "fmcwtrack/track/motion_state.hpp"
 #include "fmcwtrack/track/track.hpp"
 #include "fmcwtrack/track/track_frame.hpp"
 #include "fmcwtrack/track/tracker_params.hpp"
@@ -17,8 +18,13 @@ class FilterStage {
  public:
   void configure(const TrackerParams& p) noexcept;
 
-  // Predicts every track by dt > 0 seconds; failures are counted (the track keeps its state).
-  void predict(Span<Track> tracks, float dt_s, TrackerStats* stats) const noexcept;
+  // Per frame, dt the time since the previous frame (0 on the first): the amplitude weight
+  // 1 - exp(-dt / amplitude_tau_s) of this frame's updates.
+  void begin_frame(double dt_s) noexcept;
+  // Predicts every track by dt > 0 seconds with the process noise of its motion state;
+  // failures are counted (the track keeps its state).
+  void predict(Span<Track> tracks, float dt_s, const MotionStateStage& motion,
+               TrackerStats* stats) const noexcept;
   // The predicted features of a track: its centroid, box, area, the predicted radial velocity
   // (velocity on the line of sight) and its smoothed amplitude.
   static ClusterFeatures predicted_features(const Track& t) noexcept;
@@ -30,7 +36,7 @@ class FilterStage {
   bool init(const ClusterFeatures& c, double time_s, Track* t) const noexcept;
 
  private:
-  float accel_psd_ = 0.0f, shape_psd_ = 0.0f, amplitude_alpha_ = 0.0f;
+  float amplitude_tau_s_ = 1.0f, amplitude_weight_ = 0.0f;
   float init_pos_sigma_ = 0.0f, init_box_sigma_ = 0.0f;
   int confirm_hits_ = 1;
   MeasurementNoise noise_;

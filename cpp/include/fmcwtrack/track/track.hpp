@@ -15,12 +15,20 @@ enum class TrackStatus : std::uint8_t {
   kCoasting = 2,   // confirmed, unmatched this frame: reported on its prediction
 };
 
+// The motion state (motion_state.hpp): values as in tracks.csv's `motion` column order.
+enum class MotionState : std::uint8_t {
+  kStatic = 0,   // never seen moving (every track is born static)
+  kMoving = 1,   // moving over the ground
+  kStopped = 2,  // was moving, now at rest
+};
+
 using TrackFilter = KalmanFilter<state_index::kSize, state_index::kSize>;
 
 struct Track {
   std::uint64_t id = 0;
   TrackStatus status = TrackStatus::kTentative;
   bool moving = false;
+  MotionState motion = MotionState::kStatic;
   TrackFilter kf;
   float amplitude_db = 0.0f;       // last matched amplitude, smoothed
   PreviousCentroid last_centroid;  // for eq. (8)
@@ -29,6 +37,9 @@ struct Track {
   std::int32_t hits = 0;           // total matched frames
   std::int32_t misses = 0;         // consecutive unmatched frames
   std::int32_t cluster = -1;       // cluster matched this frame, or -1
+  double birth_time_s = 0.0;       // time of the birth frame
+  float rest_x_m = 0.0f;           // world position where the track was last at rest (its
+  float rest_y_m = 0.0f;           // birth, or where it stopped): the travel test's origin
 };
 
 }  // namespace fmcwtrack

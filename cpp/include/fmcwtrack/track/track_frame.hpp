@@ -15,6 +15,7 @@ struct TrackRecord {
   std::uint64_t id = 0;  // unique for the tracker's life
   TrackStatus status = TrackStatus::kTentative;
   bool moving = false;
+  MotionState motion = MotionState::kStatic;
   float state[state_index::kSize] = {};  // [Px, Py, Vx, Vy, BXmax, BXmin, BYmax, BYmin]
   float covariance[state_index::kSize * state_index::kSize] = {};  // row-major P
   float world_x_m = 0.0f;  // centroid in the world frame (= radar frame for a static radar)

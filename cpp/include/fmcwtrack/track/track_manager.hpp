@@ -1,6 +1,7 @@
-// Track management: confirmation after M hits in N frames, coasting on a miss, deletion after K
-// consecutive misses, after max_coast_s without a match, or when the track leaves the field of
-// view. A tentative track that can no longer reach M hits within its first N frames is deleted.
+// Track management: confirmation after M hits in N frames, coasting on a miss, deletion of a
+// confirmed track unmatched for its coast (max_coast_s, or its motion state's: MotionStateStage),
+// or when the track leaves the field of view. A tentative track that can no longer reach M hits
+// within its first N frames, or is older than confirm_max_s, is deleted.
 #pragma once
 
 #include <cmath>
@@ -22,11 +23,13 @@ class TrackManager {
   void on_hit(Track* t) const noexcept;
   void on_miss(Track* t) const noexcept;
 
-  // After on_hit/on_miss: should the track be removed? `time_s` is the frame time.
+  // After on_hit/on_miss: should the track be removed? `time_s` is the frame time, `coast_s` the
+  // track's coast: a confirmed track is deleted at the first frame at which it has been
+  // unmatched for coast_s (time stamps within 1 us of it count as equal).
   // `hidden`: the track is unmatched inside another track's matched cluster this frame
-  // (merged_coast_s > 0); it then survives until merged_coast_s after its last hit instead of
-  // the delete_misses / max_coast_s rules.
-  bool should_delete(const Track& t, double time_s, bool hidden = false) const noexcept;
+  // (merged_coast_s > 0); it then survives until merged_coast_s after its last hit instead.
+  bool should_delete(const Track& t, double time_s, float coast_s,
+                     bool hidden = false) const noexcept;
 
   bool in_fov(float x_m, float y_m) const noexcept;
 

@@ -6,7 +6,8 @@
 //             eqs. 2-7, or the Mahalanobis GNN baseline), optimal or greedy assignment
 //   refine    FragmentMerger: the matched tracks' measurements (extended objects split by the
 //             clustering), ExtentModel (box centre, extent memory)
-//   update    FilterStage, eqs. (8)-(10); hit/miss bookkeeping and the moving flag
+//   update    FilterStage, eqs. (8)-(10); hit/miss bookkeeping, the moving flag and the
+//             motion state (MotionStateStage: process noise, velocity tolerance, coast)
 //   manage    MergedCoast, BirthExclusion, DuplicatePruner, TrackManager (M/N/K, FOV),
 //             TrackInitiator (births)
 //   emit      the TrackFrame
@@ -30,6 +31,7 @@
 #include "fmcwtrack/track/filter_stage.hpp"
 #include "fmcwtrack/track/frame_output.hpp"
 #include "fmcwtrack/track/initiator.hpp"
+#include "fmcwtrack/track/motion_state.hpp"
 #include "fmcwtrack/track/track.hpp"
 #include "fmcwtrack/track/track_frame.hpp"
 #include "fmcwtrack/track/track_manager.hpp"
@@ -76,6 +78,7 @@ class Tracker {
   void update(double time_s, const EgoMotion* ego, TrackerStats* stats) noexcept;
   void manage(double time_s, const EgoMotion* ego, TrackFrame* out) noexcept;
   void emit_diagnostics(TrackDiagnostics* d) const noexcept;
+  void world_xy(const Track& t, float* wx, float* wy) const noexcept;
   Span<const Track> tracks() const noexcept { return {tracks_.data(), tracks_.size()}; }
   Span<const ClusterFeatures> predicted() const noexcept { return {predicted_.data(), nt_}; }
 
@@ -91,6 +94,7 @@ class Tracker {
 
   // The stages.
   FilterStage filter_;
+  MotionStateStage motion_;
   ExtentModel extent_;
   ClusterIndex index_;
   Association association_;

@@ -5,8 +5,9 @@
 // TrackerParams is nested by the stage that reads it (docs/track.md): the paper's similarity and
 // gate, the measurement and filter noise, track management, and one struct per extended-object
 // rule, each with an `enabled` flag (a disabled rule acts as its documented "0 = off").
-// TrackerParams::paper() turns off every rule that is not in the paper. Every field also has a
-// flat name (the TOML/Python name: the comment's first word), listed by tracker_param_fields().
+// TrackerParams::paper() turns off every rule that is not in the paper, and the motion states.
+// Every field also has a flat name (the TOML/Python name: the comment's first word), listed by
+// tracker_param_fields().
 #pragma once
 
 #include <cstddef>
@@ -65,16 +66,24 @@ struct FilterParams {
                                         // (0 = off; measurement.hpp)
   float init_pos_sigma_m = 0.5f;        // init_pos_sigma_m: initial P of a new track
   float init_box_sigma_m = 0.5f;  // init_box_sigma_m: initial sigma of each box edge of a new track
-  float amplitude_alpha = 0.3f;   // amplitude_alpha: smoothing weight of a new amplitude, (0, 1]
+  // Time constant of the track's amplitude smoothing: a matched amplitude gets the weight
+  // 1 - exp(-dt / tau), dt the frame period (0.3 per frame at 20 Hz).
+  float amplitude_tau_s = 0.14018366f;  // amplitude_tau_s
 };
 
 // --- The paper: track management (M/N/K, field of view) and the moving flag. The capacities
 // are TrackerCapacity.
+// M-of-N counts frames: N frames last N / rate seconds (0.25 s at 20 Hz, 0.5 s at 10 Hz), and
+// confirm_max_s bounds them in seconds. Deletion after misses is in seconds only.
 struct ManagementParams {
-  int confirm_hits = 4;      // confirm_hits: M, confirmed after M hits ...
-  int confirm_window = 5;    // confirm_window: N, ... within N frames (else deleted)
-  int delete_misses = 6;     // delete_misses: K consecutive misses delete a confirmed track
-  float max_coast_s = 0.5f;  // max_coast_s: also deleted when unmatched this long
+  int confirm_hits = 4;    // confirm_hits: M, confirmed after M hits ...
+  int confirm_window = 5;  // confirm_window: N, ... within its first N frames (else deleted)
+  // A tentative track still not confirmed this long after its birth is deleted: the bound of the
+  // N-frame window in seconds (binds below N / confirm_max_s frames per second).
+  float confirm_max_s = 1.0f;  // confirm_max_s
+  // Coast of a confirmed track (a moving one with the motion states on): deleted when unmatched
+  // this long (6 frames at 20 Hz).
+  float max_coast_s = 0.3f;  // max_coast_s
   // Field of view: tracks nearer than this are deleted.
   float fov_min_range_m = 0.0f;  // fov_min_range_m
   // Field of view: tracks farther than this are deleted.
@@ -191,7 +200,8 @@ struct MovingMergeRule {
   float margin_m = 3.0f;  // moving_merge_margin_m
   // Rigid-body Doppler agreement for a fragment [m/s].
   float speed_mps = 1.0f;  // moving_merge_speed_mps
-  // A younger duplicate with fewer hits goes.
+  // A younger duplicate with fewer hits goes. A count of measurements (evidence), not a time:
+  // 10 hits take at least 0.5 s at 20 Hz and 1 s at 10 Hz.
   int duplicate_max_hits = 10;  // moving_duplicate_max_hits
   // Both rules use only clusters and tracks whose radial velocity differs from a static point's by
   // at least this: Doppler evidence that they move.
@@ -233,13 +243,37 @@ struct BirthExclusionRule {
 };
 
 // Merged coast: an unmatched confirmed track inside another track's matched cluster (grown by
-// fragment_margin_m) survives coast_s after its last hit instead of K / max_coast_s.
+// fragment_margin_m) survives coast_s after its last hit instead of its coast (max_coast_s or
+// the motion state's).
 struct MergedCoastRule {
   // The merged coast rule on; false turns it off, as paper() does.
   bool enabled = true;  // merged_coast_enabled
   // An unmatched confirmed track inside another track's matched cluster (+ fragment_margin_m)
-  // survives this long after its last hit instead of K / max_coast_s (0 = off).
+  // survives this long after its last hit instead of its coast (0 = off).
   float coast_s = 0.0f;  // merged_coast_s
+};
+
+// --- Motion state per track (motion_state.hpp, docs/track.md): moving, stopped (was moving, now
+// at rest) or static (never seen moving). The state sets the process noise, the tolerance of
+// the velocity similarity and the coast before deletion of a confirmed track.
+struct MotionStateParams {
+  // The motion states on; false: every track uses the moving track's values (paper()).
+  bool enabled = true;  // motion_enabled
+  // A static or stopped track turns moving when the moving flag is on and it has travelled at
+  // least this far from where it was at rest (its birth, or where it stopped): the centroid of
+  // a static object jitters and slides over its extent, but does not travel.
+  float start_travel_m = 1.0f;  // motion_start_travel_m
+  // Coast of a stopped track before deletion: a person standing still gives few plots.
+  float stopped_coast_s = 0.3f;  // motion_stopped_coast_s
+  // Coast of a static track before deletion.
+  float static_coast_s = 0.3f;  // motion_static_coast_s
+  // White-acceleration PSD of a stopped track: it may start again.
+  float stopped_accel_psd_m2_per_s3 = 0.05f;  // motion_stopped_accel_psd_m2_per_s3
+  // White-acceleration PSD of a static track: unlikely to start.
+  float static_accel_psd_m2_per_s3 = 0.05f;  // motion_static_accel_psd_m2_per_s3
+  // Velocity term of the similarity: V_thres grown by this many standard deviations of the
+  // predicted radial velocity, in quadrature (scorers.hpp; 0 = the paper's V_thres).
+  float velocity_sigma_scale = 0.0f;  // motion_velocity_sigma_scale
 };
 
 struct TrackerParams {
@@ -257,6 +291,7 @@ struct TrackerParams {
   DuplicateRule duplicates;
   BirthExclusionRule birth_exclusion;
   MergedCoastRule merged_coast;
+  MotionStateParams motion;
 
   // The paper's Algorithm 2 alone: the defaults with every extended-object rule disabled.
   static TrackerParams paper() noexcept;

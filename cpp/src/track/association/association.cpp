@@ -6,7 +6,7 @@ Status Association::configure(const TrackerCapacity& capacity, const TrackerPara
   const std::size_t nt = capacity.max_tracks, nc = capacity.max_clusters;
   gnn_ = p.association.associator == Associator::kMahalanobisGnn;
   greedy_ = p.association.solver == AssignmentSolver::kGreedy;
-  similarity_.configure(p);
+  similarity_.configure(nt, p);
   mahalanobis_.configure(nt, p);
   FMCWTRACK_RETURN_IF_ERROR(optimal_.configure(nt, nc));
   pairs_.reset_capacity(nt * nc);
@@ -72,7 +72,7 @@ void Association::associate(Span<const Track> tracks, Span<const ClusterFeatures
     });
   } else {
     gather(predicted, index, clusters, [&](std::size_t t, const ClusterFeatures& c, bool* g) {
-      return similarity_.score(predicted[t], similarity_.params_for(tracks[t].moving),
+      return similarity_.score(predicted[t], similarity_.params_for(t, tracks[t].moving),
                                extent.reads(t), extent, c, g);
     });
   }
@@ -88,7 +88,7 @@ float Association::pair_score(std::size_t t, const Track& track, const ClusterFe
                               const ClusterFeatures& c, const ExtentModel& extent,
                               bool* gated) const noexcept {
   if (gnn_) return mahalanobis_.score(t, p, c, gated);
-  return similarity_.score(p, similarity_.params_for(track.moving), extent.reads(t), extent, c,
+  return similarity_.score(p, similarity_.params_for(t, track.moving), extent.reads(t), extent, c,
                            gated);
 }
 
@@ -100,7 +100,7 @@ void Association::fill_diagnostics(Span<const Track> tracks, Span<const ClusterF
   d->cols = nc;
   for (std::size_t t = 0; t < nt; ++t) {
     d->row_ids[t] = tracks[t].id;
-    const SimilarityParams sp = similarity_.params_for(tracks[t].moving);
+    const SimilarityParams sp = similarity_.params_for(t, tracks[t].moving);
     for (std::size_t c = 0; c < nc; ++c) {
       const std::size_t k = t * nc + c;
       const SimilarityTerms s = similarity(predicted[t], clusters[c], sp);

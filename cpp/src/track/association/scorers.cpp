@@ -4,7 +4,7 @@ namespace fmcwtrack {
 
 using namespace state_index;
 
-void WeightedSimilarityScorer::configure(const TrackerParams& p) noexcept {
+void WeightedSimilarityScorer::configure(std::size_t max_tracks, const TrackerParams& p) {
   const AssociationParams& a = p.association;
   sim_.w_distance = a.w_distance;
   sim_.w_velocity = a.w_velocity;
@@ -20,6 +20,22 @@ void WeightedSimilarityScorer::configure(const TrackerParams& p) noexcept {
   d_thres_m_ = a.d_thres_m;
   d2max_ = a.d_thres_m * a.d_thres_m;
   gate_ = a.acceptance_gate;
+  velocity_sigma_scale_ = p.motion.enabled ? p.motion.velocity_sigma_scale : 0.0f;
+  v_thres_.assign(max_tracks, a.v_thres_mps);
+}
+
+void WeightedSimilarityScorer::prepare_track(std::size_t t, const Track& track,
+                                             const ClusterFeatures& predicted) noexcept {
+  const float v = sim_.v_thres_mps;
+  if (!(velocity_sigma_scale_ > 0.0f) || !(predicted.range_m > 0.0f)) {
+    v_thres_[t] = v;
+    return;
+  }
+  const TrackCov& P = track.kf.covariance();
+  const float ux = predicted.px_m / predicted.range_m, uy = predicted.py_m / predicted.range_m;
+  const float var = ux * ux * P(kVx, kVx) + 2.0f * ux * uy * P(kVx, kVy) + uy * uy * P(kVy, kVy);
+  const float k = velocity_sigma_scale_;
+  v_thres_[t] = std::sqrt(v * v + k * k * std::max(var, 0.0f));
 }
 
 void MahalanobisScorer::configure(std::size_t max_tracks, const TrackerParams& p) {

@@ -28,8 +28,12 @@ class Association {
   // Clears the matches of nt tracks and nc clusters.
   void begin(std::size_t nt, std::size_t nc) noexcept;
   // Predict stage, per track (after its prediction): the scorer's per-track state.
-  void prepare_track(std::size_t t, const Track& track) noexcept {
-    if (gnn_) mahalanobis_.prepare_track(t, track);
+  void prepare_track(std::size_t t, const Track& track, const ClusterFeatures& predicted) noexcept {
+    if (gnn_) {
+      mahalanobis_.prepare_track(t, track);
+    } else {
+      similarity_.prepare_track(t, track, predicted);
+    }
   }
 
   // Steps 3-4 over tracks[0..nt) predicted as `predicted`, and the indexed clusters.

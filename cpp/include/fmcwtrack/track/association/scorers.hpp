@@ -24,13 +24,22 @@ namespace fmcwtrack {
 
 class WeightedSimilarityScorer {
  public:
-  void configure(const TrackerParams& p) noexcept;
+  void configure(std::size_t max_tracks, const TrackerParams& p);  // allocates
 
-  // The similarity parameters for a track (contained views only for a moving track when the
+  // Predict stage, per track: the tolerance of its velocity term. With the motion states on,
+  // V_thres of eq. (4) is grown by the uncertainty of the predicted radial velocity:
+  // sqrt(V_thres^2 + (k sigma_vr)^2), sigma_vr^2 = u^T P_v u with P_v the predicted velocity
+  // covariance and u the line of sight, k = motion_velocity_sigma_scale. A stopped track (whose
+  // process noise lets it start again) or a young one does not lose a cluster for a radial
+  // velocity its own estimate cannot tell; a settled track keeps the paper's tolerance.
+  void prepare_track(std::size_t t, const Track& track, const ClusterFeatures& predicted) noexcept;
+
+  // The similarity parameters for track t (contained views only for a moving track when the
   // containment rule says moving_only: a rail would match any section of itself inside its box).
-  SimilarityParams params_for(bool moving) const noexcept {
+  SimilarityParams params_for(std::size_t t, bool moving) const noexcept {
     SimilarityParams s = sim_;
     if (moving_only_ && !moving) s.containment_weight = 0.0f;
+    s.v_thres_mps = v_thres_[t];
     return s;
   }
   float search_radius() const noexcept { return d_thres_m_; }
@@ -55,6 +64,8 @@ class WeightedSimilarityScorer {
   SimilarityParams sim_;
   bool moving_only_ = false;
   float d_thres_m_ = 0.0f, d2max_ = 0.0f, gate_ = 0.0f;
+  float velocity_sigma_scale_ = 0.0f;  // k (0: the paper's V_thres for every track)
+  std::vector<float> v_thres_;         // per track
 };
 
 class MahalanobisScorer {

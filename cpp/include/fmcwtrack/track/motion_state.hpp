@@ -1,0 +1,68 @@
+// MotionStateStage: the motion state of each track, moving / stopped / static (docs/track.md),
+// and what the state sets: the process noise, the tolerance of the velocity similarity and the
+// coast of a confirmed track before deletion.
+//
+// Transitions, once per frame after the update and the moving flag (TrackManager):
+//   born              -> static   (rest point = the birth position)
+//   static  -> moving    the moving flag is on and the track is at least start_travel_m from
+//                        its rest point (world frame)
+//   moving  -> stopped   the moving flag is off (ground speed below moving_speed_mps -
+//                        moving_hysteresis_mps); the rest point becomes the current position
+//   stopped -> moving    as static -> moving, from the point where it stopped
+// A stopped track never returns to static: it was seen moving. The moving flag (the paper's,
+// eqs. 11-12) is unchanged; the travel test keeps the centroid jitter of a young static track
+// (which can pass the flag's speed test for a few frames) from making it a moving object.
+// With `enabled` false every track is static and uses the moving values (the paper).
+#pragma once
+
+#include "fmcwtrack/track/motion_model.hpp"
+#include "fmcwtrack/track/track.hpp"
+#include "fmcwtrack/track/tracker_params.hpp"
+
+namespace fmcwtrack {
+
+class MotionStateStage {
+ public:
+  void configure(const TrackerParams& p) noexcept;
+  // Per frame, before the predictions: the process noise of each state for this dt.
+  void begin_frame(float dt_s) noexcept;
+
+  // A new track at world position (wx, wy).
+  void on_birth(Track* t, float wx_m, float wy_m) const noexcept;
+  // After the moving flag of this frame: the state's transition. (wx, wy): world position.
+  void update(Track* t, float wx_m, float wy_m) const noexcept;
+
+  // The process noise Q(dt) of the track's state (begin_frame's dt).
+  const TrackCov& process_noise(const Track& t) const noexcept {
+    if (!enabled_) return q_moving_;
+    switch (t.motion) {
+      case MotionState::kStopped:
+        return q_stopped_;
+      case MotionState::kStatic:
+        return q_static_;
+      default:
+        return q_moving_;
+    }
+  }
+  // The coast of a confirmed track in its state: deleted when unmatched this long [s].
+  float coast_s(const Track& t) const noexcept {
+    if (!enabled_) return moving_coast_s_;
+    switch (t.motion) {
+      case MotionState::kStopped:
+        return p_.stopped_coast_s;
+      case MotionState::kStatic:
+        return p_.static_coast_s;
+      default:
+        return moving_coast_s_;
+    }
+  }
+
+ private:
+  MotionStateParams p_;
+  bool enabled_ = false;
+  float moving_coast_s_ = 0.0f, accel_psd_ = 0.0f, shape_psd_ = 0.0f;
+  TrackCov q_moving_ = TrackCov::Zero(), q_stopped_ = TrackCov::Zero(),
+           q_static_ = TrackCov::Zero();
+};
+
+}  // namespace fmcwtrack
