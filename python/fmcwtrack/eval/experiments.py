@@ -22,6 +22,8 @@ __all__ = [
     "PAPER_FIGURES",
     "format_paper_table",
     "paper_table",
+    "radar_moves",
+    "retrack_experiment",
     "run_adc_experiment",
     "run_points_experiment",
 ]
@@ -90,14 +92,20 @@ def _evaluate_all(tracks, truth, frames) -> tuple[dict, dict]:
     return m, mm
 
 
+def radar_moves(ego) -> bool:
+    """Whether a run's ego rows (EGO_DTYPE) say the radar moves: only then is the ego motion
+    given to the tracker (a static radar stays on the plain tracker path)."""
+    return ego.size > 0 and bool(
+        np.any(ego["vx"] != 0.0) or np.any(ego["vy"] != 0.0) or np.any(ego["yaw_rate"] != 0.0)
+    )
+
+
 def _track_frames(tracker, frames, result, timings):
     """Steps the tracker over (frame, time, detections) and collects the tracks. The ego motion
     is passed only when the radar moves (scenario C): a static radar stays on the plain tracker
     path (with ego motion given, the tracker runs its ego-motion pipeline, docs/ego.md)."""
     ego = result.ego
-    moving = ego.size > 0 and bool(
-        np.any(ego["vx"] != 0.0) or np.any(ego["vy"] != 0.0) or np.any(ego["yaw_rate"] != 0.0)
-    )
+    moving = radar_moves(ego)
     parts = []
     for k, t, dets in frames:
         t0 = _time.perf_counter()
@@ -247,6 +255,51 @@ def run_points_experiment(
 
     tracks = _track_frames(tracker, frames_iter(), result, timings)
     return _result_dict(scen, result.seed, "points", result.detections, tracks, result, timings, {})
+
+
+def retrack_experiment(run, cluster_params=None, track_params=None, associator=None):
+    """A result of :func:`run_adc_experiment` or :func:`run_points_experiment` tracked again
+    from its own detections with other clustering / tracking parameters (every frame stepped,
+    the ego motion passed as in the run): the same keys, with new ``tracks``, ``metrics``,
+    ``metrics_moving`` and ``timings`` (``track_s``, ``evaluate_s``). Equal to running the
+    experiment with those parameters, without simulating and detecting again."""
+    from types import SimpleNamespace
+
+    from ..track import Tracker
+
+    det = run["detections"]
+    frames = run["frames"]
+    result = SimpleNamespace(truth=run["truth"], ego=run["ego"], num_frames=len(frames))
+    tracker = Tracker(_track_params(track_params, associator), _cluster_params(cluster_params))
+    period = float(run["ego"]["time"][1] - run["ego"]["time"][0]) if len(run["ego"]) > 1 else 0.0
+    lo = np.searchsorted(det["frame"], np.asarray(frames), side="left")
+    hi = np.searchsorted(det["frame"], np.asarray(frames), side="right")
+
+    def frames_iter():
+        for k, a, b in zip(frames, lo, hi, strict=True):
+            yield int(k), int(k) * period, det[a:b]
+
+    timings = {"track_s": 0.0}
+    tracks = _track_frames(tracker, frames_iter(), result, timings)
+    extra = {k: v for k, v in run.items() if k not in _RESULT_KEYS}
+    scen = SimpleNamespace(name=run["scenario"])
+    return _result_dict(scen, run["seed"], run["level"], det, tracks, result, timings, extra)
+
+
+_RESULT_KEYS = (
+    "scenario",
+    "seed",
+    "level",
+    "detections",
+    "tracks",
+    "truth",
+    "ego",
+    "frames",
+    "metrics",
+    "metrics_moving",
+    "timings",
+    "detections_per_frame",
+)
 
 
 # ---------------------------------------------------------------------------------------------
