@@ -20,11 +20,15 @@
 
 namespace fmcwtrack {
 
-// A static track for the static extent rule: confirmed (it has had M hits to show motion), not
-// flagged moving, and with the radial velocity of a static point at its position within
-// doppler_mps (a walker seen radially is not static before its moving flag turns on).
+// A static track for the static extent rule: confirmed (it has had M hits to show motion), never
+// seen moving (motion state static, and not flagged moving: with the motion states off every
+// track is static), and with the radial velocity of a static point at its position within
+// doppler_mps (a walker is born static and stays so until it has travelled
+// motion_start_travel_m; its Doppler tells it apart before that, unless it walks at broadside).
 inline bool static_track(const Track& track, const EgoMotion* ego, float doppler_mps) noexcept {
-  if (track.moving || track.status == TrackStatus::kTentative) return false;
+  if (track.motion != MotionState::kStatic || track.moving ||
+      track.status == TrackStatus::kTentative)
+    return false;
   const auto& x = track.kf.state();
   using namespace state_index;
   const float vr = radial_velocity(x(kVx), x(kVy), x(kPx), x(kPy));
