@@ -269,7 +269,7 @@ def test_paper_mode_equals_the_reference_algorithm_2(name, seed):
 def test_paper_mode_is_the_defaults_with_every_extended_rule_off():
     p = TrackParams.paper()
     flags = [f for f in vars(p) if f.endswith("_enabled")]
-    assert len(flags) == 12 and not any(getattr(p, f) for f in flags)
+    assert len(flags) == 13 and not any(getattr(p, f) for f in flags)
     assert all(getattr(TrackParams(), f) for f in flags)
     # The paper's own terms keep their defaults.
     for f in ("w_distance", "acceptance_gate", "confirm_hits", "max_coast_s", "xi"):
@@ -307,6 +307,7 @@ def test_a_disabled_rule_is_its_documented_zero():
         fragment_margin_m=0.0,
         moving_merge_margin_m=0.0,
         static_merge_margin_m=0.0,
+        static_extent_max_length_m=0.0,
         extent_match_min_area_m2=0.0,
         extent_memory_s=0.0,
         merged_coast_s=0.0,

@@ -191,10 +191,10 @@ struct StaticMergeRule {
 // tracks whose boxes lie within gap_m of each other are one object when the union of their
 // boxes fits that size prior and at least one of them is extended (the longer side of its box
 // at least min_length_m); a track that is not extended goes, even when it is the older (of two
-// extended ones the younger goes). Two static tracks that fail the test are never duplicates of
-// each other, however close: two parked cars 1 m apart (their union exceeds one car) and a
-// pedestrian beside a post (neither is extended) stay two. Pairs of narrow sections (a guard
-// rail, a fence; line_width_m) keep the duplicate rule.
+// extended ones the one with fewer hits goes, at equal hits the younger). Two static tracks that
+// fail the test are never duplicates of each other, however close: two parked cars 1 m apart (their
+// union exceeds one car) and a pedestrian beside a post (neither is extended) stay two. Pairs of
+// narrow sections (a guard rail, a fence; line_width_m) keep the duplicate rule.
 struct StaticExtentRule {
   // The static extent rule on; false turns it off, as paper() does.
   bool enabled = true;  // static_extent_enabled

@@ -66,13 +66,18 @@ DuplicatePruner::StaticPair DuplicatePruner::judge_static(const TrackState& a,
   return fits_prior(w, h) ? StaticPair::kOneObject : StaticPair::kTwo;
 }
 
-std::size_t DuplicatePruner::static_loser(const Track& a, std::size_t i,
+std::size_t DuplicatePruner::static_loser(const Track& a, std::size_t i, const Track& b,
                                           std::size_t j) const noexcept {
   // A track that is not extended (a car's corner) is a part of the extended one and goes, even
-  // when it is the older; of two extended tracks the younger goes, as in the plain rule.
-  const TrackState& x = a.kf.state();
-  const float la = std::max(x(kBxMax) - x(kBxMin), x(kByMax) - x(kByMin));
-  return la < extent_min_len_ ? i : j;
+  // when it is the older; of two extended tracks the one with fewer hits (less evidence) goes,
+  // at equal hits the younger.
+  const auto length = [](const TrackState& x) {
+    return std::max(x(kBxMax) - x(kBxMin), x(kByMax) - x(kByMin));
+  };
+  const bool ea = length(a.kf.state()) >= extent_min_len_;
+  const bool eb = length(b.kf.state()) >= extent_min_len_;
+  if (ea != eb) return ea ? j : i;
+  return a.hits < b.hits ? i : j;
 }
 
 void DuplicatePruner::run(Span<const Track> tracks, Span<const std::uint8_t> is_static,
@@ -126,7 +131,7 @@ void DuplicatePruner::run(Span<const Track> tracks, Span<const std::uint8_t> is_
         // Static extent: the size prior decides.
         const StaticPair verdict = judge_static(xa, xb);
         if (verdict == StaticPair::kOneObject) {
-          const std::size_t loser = static_loser(a, i, j);
+          const std::size_t loser = static_loser(a, i, tracks[j], j);
           duplicate_[loser] = 1;
           if (loser == i) break;
           continue;

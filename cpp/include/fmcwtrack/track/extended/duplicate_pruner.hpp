@@ -8,8 +8,8 @@
 // Static extent (StaticExtentRule): two static tracks (static_track()) are judged by the size
 // prior instead: one object when the union of their boxes fits one static object, the boxes lie
 // within static_extent_gap_m and one of them is extended (a track that is not extended goes,
-// even when it is the older; of two extended ones the younger); otherwise never duplicates, unless
-// both are narrow sections of a rail (then the rules above decide).
+// even when it is the older; of two extended ones the one with fewer hits); otherwise never
+// duplicates, unless both are narrow sections of a rail (then the rules above decide).
 #pragma once
 
 #include <array>
@@ -40,7 +40,8 @@ class DuplicatePruner {
   enum class StaticPair : std::uint8_t { kOneObject, kTwo, kLine };
   StaticPair judge_static(const TrackState& a, const TrackState& b) const noexcept;
   // The one of tracks i (a, the older) and j that goes when they are one static object.
-  std::size_t static_loser(const Track& a, std::size_t i, std::size_t j) const noexcept;
+  std::size_t static_loser(const Track& a, std::size_t i, const Track& b,
+                           std::size_t j) const noexcept;
   // Headings of the size prior's test, 0 to 90 degrees.
   static constexpr int kHeadings = 19;
 
