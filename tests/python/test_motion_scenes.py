@@ -332,6 +332,28 @@ def test_static_as_moving_counts_static_objects_matched_to_a_moving_track():
     assert motion.score(trk2, truth, range(4), {1})["static_as_moving"] == 1
 
 
+def test_acceptance_lists_the_failing_seeds():
+    def run(variant, seed, **kw):
+        base = {k: 0 for k in motion.KEYS}
+        base.update(mota=0.95, idf1=0.96, max_ids=1)
+        base.update(kw)
+        return {"scene": "stop_and_go", "level": "points", "variant": variant, "seed": seed, **base}
+
+    runs = [
+        run("defaults", 1),
+        run("defaults", 4, id_switches=3, idf1=0.90),
+        run("baseline", 1, idf1=0.97),
+        run("baseline", 4, idf1=0.80),
+    ]
+    rows = {r["check"]: r for r in motion.acceptance({"runs": runs})}
+    assert rows["id_switches <= 1 per run"]["failing"] == [(4, 3)]
+    assert rows["idf1 >= 0.95 per run"]["failing"] == [(4, 0.90)]
+    assert rows["mota >= 0.9 per run"]["met"] and rows["static_as_moving <= 0 per run"]["met"]
+    assert rows["IDF1 >= baseline's per run"]["failing"] == [(1, 0.96)]
+    text = motion.format_acceptance(list(rows.values()))
+    assert "| stop_and_go | points | id_switches <= 1 per run | no | 4 (3) |" in text
+
+
 def test_main_writes_json_and_markdown(tmp_path, capsys):
     out = tmp_path / "m.json"
     rc = motion.main(
@@ -344,6 +366,12 @@ def test_main_writes_json_and_markdown(tmp_path, capsys):
     assert data["train_seeds"] == [1, 2, 3] and data["held_out_seeds"] == [4, 5, 6]
     assert len(data["runs"]) == 4  # 2 seeds x {defaults, baseline}
     assert {r["variant"] for r in data["runs"]} == {"defaults", "baseline"}
+    assert "## Acceptance (every seed)" in text
+    assert {a["check"] for a in data["acceptance"]} == {
+        "max_ids <= 1 per run",
+        "missed_objects <= 0 per run",
+        "IDF1 >= baseline's per run",
+    }
 
 
 def test_main_rejects_bad_options(capsys):

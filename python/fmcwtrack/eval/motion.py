@@ -9,17 +9,22 @@ static ones included; ``metrics.evaluate``, gate 2 m). Reported per run and pool
 (the runs as one long run, ``defaults.pool_runs``):
 
 - MOTA, IDF1 and ID switches (``metrics.evaluate``);
-- ``max_ids``: the most distinct track ids matched (CLEAR-MOT) to one truth object, and
-  ``split_objects``: the objects matched to more than one id;
+- ``max_ids``: the most distinct track ids matched (CLEAR-MOT) to one truth object,
+  ``split_objects``: the objects matched to more than one id, ``missed_objects``: those never
+  matched to a track;
 - ``static_as_moving``: static world objects (``sim.truth.object_rows``: never move in the
   scene) matched to a track row that says it moves (``moving`` = 1, or a ``motion`` column equal
   to ``moving`` when the tracker writes one).
 
 Seeds 1-3 are the training seeds, 4-6 the held-out ones (docs/tuning.md): the tables pool each
-group separately. Variants: ``defaults`` (the library defaults), ``baseline``
-(``fmcwtrack/presets/baseline.toml``: standard DBSCAN, Mahalanobis GNN, constant velocity, no
-extended-object rules), and optionally the defaults with ``--set`` overrides, a ``--params``
-file or a ``--preset``.
+group separately. After the tables, the acceptance lines (``GOALS``: on the stop scenes at most
+one ID switch per run, IDF1 >= 0.95, MOTA >= 0.90, no static object as a moving track; on the
+parked scenes one track per object, MOTA >= 0.95 on ``parked``; everywhere the defaults' IDF1
+>= the baseline's), checked on every seed of the defaults.
+
+Variants: ``defaults`` (the library defaults), ``baseline`` (``fmcwtrack/presets/baseline.toml``:
+standard DBSCAN, Mahalanobis GNN, constant velocity, no extended-object rules), and optionally
+the defaults with ``--set`` overrides, a ``--params`` file or a ``--preset``.
 
     python3 tools/tune/evaluate_motion.py [--scenes NAME ...] [--seeds 1 2 ...]
         [--level points|adc|both] [--frames N] [--jobs N] [--quick] [--json OUT]
@@ -55,7 +60,15 @@ EXISTING_SCENES = (
     "default",
 )
 LEVELS = ("points", "adc")
-KEYS = ("mota", "idf1", "id_switches", "max_ids", "split_objects", "static_as_moving")
+KEYS = (
+    "mota",
+    "idf1",
+    "id_switches",
+    "max_ids",
+    "split_objects",
+    "missed_objects",
+    "static_as_moving",
+)
 #: Frames of each raw-ADC run with --quick.
 QUICK_ADC_FRAMES = 40
 
@@ -147,6 +160,7 @@ def score(tracks: np.ndarray, truth: np.ndarray, frames, static: set[int]) -> di
         "id_switches": ev.metrics["id_switches"],
         "max_ids": max(ids_per_object.values(), default=0),
         "split_objects": sum(1 for n in ids_per_object.values() if n > 1),
+        "missed_objects": sum(1 for n in ids_per_object.values() if n == 0),
         "static_as_moving": len(bad),
         "static_as_moving_ids": bad,
         "ids_per_object": ids_per_object,
@@ -332,6 +346,72 @@ def _seed_label(seed: int) -> str:
 
 
 _GROUP_LABEL = {"train": "pooled, train", "held_out": "pooled, held out", "all": "pooled, all"}
+
+#: The motion acceptance lines, checked on every run (seed) of the first variant (the
+#: defaults): (key, comparison, bound) per scene. Every scene also needs the first variant's
+#: IDF1 >= the baseline's on every seed.
+_STOP_GOALS = (
+    ("id_switches", "<=", 1),
+    ("idf1", ">=", 0.95),
+    ("mota", ">=", 0.90),
+    ("static_as_moving", "<=", 0),
+)
+GOALS: dict[str, tuple[tuple[str, str, float], ...]] = {
+    "stop_and_go": _STOP_GOALS,
+    "stop_and_go-moving": _STOP_GOALS,
+    "standing_people": _STOP_GOALS,
+    # One track per object: no object split over several ids, none without a track.
+    "parked": (("mota", ">=", 0.95), ("max_ids", "<=", 1), ("missed_objects", "<=", 0)),
+    "parked_pair": (("max_ids", "<=", 1), ("missed_objects", "<=", 0)),
+}
+
+
+def acceptance(result: dict, first: str = "defaults", ref: str = "baseline") -> list[dict]:
+    """Every acceptance line per scene and level: ``check``, ``met`` (on every seed) and the
+    ``failing`` seeds with their values."""
+    runs = result["runs"]
+    out = []
+    keys = list(dict.fromkeys((r["scene"], r["level"]) for r in runs))
+    for sc, lv in keys:
+        mine = sorted(
+            (r for r in runs if (r["scene"], r["level"], r["variant"]) == (sc, lv, first)),
+            key=lambda r: r["seed"],
+        )
+        checks = []
+        for key, op, bound in GOALS.get(sc, ()):
+            bad = [
+                (r["seed"], r[key])
+                for r in mine
+                if r[key] is None or not (r[key] <= bound if op == "<=" else r[key] >= bound)
+            ]
+            checks.append((f"{key} {op} {bound:g} per run", bad))
+        theirs = {
+            r["seed"]: r
+            for r in runs
+            if (r["scene"], r["level"], r["variant"]) == (sc, lv, ref) and ref != first
+        }
+        if theirs:
+            bad = [(r["seed"], r["idf1"]) for r in mine if _loses(r, theirs.get(r["seed"]))]
+            checks.append((f"IDF1 >= {ref}'s per run", bad))
+        for check, bad in checks:
+            out.append({"scene": sc, "level": lv, "check": check, "met": not bad, "failing": bad})
+    return out
+
+
+def format_acceptance(rows: list[dict]) -> str:
+    head = [
+        "## Acceptance (every seed)",
+        "",
+        "| scene | level | check | met | failing seeds (value) |",
+    ]
+    head.append("|---|---|---|---|---|")
+    for r in rows:
+        fails = ", ".join(f"{s} ({_f(v)})" for s, v in r["failing"])
+        head.append(
+            f"| {r['scene']} | {r['level']} | {r['check']} | {'yes' if r['met'] else 'no'} "
+            f"| {fails} |"
+        )
+    return "\n".join(head)
 
 
 def format_tables(result: dict, variants: list[str]) -> str:
@@ -519,6 +599,9 @@ def main(argv=None) -> int:
     elapsed = time.perf_counter() - t0
     names = [v.name for v in variants]
     print(format_tables(result, names))
+    accept = acceptance(result, names[0], names[1])
+    print(format_acceptance(accept))
+    print()
     print(
         f"{len(scenes)} scenes x {len(seeds)} seeds x {len(variants)} variants x "
         f"{len(levels)} levels in {elapsed:.1f} s wall ({args.jobs} process(es))"
@@ -536,6 +619,7 @@ def main(argv=None) -> int:
                 {"name": v.name, "track": v.track, "cluster": v.cluster} for v in variants
             ],
             "elapsed_s": elapsed,
+            "acceptance": accept,
             **result,
         }
         with atomic_write(args.json) as f:
