@@ -381,6 +381,9 @@ def test_main_rejects_bad_options(capsys):
     assert "unknown scenario" in capsys.readouterr().err
     assert motion.main(["--set", "track.nope=1"]) == 2
     assert "nope" in capsys.readouterr().err
+    assert motion.main(["--set", "nonsense"]) == 2
+    err = capsys.readouterr().err
+    assert "expected track.KEY=VALUE" in err and err.count("\n") == 1
 
 
 @pytest.mark.parametrize("name", ["stop_and_go", "stop_and_go-moving"])

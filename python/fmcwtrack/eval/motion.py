@@ -1,5 +1,4 @@
-"""Motion acceptance: scenes x seeds x parameter variants x levels, the defaults beside a plain
-baseline.
+"""Motion acceptance: scenes x seeds x variants x levels, the defaults beside a plain baseline.
 
 Every run simulates a scene (``fmcwtrack.sim``) with one seed, tracks it with one parameter
 variant at the point level (``experiments.run_points_experiment``: the simulator's plots) or the
@@ -527,7 +526,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="SEED",
         help="seeds (default 1-6: 1-3 training, 4-6 held out; --quick: 1 and 4)",
     )
-    ap.add_argument("--level", choices=("points", "adc", "both"), default="points")
+    ap.add_argument(
+        "--level",
+        choices=("points", "adc", "both"),
+        default="points",
+        help="points: the point simulator's plots; adc: raw-ADC cubes -> detector; both "
+        "(default: points)",
+    )
     ap.add_argument(
         "--frames",
         type=int,
@@ -593,6 +598,11 @@ def main(argv=None) -> int:
     except FmcwtrackError as e:
         print(f"evaluate_motion: error: {e}", file=sys.stderr)
         return 2
+    except SystemExit as e:  # defaults.parse_overrides: a malformed --set
+        if isinstance(e.code, str):
+            print(f"evaluate_motion: error: {e.code}", file=sys.stderr)
+            return 2
+        raise
     t0 = time.perf_counter()
     progress = not args.quiet and sys.stderr.isatty()
     result = evaluate(scenes, seeds, variants, levels, frames, args.jobs, progress)
