@@ -290,6 +290,18 @@ def test_retracked_variants_equal_their_own_runs(level):
             assert row[key] == own[key], (v.name, key)
 
 
+def test_pooled_counts_are_the_sums_over_the_seeds():
+    res = motion.evaluate(["stop_and_go"], [1, 4], [motion.defaults_variant()], ("points",))
+    runs = res["runs"]
+    pooled = {p["group"]: p for p in res["pooled"]}
+    assert set(pooled) == {"train", "held_out", "all"}
+    for key in ("id_switches", "static_as_moving", "split_objects", "missed_objects"):
+        assert pooled["all"][key] == sum(r[key] for r in runs), key
+    assert pooled["all"]["max_ids"] == max(r["max_ids"] for r in runs)
+    assert sum(r["static_as_moving"] for r in runs) >= 1  # seeds 1 and 4 each have one
+    assert pooled["train"]["idf1"] == runs[0]["idf1"] and pooled["held_out"]["seeds"] == [4]
+
+
 def _rows(dtype, **cols):
     a = np.zeros(len(next(iter(cols.values()))), dtype)
     for k, v in cols.items():

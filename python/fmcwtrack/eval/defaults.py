@@ -75,18 +75,24 @@ def run_tracker(result, track_params: TrackParams, cluster_params: ClusterParams
     return np.concatenate(out) if out else np.zeros(0, fmcwtrack.io.schema.TRACKS_DTYPE)
 
 
+#: pool_runs: run k's frames and truth ids are offset by k * POOL_OFFSET, its track ids by
+#: k * POOL_TRACK_OFFSET.
+POOL_OFFSET = 1_000_000
+POOL_TRACK_OFFSET = 1_000_000_000
+
+
 def pool_runs(runs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Several runs ``(tracks, truth, frames)`` as one long run, for metrics pooled over seeds:
     frames and ids are offset per run so that runs never mix. Returns (tracks, truth, frames)."""
     pooled_tracks, pooled_truth, pooled_frames = [], [], []
     for k, (tracks, truth, frames) in enumerate(runs):
-        off_frame = k * 1_000_000
+        off_frame = k * POOL_OFFSET
         tr = tracks.copy()
         tr["frame"] += off_frame
-        tr["track_id"] += k * 1_000_000_000
+        tr["track_id"] += k * POOL_TRACK_OFFSET
         gt = truth.copy()
         gt["frame"] += off_frame
-        gt["id"] += k * 1_000_000
+        gt["id"] += k * POOL_OFFSET
         pooled_tracks.append(tr)
         pooled_truth.append(gt)
         pooled_frames.append(off_frame + np.asarray(frames, dtype=np.int64))

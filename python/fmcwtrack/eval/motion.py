@@ -229,14 +229,14 @@ def _run_task(task):
 
 def _pooled(rows: list[dict], scene: str) -> dict | None:
     from .. import sim
-    from .defaults import pool_runs
+    from .defaults import POOL_OFFSET, pool_runs
 
     if not rows:
         return None
     tracks, truth, frames = pool_runs([r["_runs"] for r in rows])
     scen_static = static_ids(sim.load_scenario(scene))
-    # pool_runs offsets truth ids by k * 1e6 per run: the static set follows.
-    static = {i + k * 1_000_000 for k in range(len(rows)) for i in scen_static}
+    # pool_runs offsets run k's truth ids by k * POOL_OFFSET: the static set follows.
+    static = {i + k * POOL_OFFSET for k in range(len(rows)) for i in scen_static}
     s = score(tracks, truth, frames, static)
     s.pop("ids_per_object")
     s.pop("static_as_moving_ids")
