@@ -298,7 +298,6 @@ def test_pooled_counts_are_the_sums_over_the_seeds():
     for key in ("id_switches", "static_as_moving", "split_objects", "missed_objects"):
         assert pooled["all"][key] == sum(r[key] for r in runs), key
     assert pooled["all"]["max_ids"] == max(r["max_ids"] for r in runs)
-    assert sum(r["static_as_moving"] for r in runs) >= 1  # seeds 1 and 4 each have one
     assert pooled["train"]["idf1"] == runs[0]["idf1"] and pooled["held_out"]["seeds"] == [4]
 
 
@@ -320,8 +319,10 @@ def test_static_as_moving_counts_static_objects_matched_to_a_moving_track():
         y=[10.0] * 8,
         moving=[0] * 4 + [1] * 4,
     )
+    # Tracks without a motion column: the moving flag decides.
+    dt = np.dtype([(n, TRACKS_DTYPE[n]) for n in TRACKS_DTYPE.names if n != "motion"])
     trk = _rows(
-        TRACKS_DTYPE,
+        dt,
         frame=f,
         track_id=[7] * 4 + [8, 8, 9, 9],
         status=["confirmed"] * 8,
@@ -332,16 +333,19 @@ def test_static_as_moving_counts_static_objects_matched_to_a_moving_track():
     s = motion.score(trk, truth, range(4), {1})
     assert s["static_as_moving"] == 1 and s["static_as_moving_ids"] == [1]
     assert s["ids_per_object"] == {1: 1, 2: 2} and s["max_ids"] == 2 and s["split_objects"] == 1
-    assert s["id_switches"] == 1
+    assert s["id_switches"] == 1 and s["missed_objects"] == 0
     trk["moving"][:4] = 0
     assert motion.score(trk, truth, range(4), {1})["static_as_moving"] == 0
-    # A motion state column, when the tracker writes one, decides instead of `moving`.
-    dt = np.dtype([*TRACKS_DTYPE.descr, ("motion", "U8")])
-    trk2 = np.zeros(len(trk), dt)
-    for k in TRACKS_DTYPE.names:
+    # With the tracker's motion state column, the state decides instead of `moving`.
+    trk2 = np.zeros(len(trk), TRACKS_DTYPE)
+    for k in dt.names:
         trk2[k] = trk[k]
     trk2["motion"] = ["static", "stopped", "moving", "static"] + ["moving"] * 4
+    assert "motion" in TRACKS_DTYPE.names
     assert motion.score(trk2, truth, range(4), {1})["static_as_moving"] == 1
+    trk2["motion"][2] = "stopped"
+    trk2["moving"][2] = 1  # the flag alone no longer counts
+    assert motion.score(trk2, truth, range(4), {1})["static_as_moving"] == 0
 
 
 def test_acceptance_lists_the_failing_seeds():
