@@ -12,8 +12,9 @@ static ones included; ``metrics.evaluate``, gate 2 m). Reported per run and pool
   ``split_objects``: the objects matched to more than one id, ``missed_objects``: those never
   matched to a track;
 - ``static_as_moving``: static world objects (``sim.truth.object_rows``: never move in the
-  scene) matched to a track row that says it moves (``moving`` = 1, or a ``motion`` column equal
-  to ``moving`` when the tracker writes one).
+  scene) matched to a track row that says it moves: its ``motion`` state is ``moving`` (the
+  tracker's motion states on) or, with the motion states off (``motion_enabled = false``, as in
+  the baseline), its ``moving`` flag is 1.
 
 Seeds 1-3 are the training seeds, 4-6 the held-out ones (docs/tuning.md): the tables pool each
 group separately. After the tables, the acceptance lines (``GOALS``: on the stop scenes at most
@@ -121,17 +122,26 @@ def static_ids(scenario) -> set[int]:
     return set(rows["id"][rows["static"]].tolist())
 
 
-def _track_moving(tracks: np.ndarray) -> np.ndarray:
-    """Per track row: does the track say it moves? The ``motion`` state when present."""
+def _track_moving(tracks: np.ndarray, motion_state: bool = True) -> np.ndarray:
+    """Per track row: does the track say it moves? The ``motion`` state (``moving``) when the
+    tracks have that column and the tracker ran with its motion states on (``motion_state``;
+    with them off every track reports ``static``), else the paper's ``moving`` flag."""
     names = tracks.dtype.names or ()
-    if "motion" in names:
+    if motion_state and "motion" in names:
         return np.char.strip(np.asarray(tracks["motion"]).astype(str)) == "moving"
     return np.asarray(tracks["moving"]) != 0
 
 
-def score(tracks: np.ndarray, truth: np.ndarray, frames, static: set[int]) -> dict:
+def _motion_state_on(track_params) -> bool:
+    return bool(getattr(track_params, "motion_enabled", True))
+
+
+def score(
+    tracks: np.ndarray, truth: np.ndarray, frames, static: set[int], motion_state: bool = True
+) -> dict:
     """The harness's numbers for one run (or pooled runs): ``metrics.evaluate_detailed`` plus the
-    id counts per truth object and the static objects that became a moving track."""
+    id counts per truth object and the static objects that became a moving track
+    (``motion_state``: whether the tracker's motion states were on, see ``_track_moving``)."""
     from .. import metrics
 
     ev = metrics.evaluate_detailed(tracks, truth, frames=frames)
@@ -140,7 +150,7 @@ def score(tracks: np.ndarray, truth: np.ndarray, frames, static: set[int]) -> di
     for oid in np.unique(truth["id"]).tolist():
         ids_per_object[int(oid)] = int(np.unique(mt["track_id"][mt["id"] == oid]).size)
     # Join the matches with the track rows (frame, track_id) -> moving.
-    moving = _track_moving(tracks)
+    moving = _track_moving(tracks, motion_state)
     moving_rows = set(
         zip(tracks["frame"][moving].tolist(), tracks["track_id"][moving].tolist(), strict=True)
     )
@@ -213,7 +223,8 @@ def run_variants(
                 "level": level,
                 "frames": int(fr.size),
                 "wall_s": wall,
-                **score(r["tracks"], r["truth"], fr, static),
+                **score(r["tracks"], r["truth"], fr, static, _motion_state_on(tp)),
+                "motion_state": _motion_state_on(tp),
                 "_runs": (r["tracks"], r["truth"], fr),
             }
         )
@@ -237,7 +248,7 @@ def _pooled(rows: list[dict], scene: str) -> dict | None:
     scen_static = static_ids(sim.load_scenario(scene))
     # pool_runs offsets run k's truth ids by k * POOL_OFFSET: the static set follows.
     static = {i + k * POOL_OFFSET for k in range(len(rows)) for i in scen_static}
-    s = score(tracks, truth, frames, static)
+    s = score(tracks, truth, frames, static, rows[0]["motion_state"])
     s.pop("ids_per_object")
     s.pop("static_as_moving_ids")
     s["seeds"] = [r["seed"] for r in rows]
