@@ -6,6 +6,10 @@
 
 namespace fmcwtrack {
 
+namespace {
+constexpr int kSumRows = 4;  // rows whose Doppler sums run interleaved (process_2d)
+}  // namespace
+
 Status parse_cfar_type(const char* name, CfarType* out) {
   if (std::strcmp(name, "ca") == 0) {
     *out = CfarType::kCa;
@@ -162,7 +166,9 @@ Status Cfar::configure(int range_bins, int doppler_bins, int elements, const Cfa
   prefix_guard_.assign(pre, 0.0);
   lead_.assign(static_cast<std::size_t>(L_), 0.0f);
   lag_.assign(static_cast<std::size_t>(L_), 0.0f);
-  row_prefix_.assign(static_cast<std::size_t>(L_ + 2 * wd + 1), 0.0);
+  row_prefix_.assign(static_cast<std::size_t>(L_ + 2 * wd + 1) * kSumRows, 0.0);
+  row_est_.assign(static_cast<std::size_t>(L_), 0.0);
+  row_scale_.assign(static_cast<std::size_t>(L_), 0.0);
   os_buf_.assign(static_cast<std::size_t>(max_cells), 0.0f);
   noise_range_.assign(map, 0.0f);
   return Status::ok();
@@ -188,22 +194,98 @@ std::size_t Cfar::process(const float* power, std::uint8_t* hit, float* noise,
                                               : process_cross(power, hit, noise, hit_index);
 }
 
-// Circular Doppler window sums of one row: out[d] = sum_{|j|<=w} p[d+j], guard likewise.
-static void doppler_sums(const float* p, int L, int w, int g, double* ext_prefix, double* out,
-                         double* guard) noexcept {
+// Circular Doppler window sums of kRows consecutive rows (rows < kRows valid): out[r][d] =
+// sum_{|j|<=w} p[r][d+j], guard likewise. Each row's sums are a running prefix in double over
+// its extended row (the same additions in the same order for every row); the rows' chains are
+// interleaved so that their add latencies overlap, and the wrap is a compare, not a modulo.
+static void doppler_sums(const float* p, int rows, int L, int w, int g, double* ext_prefix,
+                         double* out, double* guard) noexcept {
   const int E = L + 2 * w;
-  ext_prefix[0] = 0.0;
+  const auto Ls = static_cast<std::size_t>(L);
+  double acc[kSumRows] = {};
+  for (int r = 0; r < kSumRows; ++r) ext_prefix[r] = 0.0;
   for (int j = 0; j < E; ++j) {
-    int src = (j - w) % L;
-    if (src < 0) src += L;
-    ext_prefix[j + 1] = ext_prefix[j] + static_cast<double>(p[src]);
+    int src = j - w;
+    src += src < 0 ? L : 0;
+    src -= src >= L ? L : 0;
+    double* e = ext_prefix + static_cast<std::size_t>(j + 1) * kSumRows;
+    for (int r = 0; r < kSumRows; ++r) {
+      if (r < rows) acc[r] += static_cast<double>(p[static_cast<std::size_t>(r) * Ls + src]);
+      e[r] = acc[r];
+    }
   }
   // Cell d sits at extended index d + w.
-  for (int d = 0; d < L; ++d) {
-    out[d] = ext_prefix[d + 2 * w + 1] - ext_prefix[d];
-    guard[d] = ext_prefix[d + w + g + 1] - ext_prefix[d + w - g];
+  for (int r = 0; r < rows; ++r) {
+    double* o = out + static_cast<std::size_t>(r) * Ls;
+    double* gs = guard + static_cast<std::size_t>(r) * Ls;
+    for (int d = 0; d < L; ++d) {
+      o[d] = ext_prefix[static_cast<std::size_t>(d + 2 * w + 1) * kSumRows + r] -
+             ext_prefix[static_cast<std::size_t>(d) * kSumRows + r];
+      gs[d] = ext_prefix[static_cast<std::size_t>(d + w + g + 1) * kSumRows + r] -
+              ext_prefix[static_cast<std::size_t>(d + w - g) * kSumRows + r];
+    }
   }
 }
+
+namespace {
+// One range row of the CA/GO/SO 2-D CFAR. The window sums are differences of the range prefixes
+// of the Doppler-window sums (rows lo..hi of the prefix arrays), with the arithmetic of a
+// per-cell evaluation. Pass 1 (pure double, no branches: it vectorises; the divisions run
+// unconditionally, by 1 where a half is empty) gives each cell's estimate and scale; pass 2
+// thresholds.
+struct Row2d {
+  const double *po_hi, *po_lo, *pg_hi, *pg_lo;  // prefix rows of the window and guard boxes
+  const double *po_k, *pg_k;                    // prefix rows at the cell's own range
+  const double *ro, *rg;                        // the cell row's own Doppler sums
+  int total, near_cells, far_cells;
+  double s_total, s_near, s_far;
+};
+
+void row_ca(const Row2d& r, int L, double* __restrict est, double* __restrict scale) noexcept {
+  const double tot = r.total > 0 ? static_cast<double>(r.total) : 1.0;
+  const bool any = r.total > 0;
+  const double* __restrict po_hi = r.po_hi;
+  const double* __restrict po_lo = r.po_lo;
+  const double* __restrict pg_hi = r.pg_hi;
+  const double* __restrict pg_lo = r.pg_lo;
+  for (int d = 0; d < L; ++d) {
+    const double sum = (po_hi[d] - po_lo[d]) - (pg_hi[d] - pg_lo[d]);
+    const double q = sum / tot;
+    est[d] = any ? q : 0.0;
+    scale[d] = r.s_total;
+  }
+}
+
+template <bool kGo>
+void row_go_so(const Row2d& r, int L, double* __restrict est, double* __restrict scale) noexcept {
+  const bool has_near = r.near_cells > 0, has_far = r.far_cells > 0;
+  const double nc = has_near ? static_cast<double>(r.near_cells) : 1.0;
+  const double fc = has_far ? static_cast<double>(r.far_cells) : 1.0;
+  const double s_near = r.s_near, s_far = r.s_far;
+  const double* __restrict po_hi = r.po_hi;
+  const double* __restrict po_lo = r.po_lo;
+  const double* __restrict pg_hi = r.pg_hi;
+  const double* __restrict pg_lo = r.pg_lo;
+  const double* __restrict po_k = r.po_k;
+  const double* __restrict pg_k = r.pg_k;
+  const double* __restrict ro = r.ro;
+  const double* __restrict rg = r.rg;
+  for (int d = 0; d < L; ++d) {
+    const double sum = (po_hi[d] - po_lo[d]) - (pg_hi[d] - pg_lo[d]);
+    const double own = 0.5 * (ro[d] - rg[d]);
+    const double s_n = (po_k[d] - po_lo[d]) - (pg_k[d] - pg_lo[d]) + own;
+    const double s_f = sum - s_n;
+    const double q_n = s_n / nc, q_f = s_f / fc;
+    const double m_n = has_near ? q_n : -1.0;
+    const double m_f = has_far ? q_f : -1.0;
+    // pick near: m_f < 0, or m_n >= 0 and (GO: m_n >= m_f; SO: not m_n >= m_f).
+    const bool ge = kGo ? (m_n >= m_f) : !(m_n >= m_f);
+    const bool pick_near = (m_f < 0.0) | ((m_n >= 0.0) & ge);
+    est[d] = pick_near ? m_n : m_f;
+    scale[d] = pick_near ? s_near : s_far;
+  }
+}
+}  // namespace
 
 std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise,
                              std::uint32_t* hit_index) noexcept {
@@ -211,9 +293,9 @@ std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise
   const int wr = params_.cfar_window_range, gr = params_.cfar_guard_range;
   const int wd = params_.cfar_window_doppler, gd = params_.cfar_guard_doppler;
   const auto Ls = static_cast<std::size_t>(L);
-  for (int k = 0; k < N; ++k) {
-    doppler_sums(power + k * Ls, L, wd, gd, row_prefix_.data(), row_out_.data() + k * Ls,
-                 row_guard_.data() + k * Ls);
+  for (int k = 0; k < N; k += kSumRows) {
+    doppler_sums(power + k * Ls, std::min(kSumRows, N - k), L, wd, gd, row_prefix_.data(),
+                 row_out_.data() + k * Ls, row_guard_.data() + k * Ls);
   }
   for (std::size_t d = 0; d < Ls; ++d) {
     prefix_out_[d] = 0.0;
@@ -233,6 +315,7 @@ std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise
   }
   const int row_cells = 2 * wd + 1, guard_cells = 2 * gd + 1;
   const int own_train = row_cells - guard_cells;
+  const CfarType type = params_.cfar_type;
   std::size_t hits = 0;
   for (int k = 0; k < N; ++k) {
     const int o_lo = std::max(0, k - wr), o_hi = std::min(N, k + wr + 1);
@@ -240,49 +323,69 @@ std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise
     const int total = (o_hi - o_lo) * row_cells - (g_hi - g_lo) * guard_cells;
     const int near_cells = (k - o_lo) * row_cells - (k - g_lo) * guard_cells + own_train / 2;
     const int far_cells = total - near_cells;
-    const double s_total = scale_for(total);
-    const double s_near = scale_for(near_cells), s_far = scale_for(far_cells);
-    for (int d = 0; d < L; ++d) {
-      const auto idx = static_cast<std::size_t>(k) * Ls + static_cast<std::size_t>(d);
-      auto col = [&](const std::vector<double>& pre, int lo, int hi) {
-        return pre[static_cast<std::size_t>(hi) * Ls + static_cast<std::size_t>(d)] -
-               pre[static_cast<std::size_t>(lo) * Ls + static_cast<std::size_t>(d)];
-      };
-      double est = 0.0, scale = s_total;
-      if (params_.cfar_type == CfarType::kOs) {
+    const std::size_t row = static_cast<std::size_t>(k) * Ls;
+    if (type == CfarType::kOs) {
+      const double s_total = scale_for(total);
+      for (int d = 0; d < L; ++d) {
         int c = 0;
         for (int i = o_lo; i < o_hi; ++i) {
           const bool grow = i >= g_lo && i < g_hi;
           for (int j = -wd; j <= wd; ++j) {
             if (grow && j >= -gd && j <= gd) continue;
-            int dd = (d + j) % L;
-            if (dd < 0) dd += L;
+            int dd = d + j;
+            dd += dd < 0 ? L : 0;
+            dd -= dd >= L ? L : 0;
             os_buf_[static_cast<std::size_t>(c++)] =
                 power[static_cast<std::size_t>(i) * Ls + static_cast<std::size_t>(dd)];
           }
         }
-        est = os_value(os_buf_.data(), c);
-      } else {
-        const double sum = col(prefix_out_, o_lo, o_hi) - col(prefix_guard_, g_lo, g_hi);
-        if (params_.cfar_type == CfarType::kCa) {
-          est = total > 0 ? sum / total : 0.0;
-        } else {
-          const double own = 0.5 * (row_out_[idx] - row_guard_[idx]);
-          const double s_n = col(prefix_out_, o_lo, k) - col(prefix_guard_, g_lo, k) + own;
-          const double s_f = sum - s_n;
-          const double m_n = near_cells > 0 ? s_n / near_cells : -1.0;
-          const double m_f = far_cells > 0 ? s_f / far_cells : -1.0;
-          const bool pick_near =
-              m_f < 0.0 || (m_n >= 0.0 && ((params_.cfar_type == CfarType::kGo) == (m_n >= m_f)));
-          est = pick_near ? m_n : m_f;
-          scale = pick_near ? s_near : s_far;
-        }
+        const double est = os_value(os_buf_.data(), c);
+        noise[row + d] = static_cast<float>(est);
+        hit[row + d] = s_total > 0.0 && static_cast<double>(power[row + d]) > s_total * est;
       }
-      noise[idx] = static_cast<float>(est);
-      const bool h = scale > 0.0 && static_cast<double>(power[idx]) > scale * est;
-      hit[idx] = h ? 1 : 0;
-      if (h && hit_index != nullptr) hit_index[hits] = static_cast<std::uint32_t>(idx);
-      hits += h ? 1u : 0u;
+    } else {
+      const auto pre = [&](const std::vector<double>& v, int i) {
+        return v.data() + static_cast<std::size_t>(i) * Ls;
+      };
+      Row2d r{pre(prefix_out_, o_hi),
+              pre(prefix_out_, o_lo),
+              pre(prefix_guard_, g_hi),
+              pre(prefix_guard_, g_lo),
+              pre(prefix_out_, k),
+              pre(prefix_guard_, k),
+              row_out_.data() + row,
+              row_guard_.data() + row,
+              total,
+              near_cells,
+              far_cells,
+              scale_for(total),
+              scale_for(near_cells),
+              scale_for(far_cells)};
+      double* est = row_est_.data();
+      double* scale = row_scale_.data();
+      if (type == CfarType::kCa) {
+        row_ca(r, L, est, scale);
+      } else if (type == CfarType::kGo) {
+        row_go_so<true>(r, L, est, scale);
+      } else {
+        row_go_so<false>(r, L, est, scale);
+      }
+      const float* p = power + row;
+      float* nz = noise + row;
+      std::uint8_t* h = hit + row;
+      for (int d = 0; d < L; ++d) nz[d] = static_cast<float>(est[d]);
+      for (int d = 0; d < L; ++d)
+        h[d] = static_cast<std::uint8_t>((scale[d] > 0.0) &
+                                         (static_cast<double>(p[d]) > scale[d] * est[d]));
+    }
+    const std::uint8_t* h = hit + row;
+    if (hit_index != nullptr) {
+      for (int d = 0; d < L; ++d) {
+        hit_index[hits] = static_cast<std::uint32_t>(row + static_cast<std::size_t>(d));
+        hits += h[d];
+      }
+    } else {
+      for (int d = 0; d < L; ++d) hits += h[d];
     }
   }
   return hits;

@@ -101,8 +101,9 @@ class Cfar {
   std::vector<double> prefix_out_;  // [(k+1)][d]: prefix over range of row_out_
   std::vector<double> prefix_guard_;
   std::vector<double> prefix_power_;  // [(k+1)][d]: prefix over range of power
-  std::vector<double> row_prefix_;    // one extended Doppler row prefix (wrap)
-  std::vector<float> lead_, lag_;     // cross mode scratch rows
+  std::vector<double> row_prefix_;  // extended Doppler row prefixes (wrap), a few rows interleaved
+  std::vector<double> row_est_, row_scale_;  // 2-D mode: one row's estimates and scales
+  std::vector<float> lead_, lag_;            // cross mode scratch rows
   std::vector<float> os_buf_;
   std::vector<float> noise_range_;  // [k][d] cross mode: range-axis noise
 };
