@@ -53,24 +53,36 @@ Status ElevationEstimator::configure(const VirtualArray& va, int bins) {
     qw_re_[static_cast<std::size_t>(n)] = std::cos(-kPi * e * kRefineStepW);
     qw_im_[static_cast<std::size_t>(n)] = std::sin(-kPi * e * kRefineStepW);
   }
-  steer_re_.assign(static_cast<std::size_t>(rows_) * bins_, 0.0f);
-  steer_im_.assign(static_cast<std::size_t>(rows_) * bins_, 0.0f);
+  steer_re_.assign(static_cast<std::size_t>(rows_) * bins_, 0.0);
+  steer_im_.assign(static_cast<std::size_t>(rows_) * bins_, 0.0);
+  beam_re_.assign(static_cast<std::size_t>(bins_), 0.0);
+  beam_im_.assign(static_cast<std::size_t>(bins_), 0.0);
+  beam_p_.assign(static_cast<std::size_t>(bins_), 0.0);
   for (int r = 0; r < rows_; ++r) {
     const double e = va.row_el[static_cast<std::size_t>(r)] - va.row_el[0];
     for (int i = 0; i < bins_; ++i) {
       const double w = 2.0 * (i - bins_ / 2) / bins_;
       const double ph = -kPi * e * w;
-      steer_re_[static_cast<std::size_t>(r) * bins_ + i] = static_cast<float>(std::cos(ph));
-      steer_im_[static_cast<std::size_t>(r) * bins_ + i] = static_cast<float>(std::sin(ph));
+      // Single-precision steering values, held as doubles for the double-precision beams.
+      steer_re_[static_cast<std::size_t>(r) * bins_ + i] =
+          static_cast<double>(static_cast<float>(std::cos(ph)));
+      steer_im_[static_cast<std::size_t>(r) * bins_ + i] =
+          static_cast<double>(static_cast<float>(std::sin(ph)));
     }
   }
   return Status::ok();
 }
 
-float ElevationEstimator::estimate_sin(const cfloat* z, float u) const noexcept {
+float ElevationEstimator::estimate_sin(const cfloat* z, float u) noexcept {
   double br[kGeometryMaxElements] = {}, bi[kGeometryMaxElements] = {};
   double pr[kGeometryMaxElements], pim[kGeometryMaxElements];
-  phasors(u, 0.0, pr, pim);
+  // w = 0: exp(-j pi 0) = (1, -0) exactly.
+  if (integer_) {
+    const double ph = -kPi * static_cast<double>(u);
+    integer_phasors(std::cos(ph), std::sin(ph), 1.0, -0.0, pr, pim);
+  } else {
+    phasors(u, 0.0, pr, pim);
+  }
   for (int n = 0; n < count_; ++n) {
     const int r = row_of_[static_cast<std::size_t>(n)];
     if (r < 0) continue;
@@ -79,26 +91,32 @@ float ElevationEstimator::estimate_sin(const cfloat* z, float u) const noexcept 
     br[r] += zr * c - zi * s;
     bi[r] += zr * s + zi * c;
   }
-  auto power = [&](int i) {
-    double re = 0.0, im = 0.0;
-    for (int r = 0; r < rows_; ++r) {
-      const double sr = steer_re_[static_cast<std::size_t>(r) * bins_ + i];
-      const double si = steer_im_[static_cast<std::size_t>(r) * bins_ + i];
-      re += br[r] * sr - bi[r] * si;
-      im += br[r] * si + bi[r] * sr;
+  // The row beams' Bartlett power at every grid point, row by row (each point accumulates its
+  // rows in order, as a per-point sum would; contiguous in the grid, so it vectorises).
+  const auto B = static_cast<std::size_t>(bins_);
+  double* __restrict re = beam_re_.data();
+  double* __restrict im = beam_im_.data();
+  double* __restrict pw = beam_p_.data();
+  for (std::size_t i = 0; i < B; ++i) re[i] = im[i] = 0.0;
+  for (int r = 0; r < rows_; ++r) {
+    const double* __restrict sr = steer_re_.data() + static_cast<std::size_t>(r) * B;
+    const double* __restrict si = steer_im_.data() + static_cast<std::size_t>(r) * B;
+    const double a = br[r], b = bi[r];
+    for (std::size_t i = 0; i < B; ++i) {
+      re[i] += a * sr[i] - b * si[i];
+      im[i] += a * si[i] + b * sr[i];
     }
-    return re * re + im * im;
-  };
+  }
+  for (std::size_t i = 0; i < B; ++i) pw[i] = re[i] * re[i] + im[i] * im[i];
   int best = 0;
   double best_p = -1.0;
   for (int i = 0; i < bins_; ++i) {
-    const double p = power(i);
-    if (p > best_p) {
-      best_p = p;
+    if (pw[i] > best_p) {
+      best_p = pw[i];
       best = i;
     }
   }
-  const double a = power((best + bins_ - 1) % bins_), c = power((best + 1) % bins_);
+  const double a = pw[(best + bins_ - 1) % bins_], c = pw[(best + 1) % bins_];
   const double den = a - 2.0 * best_p + c;
   const double delta = den < 0.0 ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
   double w = 2.0 * (best - bins_ / 2 + delta) / bins_;
@@ -115,9 +133,13 @@ void ElevationEstimator::phasors(double u, double w, double* pr, double* pi) con
     }
     return;
   }
+  integer_phasors(std::cos(-kPi * u), std::sin(-kPi * u), std::cos(-kPi * w), std::sin(-kPi * w),
+                  pr, pi);
+}
+
+void ElevationEstimator::integer_phasors(double eur, double eui, double ewr, double ewi, double* pr,
+                                         double* pi) const noexcept {
   double ur[65], ui[65], wr[65], wi[65];
-  const double eur = std::cos(-kPi * u), eui = std::sin(-kPi * u);
-  const double ewr = std::cos(-kPi * w), ewi = std::sin(-kPi * w);
   ur[0] = wr[0] = 1.0;
   ui[0] = wi[0] = 0.0;
   for (int k = 1; k <= max_a_; ++k) {
@@ -159,16 +181,34 @@ void ElevationEstimator::refine(const cfloat* z, float* u, float* w) const noexc
     *c0 = r0 * r0 + i0 * i0;
     *p = rp * rp + ip * ip;
   };
+  // exp(-j pi u) and exp(-j pi w), recomputed only when their coordinate moves.
+  double eu[2] = {std::cos(-kPi * cu), std::sin(-kPi * cu)};
+  double ew[2] = {std::cos(-kPi * cw), std::sin(-kPi * cw)};
+  auto fill = [&]() {
+    if (integer_) {
+      integer_phasors(eu[0], eu[1], ew[0], ew[1], pr, pim);
+    } else {
+      phasors(cu, cw, pr, pim);
+    }
+  };
   for (int it = 0; it < 3; ++it) {
     double a = 0, b = 0, c = 0;
-    phasors(cu, cw, pr, pim);
+    fill();
     three(qu_re_, qu_im_, &a, &b, &c);
     double den = a - 2.0 * b + c;
-    if (den < 0.0) cu += kRefineStepU * std::clamp(0.5 * (a - c) / den, -1.0, 1.0);
-    phasors(cu, cw, pr, pim);
+    if (den < 0.0) {
+      cu += kRefineStepU * std::clamp(0.5 * (a - c) / den, -1.0, 1.0);
+      eu[0] = std::cos(-kPi * cu);
+      eu[1] = std::sin(-kPi * cu);
+    }
+    fill();
     three(qw_re_, qw_im_, &a, &b, &c);
     den = a - 2.0 * b + c;
-    if (den < 0.0) cw += kRefineStepW * std::clamp(0.5 * (a - c) / den, -1.0, 1.0);
+    if (den < 0.0) {
+      cw += kRefineStepW * std::clamp(0.5 * (a - c) / den, -1.0, 1.0);
+      ew[0] = std::cos(-kPi * cw);
+      ew[1] = std::sin(-kPi * cw);
+    }
   }
   *u = static_cast<float>(std::clamp(cu, -1.0, 1.0));
   *w = static_cast<float>(std::clamp(cw, -1.0, 1.0));

@@ -22,7 +22,7 @@ class ElevationEstimator {
   // Allocates the steering table; `va` must have elevation rows (va.has_elevation()).
   Status configure(const VirtualArray& va, int bins = 256);
   // sin(elevation) of the snapshot z[0..va.count) at azimuth spatial frequency u.
-  float estimate_sin(const cfloat* z, float u) const noexcept;
+  float estimate_sin(const cfloat* z, float u) noexcept;
   // Joint refinement on every used element: from (u, w) = (azimuth frequency, sin(el)), the
   // local maximum of |sum_n z_n exp(-j pi (a_n u + e_n w))|^2, by alternating parabolic steps
   // (at most 3 x 0.01 in u and 3 x 0.02 in w), so that the azimuth uses the whole array's SNR.
@@ -37,12 +37,16 @@ class ElevationEstimator {
   // p_n = exp(-j pi (a_n u + e_n w)) for every element (integer positions: by powers of two
   // phasors, no per-element sincos).
   void phasors(double u, double w, double* pr, double* pi) const noexcept;
+  // The same for integer positions from exp(-j pi u) = eur + j eui and exp(-j pi w).
+  void integer_phasors(double eur, double eui, double ewr, double ewi, double* pr,
+                       double* pi) const noexcept;
   bool integer_ = false;
   int max_a_ = 0, max_e_ = 0;
   std::array<int, kGeometryMaxElements> ai_{}, ei_{};
   // exp(-j pi a_n hu) and exp(-j pi e_n hw): the refinement's neighbour offsets.
   std::array<double, kGeometryMaxElements> qu_re_{}, qu_im_{}, qw_re_{}, qw_im_{};
-  std::vector<float> steer_re_, steer_im_;  // [row][i] exp(-j pi e_row w_i)
+  std::vector<double> steer_re_, steer_im_;         // [row][i] exp(-j pi e_row w_i), float values
+  std::vector<double> beam_re_, beam_im_, beam_p_;  // [i] estimate_sin scratch
 };
 
 }  // namespace fmcwtrack
