@@ -91,29 +91,54 @@ float ElevationEstimator::estimate_sin(const cfloat* z, float u) noexcept {
     br[r] += zr * c - zi * s;
     bi[r] += zr * s + zi * c;
   }
-  // The row beams' Bartlett power at every grid point, row by row (each point accumulates its
-  // rows in order, as a per-point sum would; contiguous in the grid, so it vectorises).
+  // The row beams' Bartlett power at every grid point (each point accumulates its rows in
+  // order, as a per-point sum would; contiguous in the grid, so it vectorises): two rows in
+  // registers, more rows row by row through the scratch.
   const auto B = static_cast<std::size_t>(bins_);
-  double* __restrict re = beam_re_.data();
-  double* __restrict im = beam_im_.data();
   double* __restrict pw = beam_p_.data();
-  for (std::size_t i = 0; i < B; ++i) re[i] = im[i] = 0.0;
-  for (int r = 0; r < rows_; ++r) {
-    const double* __restrict sr = steer_re_.data() + static_cast<std::size_t>(r) * B;
-    const double* __restrict si = steer_im_.data() + static_cast<std::size_t>(r) * B;
-    const double a = br[r], b = bi[r];
+  if (rows_ == 2) {
+    const double* __restrict sr0 = steer_re_.data();
+    const double* __restrict si0 = steer_im_.data();
+    const double* __restrict sr1 = steer_re_.data() + B;
+    const double* __restrict si1 = steer_im_.data() + B;
+    const double a0 = br[0], b0 = bi[0], a1 = br[1], b1 = bi[1];
     for (std::size_t i = 0; i < B; ++i) {
-      re[i] += a * sr[i] - b * si[i];
-      im[i] += a * si[i] + b * sr[i];
+      double re = 0.0, im = 0.0;
+      re += a0 * sr0[i] - b0 * si0[i];
+      im += a0 * si0[i] + b0 * sr0[i];
+      re += a1 * sr1[i] - b1 * si1[i];
+      im += a1 * si1[i] + b1 * sr1[i];
+      pw[i] = re * re + im * im;
     }
+  } else {
+    double* __restrict re = beam_re_.data();
+    double* __restrict im = beam_im_.data();
+    for (std::size_t i = 0; i < B; ++i) re[i] = im[i] = 0.0;
+    for (int r = 0; r < rows_; ++r) {
+      const double* __restrict sr = steer_re_.data() + static_cast<std::size_t>(r) * B;
+      const double* __restrict si = steer_im_.data() + static_cast<std::size_t>(r) * B;
+      const double a = br[r], b = bi[r];
+      for (std::size_t i = 0; i < B; ++i) {
+        re[i] += a * sr[i] - b * si[i];
+        im[i] += a * si[i] + b * sr[i];
+      }
+    }
+    for (std::size_t i = 0; i < B; ++i) pw[i] = re[i] * re[i] + im[i] * im[i];
   }
-  for (std::size_t i = 0; i < B; ++i) pw[i] = re[i] * re[i] + im[i] * im[i];
-  int best = 0;
+  // First maximum (NaN never wins, as in a scan with p > best): the largest value by a
+  // vectorisable pass, then its first index.
+  double lane[4] = {-1.0, -1.0, -1.0, -1.0};
+  std::size_t i0 = 0;
+  for (; i0 + 4 <= B; i0 += 4)
+    for (std::size_t j = 0; j < 4; ++j) lane[j] = pw[i0 + j] > lane[j] ? pw[i0 + j] : lane[j];
+  for (; i0 < B; ++i0) lane[0] = pw[i0] > lane[0] ? pw[i0] : lane[0];
   double best_p = -1.0;
+  for (const double v : lane) best_p = v > best_p ? v : best_p;
+  int best = 0;
   for (int i = 0; i < bins_; ++i) {
-    if (pw[i] > best_p) {
-      best_p = pw[i];
+    if (pw[i] == best_p) {
       best = i;
+      break;
     }
   }
   const double a = pw[(best + bins_ - 1) % bins_], c = pw[(best + 1) % bins_];
