@@ -62,6 +62,7 @@ Status AngleEstimator::configure(int elements, const double* positions, const An
   Ms_ = ms;
   params_ = p;
   sin_limit_ = static_cast<float>(std::sin(p.fov_deg * kPi / 180.0)) + 1e-6f;
+  multi_floor_ = static_cast<float>(std::pow(10.0, -p.multi_peak_db / 10.0));
   const int P = p.angle_bins;
   steer_re_.assign(static_cast<std::size_t>(P) * V_, 0.0f);
   steer_im_.assign(static_cast<std::size_t>(P) * V_, 0.0f);
@@ -120,7 +121,7 @@ int AngleEstimator::find_peaks(const float* lin, AnglePeak* out, int max_out) no
   float best = 0.0f;
   for (int i = 0; i < P; ++i) best = std::max(best, lin[i]);
   if (!(best > 0.0f)) return 0;
-  const float floor_lin = best * static_cast<float>(std::pow(10.0, -params_.multi_peak_db / 10.0));
+  const float floor_lin = best * multi_floor_;
   const float best_db = lin_db(best);
   // Local maxima (ties toward the lower bin) above the floor; the strongest 16, sorted.
   AnglePeak cand[16];

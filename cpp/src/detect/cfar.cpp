@@ -378,14 +378,25 @@ std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise
         h[d] = static_cast<std::uint8_t>((scale[d] > 0.0) &
                                          (static_cast<double>(p[d]) > scale[d] * est[d]));
     }
+    // The row's hits (a few percent of the cells): whole 8-cell words of zeros are skipped.
     const std::uint8_t* h = hit + row;
-    if (hit_index != nullptr) {
-      for (int d = 0; d < L; ++d) {
-        hit_index[hits] = static_cast<std::uint32_t>(row + static_cast<std::size_t>(d));
-        hits += h[d];
+    int d = 0;
+    for (; d + 8 <= L; d += 8) {
+      std::uint64_t word;
+      std::memcpy(&word, h + d, sizeof word);
+      if (word == 0) continue;
+      for (int j = d; j < d + 8; ++j) {
+        if (h[j] == 0) continue;
+        if (hit_index != nullptr)
+          hit_index[hits] = static_cast<std::uint32_t>(row + static_cast<std::size_t>(j));
+        ++hits;
       }
-    } else {
-      for (int d = 0; d < L; ++d) hits += h[d];
+    }
+    for (; d < L; ++d) {
+      if (h[d] == 0) continue;
+      if (hit_index != nullptr)
+        hit_index[hits] = static_cast<std::uint32_t>(row + static_cast<std::size_t>(d));
+      ++hits;
     }
   }
   return hits;

@@ -285,7 +285,10 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
     for (int t = 0; t < T; ++t) {
       const double ph =
           params_.tdm_compensation ? -2.0 * kPi * t * sd / (static_cast<double>(L) * T) : 0.0;
-      comp[t] = cfloat(static_cast<float>(std::cos(ph)), static_cast<float>(std::sin(ph)));
+      // Phase +-0 (slot 0, or no compensation): cos = 1 and sin = the signed zero, exactly.
+      comp[t] = ph == 0.0
+                    ? cfloat(1.0f, static_cast<float>(ph))
+                    : cfloat(static_cast<float>(std::cos(ph)), static_cast<float>(std::sin(ph)));
     }
     for (int n = 0; n < V; ++n) {
       cz[n] = comp[slot_of_[static_cast<std::size_t>(n)]];

@@ -92,6 +92,7 @@ class AngleEstimator {
   int V_ = 0, Ms_ = 0;
   AngleParams params_;
   float sin_limit_ = 1.0f;
+  float multi_floor_ = 1.0f;     // 10^(-multi_peak_db / 10): further peaks' floor, linear
   std::vector<float> steer_re_;  // [n][i] Re conj(a_i[n]), n < V (element-major)
   std::vector<float> steer_im_;  // [n][i] Im conj(a_i[n])
   std::vector<float> beam_re_;   // [i] FFT-beam scratch
