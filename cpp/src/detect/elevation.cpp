@@ -97,17 +97,14 @@ float ElevationEstimator::estimate_sin(const cfloat* z, float u) noexcept {
   const auto B = static_cast<std::size_t>(bins_);
   double* __restrict pw = beam_p_.data();
   if (rows_ == 2) {
-    const double* __restrict sr0 = steer_re_.data();
-    const double* __restrict si0 = steer_im_.data();
+    // Row 0 is the reference row: its steering is exactly (1, +-0) at every grid point, so its
+    // term 0.0 + (br * 1 - bi * (+-0)) is br + 0.0 (and likewise bi + 0.0) at every point.
     const double* __restrict sr1 = steer_re_.data() + B;
     const double* __restrict si1 = steer_im_.data() + B;
-    const double a0 = br[0], b0 = bi[0], a1 = br[1], b1 = bi[1];
+    const double c0 = br[0] + 0.0, d0 = bi[0] + 0.0, a1 = br[1], b1 = bi[1];
     for (std::size_t i = 0; i < B; ++i) {
-      double re = 0.0, im = 0.0;
-      re += a0 * sr0[i] - b0 * si0[i];
-      im += a0 * si0[i] + b0 * sr0[i];
-      re += a1 * sr1[i] - b1 * si1[i];
-      im += a1 * si1[i] + b1 * sr1[i];
+      const double re = c0 + (a1 * sr1[i] - b1 * si1[i]);
+      const double im = d0 + (a1 * si1[i] + b1 * sr1[i]);
       pw[i] = re * re + im * im;
     }
   } else {
