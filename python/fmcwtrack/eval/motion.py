@@ -1,5 +1,4 @@
-"""Motion acceptance: scenes x seeds x parameter variants x levels, the defaults beside a plain
-baseline.
+"""Motion acceptance: scenes x seeds x variants x levels, the defaults beside a plain baseline.
 
 Every run simulates a scene (``fmcwtrack.sim``) with one seed, tracks it with one parameter
 variant at the point level (``experiments.run_points_experiment``: the simulator's plots) or the
@@ -9,17 +8,23 @@ static ones included; ``metrics.evaluate``, gate 2 m). Reported per run and pool
 (the runs as one long run, ``defaults.pool_runs``):
 
 - MOTA, IDF1 and ID switches (``metrics.evaluate``);
-- ``max_ids``: the most distinct track ids matched (CLEAR-MOT) to one truth object, and
-  ``split_objects``: the objects matched to more than one id;
+- ``max_ids``: the most distinct track ids matched (CLEAR-MOT) to one truth object,
+  ``split_objects``: the objects matched to more than one id, ``missed_objects``: those never
+  matched to a track;
 - ``static_as_moving``: static world objects (``sim.truth.object_rows``: never move in the
-  scene) matched to a track row that says it moves (``moving`` = 1, or a ``motion`` column equal
-  to ``moving`` when the tracker writes one).
+  scene) matched to a track row that says it moves: its ``motion`` state is ``moving`` (the
+  tracker's motion states on) or, with the motion states off (``motion_enabled = false``, as in
+  the baseline), its ``moving`` flag is 1.
 
 Seeds 1-3 are the training seeds, 4-6 the held-out ones (docs/tuning.md): the tables pool each
-group separately. Variants: ``defaults`` (the library defaults), ``baseline``
-(``fmcwtrack/presets/baseline.toml``: standard DBSCAN, Mahalanobis GNN, constant velocity, no
-extended-object rules), and optionally the defaults with ``--set`` overrides, a ``--params``
-file or a ``--preset``.
+group separately. After the tables, the acceptance lines (``GOALS``: on the stop scenes at most
+one ID switch per run, IDF1 >= 0.95, MOTA >= 0.90, no static object as a moving track; on the
+parked scenes one track per object, MOTA >= 0.95 on ``parked``; everywhere the defaults' IDF1
+>= the baseline's), checked on every seed of the defaults.
+
+Variants: ``defaults`` (the library defaults), ``baseline`` (``fmcwtrack/presets/baseline.toml``:
+standard DBSCAN, Mahalanobis GNN, constant velocity, no extended-object rules), and optionally
+the defaults with ``--set`` overrides, a ``--params`` file or a ``--preset``.
 
     python3 tools/tune/evaluate_motion.py [--scenes NAME ...] [--seeds 1 2 ...]
         [--level points|adc|both] [--frames N] [--jobs N] [--quick] [--json OUT]
@@ -55,7 +60,15 @@ EXISTING_SCENES = (
     "default",
 )
 LEVELS = ("points", "adc")
-KEYS = ("mota", "idf1", "id_switches", "max_ids", "split_objects", "static_as_moving")
+KEYS = (
+    "mota",
+    "idf1",
+    "id_switches",
+    "max_ids",
+    "split_objects",
+    "missed_objects",
+    "static_as_moving",
+)
 #: Frames of each raw-ADC run with --quick.
 QUICK_ADC_FRAMES = 40
 
@@ -109,17 +122,26 @@ def static_ids(scenario) -> set[int]:
     return set(rows["id"][rows["static"]].tolist())
 
 
-def _track_moving(tracks: np.ndarray) -> np.ndarray:
-    """Per track row: does the track say it moves? The ``motion`` state when present."""
+def _track_moving(tracks: np.ndarray, motion_state: bool = True) -> np.ndarray:
+    """Per track row: does the track say it moves? The ``motion`` state (``moving``) when the
+    tracks have that column and the tracker ran with its motion states on (``motion_state``;
+    with them off every track reports ``static``), else the paper's ``moving`` flag."""
     names = tracks.dtype.names or ()
-    if "motion" in names:
+    if motion_state and "motion" in names:
         return np.char.strip(np.asarray(tracks["motion"]).astype(str)) == "moving"
     return np.asarray(tracks["moving"]) != 0
 
 
-def score(tracks: np.ndarray, truth: np.ndarray, frames, static: set[int]) -> dict:
+def _motion_state_on(track_params) -> bool:
+    return bool(getattr(track_params, "motion_enabled", True))
+
+
+def score(
+    tracks: np.ndarray, truth: np.ndarray, frames, static: set[int], motion_state: bool = True
+) -> dict:
     """The harness's numbers for one run (or pooled runs): ``metrics.evaluate_detailed`` plus the
-    id counts per truth object and the static objects that became a moving track."""
+    id counts per truth object and the static objects that became a moving track
+    (``motion_state``: whether the tracker's motion states were on, see ``_track_moving``)."""
     from .. import metrics
 
     ev = metrics.evaluate_detailed(tracks, truth, frames=frames)
@@ -128,7 +150,7 @@ def score(tracks: np.ndarray, truth: np.ndarray, frames, static: set[int]) -> di
     for oid in np.unique(truth["id"]).tolist():
         ids_per_object[int(oid)] = int(np.unique(mt["track_id"][mt["id"] == oid]).size)
     # Join the matches with the track rows (frame, track_id) -> moving.
-    moving = _track_moving(tracks)
+    moving = _track_moving(tracks, motion_state)
     moving_rows = set(
         zip(tracks["frame"][moving].tolist(), tracks["track_id"][moving].tolist(), strict=True)
     )
@@ -147,6 +169,7 @@ def score(tracks: np.ndarray, truth: np.ndarray, frames, static: set[int]) -> di
         "id_switches": ev.metrics["id_switches"],
         "max_ids": max(ids_per_object.values(), default=0),
         "split_objects": sum(1 for n in ids_per_object.values() if n > 1),
+        "missed_objects": sum(1 for n in ids_per_object.values() if n == 0),
         "static_as_moving": len(bad),
         "static_as_moving_ids": bad,
         "ids_per_object": ids_per_object,
@@ -200,7 +223,8 @@ def run_variants(
                 "level": level,
                 "frames": int(fr.size),
                 "wall_s": wall,
-                **score(r["tracks"], r["truth"], fr, static),
+                **score(r["tracks"], r["truth"], fr, static, _motion_state_on(tp)),
+                "motion_state": _motion_state_on(tp),
                 "_runs": (r["tracks"], r["truth"], fr),
             }
         )
@@ -216,15 +240,15 @@ def _run_task(task):
 
 def _pooled(rows: list[dict], scene: str) -> dict | None:
     from .. import sim
-    from .defaults import pool_runs
+    from .defaults import POOL_OFFSET, pool_runs
 
     if not rows:
         return None
     tracks, truth, frames = pool_runs([r["_runs"] for r in rows])
     scen_static = static_ids(sim.load_scenario(scene))
-    # pool_runs offsets truth ids by k * 1e6 per run: the static set follows.
-    static = {i + k * 1_000_000 for k in range(len(rows)) for i in scen_static}
-    s = score(tracks, truth, frames, static)
+    # pool_runs offsets run k's truth ids by k * POOL_OFFSET: the static set follows.
+    static = {i + k * POOL_OFFSET for k in range(len(rows)) for i in scen_static}
+    s = score(tracks, truth, frames, static, rows[0]["motion_state"])
     s.pop("ids_per_object")
     s.pop("static_as_moving_ids")
     s["seeds"] = [r["seed"] for r in rows]
@@ -332,6 +356,72 @@ def _seed_label(seed: int) -> str:
 
 
 _GROUP_LABEL = {"train": "pooled, train", "held_out": "pooled, held out", "all": "pooled, all"}
+
+#: The motion acceptance lines, checked on every run (seed) of the first variant (the
+#: defaults): (key, comparison, bound) per scene. Every scene also needs the first variant's
+#: IDF1 >= the baseline's on every seed.
+_STOP_GOALS = (
+    ("id_switches", "<=", 1),
+    ("idf1", ">=", 0.95),
+    ("mota", ">=", 0.90),
+    ("static_as_moving", "<=", 0),
+)
+GOALS: dict[str, tuple[tuple[str, str, float], ...]] = {
+    "stop_and_go": _STOP_GOALS,
+    "stop_and_go-moving": _STOP_GOALS,
+    "standing_people": _STOP_GOALS,
+    # One track per object: no object split over several ids, none without a track.
+    "parked": (("mota", ">=", 0.95), ("max_ids", "<=", 1), ("missed_objects", "<=", 0)),
+    "parked_pair": (("max_ids", "<=", 1), ("missed_objects", "<=", 0)),
+}
+
+
+def acceptance(result: dict, first: str = "defaults", ref: str = "baseline") -> list[dict]:
+    """Every acceptance line per scene and level: ``check``, ``met`` (on every seed) and the
+    ``failing`` seeds with their values."""
+    runs = result["runs"]
+    out = []
+    keys = list(dict.fromkeys((r["scene"], r["level"]) for r in runs))
+    for sc, lv in keys:
+        mine = sorted(
+            (r for r in runs if (r["scene"], r["level"], r["variant"]) == (sc, lv, first)),
+            key=lambda r: r["seed"],
+        )
+        checks = []
+        for key, op, bound in GOALS.get(sc, ()):
+            bad = [
+                (r["seed"], r[key])
+                for r in mine
+                if r[key] is None or not (r[key] <= bound if op == "<=" else r[key] >= bound)
+            ]
+            checks.append((f"{key} {op} {bound:g} per run", bad))
+        theirs = {
+            r["seed"]: r
+            for r in runs
+            if (r["scene"], r["level"], r["variant"]) == (sc, lv, ref) and ref != first
+        }
+        if theirs:
+            bad = [(r["seed"], r["idf1"]) for r in mine if _loses(r, theirs.get(r["seed"]))]
+            checks.append((f"IDF1 >= {ref}'s per run", bad))
+        for check, bad in checks:
+            out.append({"scene": sc, "level": lv, "check": check, "met": not bad, "failing": bad})
+    return out
+
+
+def format_acceptance(rows: list[dict]) -> str:
+    head = [
+        "## Acceptance (every seed)",
+        "",
+        "| scene | level | check | met | failing seeds (value) |",
+    ]
+    head.append("|---|---|---|---|---|")
+    for r in rows:
+        fails = ", ".join(f"{s} ({_f(v)})" for s, v in r["failing"])
+        head.append(
+            f"| {r['scene']} | {r['level']} | {r['check']} | {'yes' if r['met'] else 'no'} "
+            f"| {fails} |"
+        )
+    return "\n".join(head)
 
 
 def format_tables(result: dict, variants: list[str]) -> str:
@@ -447,7 +537,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="SEED",
         help="seeds (default 1-6: 1-3 training, 4-6 held out; --quick: 1 and 4)",
     )
-    ap.add_argument("--level", choices=("points", "adc", "both"), default="points")
+    ap.add_argument(
+        "--level",
+        choices=("points", "adc", "both"),
+        default="points",
+        help="points: the point simulator's plots; adc: raw-ADC cubes -> detector; both "
+        "(default: points)",
+    )
     ap.add_argument(
         "--frames",
         type=int,
@@ -513,12 +609,20 @@ def main(argv=None) -> int:
     except FmcwtrackError as e:
         print(f"evaluate_motion: error: {e}", file=sys.stderr)
         return 2
+    except SystemExit as e:  # defaults.parse_overrides: a malformed --set
+        if isinstance(e.code, str):
+            print(f"evaluate_motion: error: {e.code}", file=sys.stderr)
+            return 2
+        raise
     t0 = time.perf_counter()
     progress = not args.quiet and sys.stderr.isatty()
     result = evaluate(scenes, seeds, variants, levels, frames, args.jobs, progress)
     elapsed = time.perf_counter() - t0
     names = [v.name for v in variants]
     print(format_tables(result, names))
+    accept = acceptance(result, names[0], names[1])
+    print(format_acceptance(accept))
+    print()
     print(
         f"{len(scenes)} scenes x {len(seeds)} seeds x {len(variants)} variants x "
         f"{len(levels)} levels in {elapsed:.1f} s wall ({args.jobs} process(es))"
@@ -536,6 +640,7 @@ def main(argv=None) -> int:
                 {"name": v.name, "track": v.track, "cluster": v.cluster} for v in variants
             ],
             "elapsed_s": elapsed,
+            "acceptance": accept,
             **result,
         }
         with atomic_write(args.json) as f:
