@@ -135,7 +135,9 @@ static void test_tracks_a_moving_target(void) {
       const double speed = hypot(tracks[i].state[2], tracks[i].state[3]);
       ++confirmed;
       CHECK(fabs(speed - 1.5) < 0.5);
-      CHECK(tracks[i].moving == 1 && tracks[i].motion == FMCW_MOTION_MOVING);
+      /* The moving flag is on; the motion state needs 2 m of travel (motion_start_travel_m),
+       * and the target has gone 1.4 m since the track's birth: still static. */
+      CHECK(tracks[i].moving == 1 && tracks[i].motion == FMCW_MOTION_STATIC);
       CHECK(tracks[i].id >= 1);
       CHECK(tracks[i].covariance[0] > 0.0f);
     }

@@ -397,7 +397,7 @@ TEST(Similarity, ContainedViewsScoreTheContainmentRatio) {
 TEST(TrackerParams, FlatNamesReachEveryFieldOnce) {
   std::size_t n = 0;
   const TrackerParamField* fields = tracker_param_fields(&n);
-  ASSERT_EQ(n, 70u);  // 58 values and 12 enabled flags
+  ASSERT_EQ(n, 71u);  // 59 values and 12 enabled flags
   TrackerParams p;
   std::vector<const void*> seen;
   for (std::size_t i = 0; i < n; ++i) {
@@ -1223,14 +1223,16 @@ TEST(MotionState, JitteringStaticObjectStaysStatic) {
   EXPECT_GT(flagged, 0);  // the flag did turn on: the state's travel test is what held
 }
 
-// The coast of a confirmed track is its motion state's: a stopped track outlives a static one,
-// and with the motion states off (paper) both use max_coast_s.
-TEST(MotionState, CoastDependsOnTheState) {
+// The coast of a confirmed track is its motion state's while its place is occupied: a stopped
+// track beside another object's cluster (not its own: a different radial velocity) outlives its
+// empty-place coast; a static track whose place is empty goes after max_coast_s. With the motion
+// states off (paper) both use max_coast_s.
+TEST(MotionState, CoastDependsOnTheStateAndAnOccupiedPlace) {
   for (const bool enabled : {true, false}) {
     TrackerParams p;
     p.motion.enabled = enabled;
     p.motion.stopped_coast_s = 2.0f;
-    p.motion.static_coast_s = 0.5f;
+    p.motion.static_coast_s = 2.0f;
     Rig rig(p);
     double t = 0.0;
     // Track 1 walks and stops (stopped); track 2 stands from its birth (static).
@@ -1250,8 +1252,10 @@ TEST(MotionState, CoastDependsOnTheState) {
     }
     const double last_hit = t - 0.05;
     double gone[2] = {0.0, 0.0};
+    // Only a cluster 0.8 m from track 1, receding at 2 m/s: another object, at its place.
+    const ClusterFeatures other = make_cluster(x + 0.8f, 12.0f, 2.0f);
     for (; t < last_hit + 3.0; t += 0.05) {
-      ASSERT_TRUE(rig.step({}, t).is_ok());
+      ASSERT_TRUE(rig.step({other}, t).is_ok());
       for (int i = 0; i < 2; ++i) {
         bool alive = false;
         for (const TrackRecord& r : rig.frame.tracks)
@@ -1259,7 +1263,7 @@ TEST(MotionState, CoastDependsOnTheState) {
         if (!alive && gone[i] == 0.0) gone[i] = t - last_hit;
       }
     }
-    const double coast[2] = {enabled ? 2.0 : 0.3, enabled ? 0.5 : 0.3};
+    const double coast[2] = {enabled ? 2.0 : 0.3, 0.3};
     for (int i = 0; i < 2; ++i) {
       EXPECT_GE(gone[i], coast[i] - 1e-6) << enabled << i;
       EXPECT_LT(gone[i], coast[i] + 0.05) << enabled << i;

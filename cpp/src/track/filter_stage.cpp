@@ -69,6 +69,7 @@ bool FilterStage::update(const ClusterFeatures& cf, double time_s, Track* tr,
     return false;
   }
   tr->last_centroid = PreviousCentroid{polar.range_m, polar.azimuth_rad, time_s};
+  tr->occupied_time_s = time_s;
   tr->amplitude_db += amplitude_weight_ * (cf.amplitude_db - tr->amplitude_db);
   stats->matched++;
   return true;
@@ -104,6 +105,7 @@ bool FilterStage::init(const ClusterFeatures& c, double time_s, Track* t) const 
   t->moving = false;
   t->motion = MotionState::kStatic;
   t->birth_time_s = time_s;
+  t->occupied_time_s = time_s;
   t->rest_x_m = c.px_m;  // radar frame here; the tracker sets the world point after the births
   t->rest_y_m = c.py_m;
   return true;

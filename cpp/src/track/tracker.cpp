@@ -67,6 +67,8 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   }
   const double dt = have_time_ ? time_s - last_time_s_ : 0.0;
   if (ego != nullptr && dt > 0.0) pose_ = integrate_twist(pose_, *ego, dt);
+  pose_cos_ = std::cos(pose_.yaw_rad);
+  pose_sin_ = std::sin(pose_.yaw_rad);
 
   predict(dt, ego, &out->stats);  // Algorithm 2 steps 1-2
   laps.mark(StageId::kPredict);
@@ -146,9 +148,8 @@ void Tracker::update(double time_s, const EgoMotion* ego, TrackerStats* stats) n
 
 void Tracker::world_xy(const Track& t, float* wx, float* wy) const noexcept {
   const auto& x = t.kf.state();
-  const double cy = std::cos(pose_.yaw_rad), sy = std::sin(pose_.yaw_rad);
-  *wx = static_cast<float>(pose_.x_m + cy * x(kPx) - sy * x(kPy));
-  *wy = static_cast<float>(pose_.y_m + sy * x(kPx) + cy * x(kPy));
+  *wx = static_cast<float>(pose_.x_m + pose_cos_ * x(kPx) - pose_sin_ * x(kPy));
+  *wy = static_cast<float>(pose_.y_m + pose_sin_ * x(kPx) + pose_cos_ * x(kPy));
 }
 
 void Tracker::manage(double time_s, const EgoMotion* ego, TrackFrame* out) noexcept {
@@ -157,6 +158,8 @@ void Tracker::manage(double time_s, const EgoMotion* ego, TrackFrame* out) noexc
   merged_coast_.run(tracks(), predicted(), match, fragments_.merged(nt_));
   birth_exclusion_.run(predicted(), match, index_);
   duplicates_.run(tracks(), fragments_.static_flags(nt_), ego);
+  for (std::size_t t = 0; t < nt_; ++t)
+    if (match[t] < 0) motion_.mark_occupied(&tracks_[t], predicted_[t], index_, time_s);
   // Deletions, keeping the id order.
   std::size_t w = 0;
   for (std::size_t t = 0; t < nt_; ++t) {

@@ -86,6 +86,7 @@ const TrackerParamField kFields[] = {
     FMCWTRACK_FIELD(motion_stopped_accel_psd_m2_per_s3, kFloat, motion.stopped_accel_psd_m2_per_s3),
     FMCWTRACK_FIELD(motion_static_accel_psd_m2_per_s3, kFloat, motion.static_accel_psd_m2_per_s3),
     FMCWTRACK_FIELD(motion_velocity_sigma_scale, kFloat, motion.velocity_sigma_scale),
+    FMCWTRACK_FIELD(motion_occupied_radius_m, kFloat, motion.occupied_radius_m),
 };
 #undef FMCWTRACK_FIELD
 
@@ -180,6 +181,8 @@ Status check_motion(const MotionStateParams& m) noexcept {
     if (!finite(r.v) || r.v <= 0.0f) return Status::invalid(r.name, "must be > 0");
   if (!finite(m.start_travel_m) || m.start_travel_m < 0.0f)
     return Status::invalid("motion_start_travel_m", "must be >= 0");
+  if (!finite(m.occupied_radius_m) || m.occupied_radius_m < 0.0f)
+    return Status::invalid("motion_occupied_radius_m", "must be >= 0");
   if (!finite(m.velocity_sigma_scale) || m.velocity_sigma_scale < 0.0f)
     return Status::invalid("motion_velocity_sigma_scale", "must be >= 0");
   return Status::ok();

@@ -15,11 +15,25 @@
 // With `enabled` false every track is static and uses the moving values (the paper).
 #pragma once
 
+#include "fmcwtrack/track/association/cluster_index.hpp"
 #include "fmcwtrack/track/motion_model.hpp"
 #include "fmcwtrack/track/track.hpp"
 #include "fmcwtrack/track/tracker_params.hpp"
 
 namespace fmcwtrack {
+
+// Two tracks whose motion histories differ are two objects, whatever their velocities now: an
+// older track never seen moving (static state, moving flag off) and a younger one seen moving
+// (a person who walked up to a post and stands beside it), or an older stopped track and a
+// younger one never seen moving (the post's track born again beside the standing person). A
+// younger static track beside an older *moving* one stays a duplicate candidate: a fragment of
+// a moving object seeds a track that is static until it has travelled. The duplicate rules use
+// it. Always false with the motion states off (every track static).
+inline bool distinct_motion(const Track& older, const Track& younger) noexcept {
+  const auto never = [](const Track& t) { return t.motion == MotionState::kStatic && !t.moving; };
+  return (never(older) && younger.motion != MotionState::kStatic) ||
+         (older.motion == MotionState::kStopped && never(younger));
+}
 
 class MotionStateStage {
  public:
@@ -44,17 +58,23 @@ class MotionStateStage {
         return q_moving_;
     }
   }
-  // The coast of a confirmed track in its state: deleted when unmatched this long [s].
+  // Manage stage, for a track left unmatched this frame: is its place occupied, a cluster's
+  // measurement point within occupied_radius_m of its prediction `predicted` (any cluster,
+  // matched to another track or not)? Then its occupied time is this frame's.
+  void mark_occupied(Track* t, const ClusterFeatures& predicted, const ClusterIndex& index,
+                     double time_s) const noexcept;
+
+  // The coast of a confirmed track in its state: deleted when unmatched this long [s]. A
+  // stopped or static track keeps its state's coast while its place is occupied, and goes
+  // max_coast_s after its place was last occupied.
   float coast_s(const Track& t) const noexcept {
     if (!enabled_) return moving_coast_s_;
-    switch (t.motion) {
-      case MotionState::kStopped:
-        return p_.stopped_coast_s;
-      case MotionState::kStatic:
-        return p_.static_coast_s;
-      default:
-        return moving_coast_s_;
-    }
+    float coast = moving_coast_s_;
+    if (t.motion == MotionState::kStopped) coast = p_.stopped_coast_s;
+    if (t.motion == MotionState::kStatic) coast = p_.static_coast_s;
+    if (t.motion == MotionState::kMoving || coast <= moving_coast_s_) return coast;
+    const double occupied = t.occupied_time_s - t.last_centroid.time_s + moving_coast_s_;
+    return occupied < static_cast<double>(coast) ? static_cast<float>(occupied) : coast;
   }
 
  private:

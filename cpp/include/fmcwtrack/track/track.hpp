@@ -38,6 +38,7 @@ struct Track {
   std::int32_t misses = 0;         // consecutive unmatched frames
   std::int32_t cluster = -1;       // cluster matched this frame, or -1
   double birth_time_s = 0.0;       // time of the birth frame
+  double occupied_time_s = 0.0;    // last frame with a hit or a cluster at its place
   float rest_x_m = 0.0f;           // world position where the track was last at rest (its
   float rest_y_m = 0.0f;           // birth, or where it stopped): the travel test's origin
 };

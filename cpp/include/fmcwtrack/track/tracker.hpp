@@ -89,6 +89,7 @@ class Tracker {
   double last_time_s_ = 0.0;
   std::uint64_t next_id_ = 1;
   Pose2 pose_;  // radar pose in the world frame (integrated from the ego motion)
+  double pose_cos_ = 1.0, pose_sin_ = 0.0;  // of pose_.yaw_rad, once per frame
   StageClock clock_;
   StageTimings* timings_ = nullptr;
 

@@ -262,17 +262,23 @@ struct MotionStateParams {
   // A static or stopped track turns moving when the moving flag is on and it has travelled at
   // least this far from where it was at rest (its birth, or where it stopped): the centroid of
   // a static object jitters and slides over its extent, but does not travel.
-  float start_travel_m = 1.0f;  // motion_start_travel_m
-  // Coast of a stopped track before deletion: a person standing still gives few plots.
-  float stopped_coast_s = 0.3f;  // motion_stopped_coast_s
-  // Coast of a static track before deletion.
-  float static_coast_s = 0.3f;  // motion_static_coast_s
+  float start_travel_m = 2.0f;  // motion_start_travel_m
+  // Coast of a stopped track before deletion while its place is occupied (a cluster within
+  // occupied_radius_m of its prediction, e.g. merged with the post it stands beside); once the
+  // place is empty it goes after max_coast_s.
+  float stopped_coast_s = 4.0f;  // motion_stopped_coast_s
+  // Coast of a static track before deletion, with the same occupied / empty rule.
+  float static_coast_s = 4.0f;  // motion_static_coast_s
+  // A stopped or static track's place is occupied when a cluster's measurement point is this
+  // close to its predicted centroid.
+  float occupied_radius_m = 1.0f;  // motion_occupied_radius_m
   // White-acceleration PSD of a stopped track: it may start again.
-  float stopped_accel_psd_m2_per_s3 = 0.05f;  // motion_stopped_accel_psd_m2_per_s3
+  float stopped_accel_psd_m2_per_s3 = 0.5f;  // motion_stopped_accel_psd_m2_per_s3
   // White-acceleration PSD of a static track: unlikely to start.
-  float static_accel_psd_m2_per_s3 = 0.05f;  // motion_static_accel_psd_m2_per_s3
+  float static_accel_psd_m2_per_s3 = 0.01f;  // motion_static_accel_psd_m2_per_s3
   // Velocity term of the similarity: V_thres grown by this many standard deviations of the
-  // predicted radial velocity, in quadrature (scorers.hpp; 0 = the paper's V_thres).
+  // predicted radial velocity, in quadrature (scorers.hpp; 0 = the paper's V_thres; 2-3 made no
+  // measured difference on the motion scenes, docs/tuning.md, hence off).
   float velocity_sigma_scale = 0.0f;  // motion_velocity_sigma_scale
 };
 

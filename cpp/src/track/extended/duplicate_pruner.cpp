@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fmcwtrack/track/motion_state.hpp"
+
 namespace fmcwtrack {
 
 using namespace state_index;
@@ -68,6 +70,7 @@ void DuplicatePruner::run(Span<const Track> tracks, Span<const std::uint8_t> is_
       const auto& xb = tracks[j].kf.state();
       if (xb(kPx) > xa(kBxMax) + 2.0f * m + reach) break;
       if (j == i || tracks[j].id < a.id || duplicate_[j]) continue;
+      if (distinct_motion(a, tracks[j])) continue;  // motion_state.hpp
       // Rigid-body duplicates: both moving, the younger one still young (two mature tracks moving
       // apart at the same radial velocity, e.g. two pedestrians crossing, stay two).
       const bool rigid =
