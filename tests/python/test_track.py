@@ -75,10 +75,11 @@ def test_linear_sum_assignment_large_equals_scipy():
 
 def test_single_track_filter_matches_filterpy():
     """The same model run by filterpy's KalmanFilter (A, Q, H, R rebuilt here from the
-    documented equations) gives the same state and covariance."""
+    documented equations) gives the same state and covariance. The motion states off: one
+    process noise (accel_psd_m2_per_s3) for the whole run."""
     from filterpy.kalman import KalmanFilter
 
-    p = TrackParams()
+    p = TrackParams(motion_enabled=False)
     dt = 0.05
     rng = np.random.default_rng(2)
     feats = []

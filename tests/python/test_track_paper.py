@@ -312,6 +312,7 @@ def test_a_disabled_rule_is_its_documented_zero():
         merged_coast_s=0.0,
         hold_out_max_speed_mps=0.0,
         containment_weight=0.0,
+        motion_enabled=False,  # the motion states are not an extended-object rule
     )
     a, b = (
         Tracker(TrackParams.paper(), include_tentative=True),

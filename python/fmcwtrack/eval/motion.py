@@ -112,9 +112,11 @@ def static_ids(scenario) -> set[int]:
 def _track_moving(tracks: np.ndarray) -> np.ndarray:
     """Per track row: does the track say it moves? The ``motion`` state when present."""
     names = tracks.dtype.names or ()
+    flag = np.asarray(tracks["moving"]) != 0
     if "motion" in names:
-        return np.char.strip(np.asarray(tracks["motion"]).astype(str)) == "moving"
-    return np.asarray(tracks["moving"]) != 0
+        motion = np.char.strip(np.asarray(tracks["motion"]).astype(str))
+        return np.where(motion == "", flag, motion == "moving")  # empty: no state written
+    return flag
 
 
 def score(tracks: np.ndarray, truth: np.ndarray, frames, static: set[int]) -> dict:

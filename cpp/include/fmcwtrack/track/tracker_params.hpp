@@ -275,7 +275,7 @@ struct MotionStateParams {
   // White-acceleration PSD of a stopped track: it may start again.
   float stopped_accel_psd_m2_per_s3 = 0.5f;  // motion_stopped_accel_psd_m2_per_s3
   // White-acceleration PSD of a static track: unlikely to start.
-  float static_accel_psd_m2_per_s3 = 0.01f;  // motion_static_accel_psd_m2_per_s3
+  float static_accel_psd_m2_per_s3 = 0.02f;  // motion_static_accel_psd_m2_per_s3
   // Velocity term of the similarity: V_thres grown by this many standard deviations of the
   // predicted radial velocity, in quadrature (scorers.hpp; 0 = the paper's V_thres; 2-3 made no
   // measured difference on the motion scenes, docs/tuning.md, hence off).
