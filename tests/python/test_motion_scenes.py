@@ -323,11 +323,8 @@ def test_static_as_moving_counts_static_objects_matched_to_a_moving_track():
     assert s["id_switches"] == 1
     trk["moving"][:4] = 0
     assert motion.score(trk, truth, range(4), {1})["static_as_moving"] == 0
-    # A motion state column, when the tracker writes one, decides instead of `moving`.
-    dt = np.dtype([*TRACKS_DTYPE.descr, ("motion", "U8")])
-    trk2 = np.zeros(len(trk), dt)
-    for k in TRACKS_DTYPE.names:
-        trk2[k] = trk[k]
+    # The motion state column (tracks.csv's `motion`), when written, decides instead of `moving`.
+    trk2 = trk.copy()
     trk2["motion"] = ["static", "stopped", "moving", "static"] + ["moving"] * 4
     assert motion.score(trk2, truth, range(4), {1})["static_as_moving"] == 1
 
