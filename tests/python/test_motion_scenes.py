@@ -290,6 +290,17 @@ def test_retracked_variants_equal_their_own_runs(level):
             assert row[key] == own[key], (v.name, key)
 
 
+def test_pooled_counts_are_the_sums_over_the_seeds():
+    res = motion.evaluate(["stop_and_go"], [1, 4], [motion.defaults_variant()], ("points",))
+    runs = res["runs"]
+    pooled = {p["group"]: p for p in res["pooled"]}
+    assert set(pooled) == {"train", "held_out", "all"}
+    for key in ("id_switches", "static_as_moving", "split_objects", "missed_objects"):
+        assert pooled["all"][key] == sum(r[key] for r in runs), key
+    assert pooled["all"]["max_ids"] == max(r["max_ids"] for r in runs)
+    assert pooled["train"]["idf1"] == runs[0]["idf1"] and pooled["held_out"]["seeds"] == [4]
+
+
 def _rows(dtype, **cols):
     a = np.zeros(len(next(iter(cols.values()))), dtype)
     for k, v in cols.items():
@@ -308,8 +319,10 @@ def test_static_as_moving_counts_static_objects_matched_to_a_moving_track():
         y=[10.0] * 8,
         moving=[0] * 4 + [1] * 4,
     )
+    # Tracks without a motion column: the moving flag decides.
+    dt = np.dtype([(n, TRACKS_DTYPE[n]) for n in TRACKS_DTYPE.names if n != "motion"])
     trk = _rows(
-        TRACKS_DTYPE,
+        dt,
         frame=f,
         track_id=[7] * 4 + [8, 8, 9, 9],
         status=["confirmed"] * 8,
@@ -320,13 +333,63 @@ def test_static_as_moving_counts_static_objects_matched_to_a_moving_track():
     s = motion.score(trk, truth, range(4), {1})
     assert s["static_as_moving"] == 1 and s["static_as_moving_ids"] == [1]
     assert s["ids_per_object"] == {1: 1, 2: 2} and s["max_ids"] == 2 and s["split_objects"] == 1
-    assert s["id_switches"] == 1
+    assert s["id_switches"] == 1 and s["missed_objects"] == 0
     trk["moving"][:4] = 0
     assert motion.score(trk, truth, range(4), {1})["static_as_moving"] == 0
-    # The motion state column (tracks.csv's `motion`), when written, decides instead of `moving`.
-    trk2 = trk.copy()
+    # With the tracker's motion state column, the state decides instead of `moving`.
+    trk2 = np.zeros(len(trk), TRACKS_DTYPE)
+    for k in dt.names:
+        trk2[k] = trk[k]
     trk2["motion"] = ["static", "stopped", "moving", "static"] + ["moving"] * 4
+    assert "motion" in TRACKS_DTYPE.names
     assert motion.score(trk2, truth, range(4), {1})["static_as_moving"] == 1
+    trk2["motion"][2] = "stopped"
+    trk2["moving"][2] = 1  # the flag alone no longer counts
+    assert motion.score(trk2, truth, range(4), {1})["static_as_moving"] == 0
+    # With the motion states off (every track "static"), the moving flag decides again.
+    trk2["motion"] = "static"
+    assert motion.score(trk2, truth, range(4), {1}, motion_state=False)["static_as_moving"] == 1
+    assert motion.score(trk2, truth, range(4), {1})["static_as_moving"] == 0
+
+
+def test_each_variant_is_scored_by_its_own_motion_output():
+    rows = motion.run_variants(
+        "stop_and_go", 1, [motion.defaults_variant(), motion.baseline_variant()], "points"
+    )
+    assert [r["motion_state"] for r in rows] == [True, False]  # the baseline is paper()
+    for r in rows:
+        tr, gt, fr = r["_runs"]
+        static = motion.static_ids(sim.load_scenario("stop_and_go"))
+        assert (
+            r["static_as_moving"]
+            == motion.score(tr, gt, fr, static, r["motion_state"])["static_as_moving"]
+        )
+    # The baseline's tracks all say "static" (states off): its moving flag is what counts.
+    base_tracks = rows[1]["_runs"][0]
+    assert set(base_tracks["motion"].tolist()) == {"static"}
+    assert base_tracks["moving"].any()
+
+
+def test_acceptance_lists_the_failing_seeds():
+    def run(variant, seed, **kw):
+        base = {k: 0 for k in motion.KEYS}
+        base.update(mota=0.95, idf1=0.96, max_ids=1)
+        base.update(kw)
+        return {"scene": "stop_and_go", "level": "points", "variant": variant, "seed": seed, **base}
+
+    runs = [
+        run("defaults", 1),
+        run("defaults", 4, id_switches=3, idf1=0.90),
+        run("baseline", 1, idf1=0.97),
+        run("baseline", 4, idf1=0.80),
+    ]
+    rows = {r["check"]: r for r in motion.acceptance({"runs": runs})}
+    assert rows["id_switches <= 1 per run"]["failing"] == [(4, 3)]
+    assert rows["idf1 >= 0.95 per run"]["failing"] == [(4, 0.90)]
+    assert rows["mota >= 0.9 per run"]["met"] and rows["static_as_moving <= 0 per run"]["met"]
+    assert rows["IDF1 >= baseline's per run"]["failing"] == [(1, 0.96)]
+    text = motion.format_acceptance(list(rows.values()))
+    assert "| stop_and_go | points | id_switches <= 1 per run | no | 4 (3) |" in text
 
 
 def test_main_writes_json_and_markdown(tmp_path, capsys):
@@ -341,6 +404,12 @@ def test_main_writes_json_and_markdown(tmp_path, capsys):
     assert data["train_seeds"] == [1, 2, 3] and data["held_out_seeds"] == [4, 5, 6]
     assert len(data["runs"]) == 4  # 2 seeds x {defaults, baseline}
     assert {r["variant"] for r in data["runs"]} == {"defaults", "baseline"}
+    assert "## Acceptance (every seed)" in text
+    assert {a["check"] for a in data["acceptance"]} == {
+        "max_ids <= 1 per run",
+        "missed_objects <= 0 per run",
+        "IDF1 >= baseline's per run",
+    }
 
 
 def test_main_rejects_bad_options(capsys):
@@ -350,6 +419,9 @@ def test_main_rejects_bad_options(capsys):
     assert "unknown scenario" in capsys.readouterr().err
     assert motion.main(["--set", "track.nope=1"]) == 2
     assert "nope" in capsys.readouterr().err
+    assert motion.main(["--set", "nonsense"]) == 2
+    err = capsys.readouterr().err
+    assert "expected track.KEY=VALUE" in err and err.count("\n") == 1
 
 
 @pytest.mark.parametrize("name", ["stop_and_go", "stop_and_go-moving"])
