@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "fmcwtrack/track/extended/extent_model.hpp"
+#include "fmcwtrack/track/motion_state.hpp"
 
 namespace fmcwtrack {
 
@@ -127,6 +128,7 @@ void DuplicatePruner::run(Span<const Track> tracks, Span<const std::uint8_t> is_
       const auto& xb = tracks[j].kf.state();
       if (xb(kPx) > xa(kBxMax) + 2.0f * m + reach) break;
       if (j == i || tracks[j].id < a.id || duplicate_[j]) continue;
+      if (distinct_motion(a, tracks[j])) continue;  // motion_state.hpp
       if (a_static && static_track(tracks[j], ego, extent_doppler_)) {
         // Static extent: the size prior decides.
         const StaticPair verdict = judge_static(xa, xb);
