@@ -1248,7 +1248,8 @@ TEST(MotionState, CoastDependsOnTheStateAndAnOccupiedPlace) {
     if (enabled) {
       EXPECT_EQ(rig.frame.tracks[0].motion, MotionState::kStopped);
       EXPECT_EQ(rig.frame.tracks[1].motion, MotionState::kStatic);
-    } else {
+    } else {  // no states: the record's motion is the moving flag's (at rest: static)
+      EXPECT_FALSE(rig.frame.tracks[0].moving);
       EXPECT_EQ(rig.frame.tracks[0].motion, MotionState::kStatic);
     }
     const double last_hit = t - 0.05;

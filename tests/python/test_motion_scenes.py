@@ -346,7 +346,7 @@ def test_static_as_moving_counts_static_objects_matched_to_a_moving_track():
     trk2["motion"][2] = "stopped"
     trk2["moving"][2] = 1  # the flag alone no longer counts
     assert motion.score(trk2, truth, range(4), {1})["static_as_moving"] == 0
-    # With the motion states off (every track "static"), the moving flag decides again.
+    # With the motion states off, the moving flag decides again.
     trk2["motion"] = "static"
     assert motion.score(trk2, truth, range(4), {1}, motion_state=False)["static_as_moving"] == 1
     assert motion.score(trk2, truth, range(4), {1})["static_as_moving"] == 0
@@ -364,10 +364,12 @@ def test_each_variant_is_scored_by_its_own_motion_output():
             r["static_as_moving"]
             == motion.score(tr, gt, fr, static, r["motion_state"])["static_as_moving"]
         )
-    # The baseline's tracks all say "static" (states off): its moving flag is what counts.
+    # The baseline has no motion states: its motion column is its moving flag's.
     base_tracks = rows[1]["_runs"][0]
-    assert set(base_tracks["motion"].tolist()) == {"static"}
     assert base_tracks["moving"].any()
+    assert list(base_tracks["motion"]) == [
+        "moving" if m else "static" for m in base_tracks["moving"]
+    ]
 
 
 def test_acceptance_lists_the_failing_seeds():

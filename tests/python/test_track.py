@@ -386,10 +386,12 @@ def test_motion_column_is_optional_on_input_and_checked(tmp_path):
         fcsv.read_tracks(bad)
 
 
-def test_paper_preset_has_no_motion_states():
+def test_paper_preset_reports_the_moving_flag_as_its_motion():
+    """No motion states in the paper: the motion column is the moving flag's (moving / static),
+    never "stopped", and never "static" for a track flagged moving."""
     _, rows = _stop_and_go_rows(TrackParams.paper())
-    assert set(rows["motion"]) == {"static"}
-    assert rows["moving"].any()  # the paper's flag is there
+    assert rows["moving"].any() and not rows["moving"].all()
+    assert list(rows["motion"]) == ["moving" if m else "static" for m in rows["moving"]]
 
 
 @pytest.mark.parametrize(

@@ -21,7 +21,8 @@ void TrackFrame::configure(const TrackerCapacity& capacity) {
                                     MatchReason::kNoCandidate);
 }
 
-void emit_tracks(const BoundedVector<Track>& tracks, const Pose2& pose, TrackFrame* out) noexcept {
+void emit_tracks(const BoundedVector<Track>& tracks, const Pose2& pose, bool motion_states,
+                 TrackFrame* out) noexcept {
   const double cy = std::cos(pose.yaw_rad), sy = std::sin(pose.yaw_rad);
   out->tracks.resize_within_capacity(tracks.size());
   for (std::size_t k = 0; k < tracks.size(); ++k) {
@@ -30,7 +31,8 @@ void emit_tracks(const BoundedVector<Track>& tracks, const Pose2& pose, TrackFra
     rec.id = tr.id;
     rec.status = tr.status;
     rec.moving = tr.moving;
-    rec.motion = tr.motion;
+    rec.motion =
+        motion_states ? tr.motion : (tr.moving ? MotionState::kMoving : MotionState::kStatic);
     const auto& x = tr.kf.state();
     Eigen::Map<TrackState>(rec.state) = x;
     // P is symmetric, so its column-major storage is also its row-major one.

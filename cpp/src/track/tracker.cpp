@@ -78,7 +78,7 @@ Status Tracker::step(const ClusterFeatures* clusters, std::size_t n, double time
   update(time_s, ego, &out->stats);  // steps 5-10
   laps.mark(StageId::kUpdate);
   manage(time_s, ego, out);  // deletions, births
-  emit_tracks(tracks_, pose_, out);
+  emit_tracks(tracks_, pose_, params_.motion.enabled, out);
   have_time_ = true;
   last_time_s_ = time_s;
   laps.mark(StageId::kManage);

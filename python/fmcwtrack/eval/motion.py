@@ -125,7 +125,7 @@ def static_ids(scenario) -> set[int]:
 def _track_moving(tracks: np.ndarray, motion_state: bool = True) -> np.ndarray:
     """Per track row: does the track say it moves? The ``motion`` state (``moving``) when the
     tracks have that column and the tracker ran with its motion states on (``motion_state``;
-    with them off every track reports ``static``), else the paper's ``moving`` flag."""
+    with them off the column is the moving flag's), else the paper's ``moving`` flag."""
     names = tracks.dtype.names or ()
     if motion_state and "motion" in names:
         return np.char.strip(np.asarray(tracks["motion"]).astype(str)) == "moving"

@@ -9,7 +9,10 @@
 
 namespace fmcwtrack {
 
-// Writes every track of `tracks` to out->tracks (tracks.size() <= its capacity).
-void emit_tracks(const BoundedVector<Track>& tracks, const Pose2& pose, TrackFrame* out) noexcept;
+// Writes every track of `tracks` to out->tracks (tracks.size() <= its capacity). With the motion
+// states off (`motion_states` false) a record's motion is the moving flag's (moving or static),
+// the same as a tracks.csv without a motion column reads.
+void emit_tracks(const BoundedVector<Track>& tracks, const Pose2& pose, bool motion_states,
+                 TrackFrame* out) noexcept;
 
 }  // namespace fmcwtrack
