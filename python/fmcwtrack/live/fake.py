@@ -211,6 +211,15 @@ class FakeDca1000:
 
 
 # -- mmWave demo over UART ----------------------------------------------------------------------
+def close_fds(*fds: int) -> None:
+    """Closes each file descriptor, ignoring one already closed."""
+    for fd in fds:
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+
+
 def open_pty() -> tuple[int, str, int]:
     """A raw pseudo-terminal: (master fd, slave path, slave fd)."""
     import pty
@@ -243,11 +252,7 @@ class FakeRadarCli:
     def close(self):
         self._quit.set()
         self._thread.join(2)
-        for fd in (self.master, self._slave):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
+        close_fds(self.master, self._slave)
 
     def __enter__(self):
         return self.start()
@@ -348,11 +353,7 @@ class FakeMmwaveDemo:
         if self._stream is not None:
             self._stream.join(2)
         self.cli.close()
-        for fd in (self.data_master, self._data_slave):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
+        close_fds(self.data_master, self._data_slave)
 
     def __enter__(self):
         return self.start()
