@@ -21,7 +21,7 @@ from . import engine
 from .space import Space, to_toml, with_overrides
 
 OBJECTIVES = ("idf1", "mota")
-AGGREGATES = ("mean", "worst-group")
+AGGREGATES = ("mean", "worst-group", "worst-recording")
 #: Weight of the mean gain beside the worst group's gain in the worst-group value (ties only).
 _MEAN_TIE_WEIGHT = 1e-3
 
@@ -124,7 +124,9 @@ def run_tune(
         base_trial = _base_trial(study)
         if base_trial is None or base_trial.number == trial.number:
             return 0.0
-        return worst_group_value(per, base_trial.user_attrs["per_recording"], groups)
+        # worst-recording: every training recording is its own group (a scene's seeds apart).
+        by = groups if aggregate == "worst-group" else {r.name: r.name for r in train}
+        return worst_group_value(per, base_trial.user_attrs["per_recording"], by)
 
     from tqdm import tqdm
 
@@ -318,6 +320,8 @@ def _report(out, s, space, base, best_table, train, test) -> None:
         f"mean {obj} over the training recordings"
         if s.get("aggregate", "mean") == "mean"
         else f"the smallest {obj} gain over the base among the groups of training recordings"
+        if s.get("aggregate") == "worst-group"
+        else f"the smallest {obj} gain over the base among the training recordings"
     )
     lines = [
         "# fmcwtrack tune",
