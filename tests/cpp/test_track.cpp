@@ -397,7 +397,7 @@ TEST(Similarity, ContainedViewsScoreTheContainmentRatio) {
 TEST(TrackerParams, FlatNamesReachEveryFieldOnce) {
   std::size_t n = 0;
   const TrackerParamField* fields = tracker_param_fields(&n);
-  ASSERT_EQ(n, 78u);  // 65 values and 13 enabled flags
+  ASSERT_EQ(n, 82u);  // 68 values and 14 enabled flags
   TrackerParams p;
   std::vector<const void*> seen;
   for (std::size_t i = 0; i < n; ++i) {
@@ -1270,6 +1270,59 @@ TEST(MotionState, CoastDependsOnTheStateAndAnOccupiedPlace) {
       EXPECT_GE(gone[i], coast[i] - 1e-6) << enabled << i;
       EXPECT_LT(gone[i], coast[i] + 0.05) << enabled << i;
     }
+  }
+}
+
+// The stop model: a walker stops beside a post and from then on the two give one cluster, which
+// the post's track takes. The walker's constant-velocity prediction runs on past the stop; the
+// merged cluster lies nearer the walker's last hit than its prediction, so the walker's track
+// switches to the stop model (stopped, velocity 0, back at its last hit) and keeps its id
+// through the stand on its stopped coast. With the stop model off it is deleted after
+// max_coast_s.
+TEST(MotionState, StopModelKeepsAWalkerThatStopsBesideAPost) {
+  for (const bool enabled : {true, false}) {
+    TrackerParams p;
+    p.stop_model.enabled = enabled;
+    Rig rig(p);
+    double t = 0.0;
+    const float y = 12.0f, post_y = 12.8f;
+    float x = -4.0f;
+    for (; x < 0.0f; x += 1.5f * 0.05f, t += 0.05) {
+      const float vr = 1.5f * std::sin(std::atan2(x, y));
+      ASSERT_TRUE(rig.step({make_cluster(x, y, vr), make_cluster(0.0f, post_y, 0.0f)}, t).is_ok());
+    }
+    ASSERT_EQ(rig.frame.tracks.size(), 2u);
+    const int w =
+        rig.frame.tracks[0].state[state_index::kPy] < rig.frame.tracks[1].state[state_index::kPy]
+            ? 0
+            : 1;
+    const TrackRecord& walker = rig.frame.tracks[static_cast<std::size_t>(w)];
+    const std::uint64_t walker_id = walker.id;
+    const std::uint64_t post_id = rig.frame.tracks[static_cast<std::size_t>(1 - w)].id;
+    EXPECT_EQ(walker.motion, MotionState::kMoving);
+    const float stop_x = walker.state[state_index::kPx];
+    // Standing 2 s: one cluster for both, nearer the post.
+    const ClusterFeatures merged = make_cluster(0.0f, 12.5f, 0.0f, 15.0f, 0.5f);
+    bool walker_alive = true;
+    for (const double end = t + 2.0; t < end; t += 0.05) {
+      ASSERT_TRUE(rig.step({merged}, t).is_ok());
+      walker_alive = false;
+      for (const TrackRecord& r : rig.frame.tracks) {
+        if (r.id == post_id) {
+          EXPECT_EQ(r.cluster, 0);
+        }
+        if (r.id != walker_id) continue;
+        walker_alive = true;
+        if (!enabled) continue;
+        EXPECT_EQ(r.motion, MotionState::kStopped);
+        EXPECT_FALSE(r.moving);
+        EXPECT_NEAR(r.state[state_index::kPx], stop_x, 0.3f);
+        EXPECT_NEAR(r.state[state_index::kPy], y, 0.3f);
+        EXPECT_NEAR(r.state[state_index::kVx], 0.0f, 0.05f);
+      }
+      if (!enabled && !walker_alive) break;
+    }
+    EXPECT_EQ(walker_alive, enabled);
   }
 }
 

@@ -70,6 +70,8 @@ bool FilterStage::update(const ClusterFeatures& cf, double time_s, Track* tr,
   }
   tr->last_centroid = PreviousCentroid{polar.range_m, polar.azimuth_rad, time_s};
   tr->occupied_time_s = time_s;
+  tr->hit_px_m = tr->kf.state()(kPx);
+  tr->hit_py_m = tr->kf.state()(kPy);
   tr->amplitude_db += amplitude_weight_ * (cf.amplitude_db - tr->amplitude_db);
   stats->matched++;
   return true;
@@ -108,6 +110,11 @@ bool FilterStage::init(const ClusterFeatures& c, double time_s, Track* t) const 
   t->occupied_time_s = time_s;
   t->rest_x_m = c.px_m;  // radar frame here; the tracker sets the world point after the births
   t->rest_y_m = c.py_m;
+  t->hit_px_m = c.px_m;
+  t->hit_py_m = c.py_m;
+  t->speed_mps = 0.0f;
+  t->decel_mps2 = 0.0f;
+  t->speed_time_s = time_s;
   return true;
 }
 

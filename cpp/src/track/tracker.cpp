@@ -142,7 +142,7 @@ void Tracker::update(double time_s, const EgoMotion* ego, TrackerStats* stats) n
     manager_.update_moving(&tracks_[t], vx, vy);
     float wx = 0.0f, wy = 0.0f;
     world_xy(tracks_[t], &wx, &wy);
-    motion_.update(&tracks_[t], wx, wy);
+    motion_.update(&tracks_[t], wx, wy, std::sqrt(vx * vx + vy * vy), time_s);
   }
 }
 
@@ -158,8 +158,15 @@ void Tracker::manage(double time_s, const EgoMotion* ego, TrackFrame* out) noexc
   merged_coast_.run(tracks(), predicted(), match, fragments_.merged(nt_));
   birth_exclusion_.run(predicted(), match, index_);
   duplicates_.run(tracks(), fragments_.static_flags(nt_), ego);
-  for (std::size_t t = 0; t < nt_; ++t)
-    if (match[t] < 0) motion_.mark_occupied(&tracks_[t], predicted_[t], index_, time_s);
+  for (std::size_t t = 0; t < nt_; ++t) {
+    if (match[t] >= 0) continue;
+    if (motion_.stop_if_merged(&tracks_[t], predicted_[t], index_)) {
+      float wx = 0.0f, wy = 0.0f;
+      world_xy(tracks_[t], &wx, &wy);
+      motion_.on_stop(&tracks_[t], wx, wy);
+    }
+    motion_.mark_occupied(&tracks_[t], predicted_[t], index_, time_s);
+  }
   // Deletions, keeping the id order.
   std::size_t w = 0;
   for (std::size_t t = 0; t < nt_; ++t) {

@@ -94,6 +94,10 @@ const TrackerParamField kFields[] = {
     FMCWTRACK_FIELD(motion_static_accel_psd_m2_per_s3, kFloat, motion.static_accel_psd_m2_per_s3),
     FMCWTRACK_FIELD(motion_velocity_sigma_scale, kFloat, motion.velocity_sigma_scale),
     FMCWTRACK_FIELD(motion_occupied_radius_m, kFloat, motion.occupied_radius_m),
+    FMCWTRACK_FIELD(stop_model_enabled, kBool, stop_model.enabled),
+    FMCWTRACK_FIELD(stop_model_velocity_sigma_mps, kFloat, stop_model.velocity_sigma_mps),
+    FMCWTRACK_FIELD(stop_model_min_decel_mps2, kFloat, stop_model.min_decel_mps2),
+    FMCWTRACK_FIELD(stop_model_decel_tau_s, kFloat, stop_model.decel_tau_s),
 };
 #undef FMCWTRACK_FIELD
 
@@ -195,6 +199,16 @@ Status check_motion(const MotionStateParams& m) noexcept {
   return Status::ok();
 }
 
+Status check_stop_model(const StopModelParams& m) noexcept {
+  if (!finite(m.velocity_sigma_mps) || m.velocity_sigma_mps <= 0.0f)
+    return Status::invalid("stop_model_velocity_sigma_mps", "must be > 0");
+  if (!finite(m.min_decel_mps2) || m.min_decel_mps2 < 0.0f)
+    return Status::invalid("stop_model_min_decel_mps2", "must be >= 0");
+  if (!finite(m.decel_tau_s) || m.decel_tau_s <= 0.0f)
+    return Status::invalid("stop_model_decel_tau_s", "must be > 0");
+  return Status::ok();
+}
+
 // A value >= 0 (finite); `upper` > 0 also bounds it.
 Status non_negative(float v, const char* name, float upper = 0.0f) noexcept {
   if (upper > 0.0f) {
@@ -241,6 +255,7 @@ TrackerParams TrackerParams::paper() noexcept {
   p.birth_exclusion.enabled = false;
   p.merged_coast.enabled = false;
   p.motion.enabled = false;
+  p.stop_model.enabled = false;
   return p;
 }
 
@@ -253,6 +268,7 @@ Status TrackerParams::validate() const noexcept {
   if (!finite(filter.amplitude_tau_s) || filter.amplitude_tau_s <= 0.0f)
     return Status::invalid("amplitude_tau_s", "must be > 0");
   FMCWTRACK_RETURN_IF_ERROR(check_motion(motion));
+  FMCWTRACK_RETURN_IF_ERROR(check_stop_model(stop_model));
   const struct {
     float v;
     const char* name;
