@@ -882,6 +882,7 @@ class TrackerParams:
     solver: str
     static_extent_enabled: bool
     static_merge_enabled: bool
+    stop_model_enabled: bool
     @staticmethod
     def paper() -> TrackerParams:
         """
@@ -1138,6 +1139,16 @@ class TrackerParams:
     def static_merge_speed_mps(self) -> float: ...
     @static_merge_speed_mps.setter
     def static_merge_speed_mps(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
+    def stop_model_min_age_s(self) -> float: ...
+    @stop_model_min_age_s.setter
+    def stop_model_min_age_s(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None: ...
+    @property
+    def stop_model_velocity_sigma_mps(self) -> float: ...
+    @stop_model_velocity_sigma_mps.setter
+    def stop_model_velocity_sigma_mps(
+        self, arg1: typing.SupportsFloat | typing.SupportsIndex
+    ) -> None: ...
     @property
     def tangential_prior_sigma_mps(self) -> float: ...
     @tangential_prior_sigma_mps.setter

@@ -397,7 +397,7 @@ TEST(Similarity, ContainedViewsScoreTheContainmentRatio) {
 TEST(TrackerParams, FlatNamesReachEveryFieldOnce) {
   std::size_t n = 0;
   const TrackerParamField* fields = tracker_param_fields(&n);
-  ASSERT_EQ(n, 82u);  // 68 values and 14 enabled flags
+  ASSERT_EQ(n, 81u);  // 67 values and 14 enabled flags
   TrackerParams p;
   std::vector<const void*> seen;
   for (std::size_t i = 0; i < n; ++i) {

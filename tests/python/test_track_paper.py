@@ -269,7 +269,7 @@ def test_paper_mode_equals_the_reference_algorithm_2(name, seed):
 def test_paper_mode_is_the_defaults_with_every_extended_rule_off():
     p = TrackParams.paper()
     flags = [f for f in vars(p) if f.endswith("_enabled")]
-    assert len(flags) == 13 and not any(getattr(p, f) for f in flags)
+    assert len(flags) == 14 and not any(getattr(p, f) for f in flags)
     assert all(getattr(TrackParams(), f) for f in flags)
     # The paper's own terms keep their defaults.
     for f in ("w_distance", "acceptance_gate", "confirm_hits", "max_coast_s", "xi"):

@@ -112,9 +112,6 @@ bool FilterStage::init(const ClusterFeatures& c, double time_s, Track* t) const 
   t->rest_y_m = c.py_m;
   t->hit_px_m = c.px_m;
   t->hit_py_m = c.py_m;
-  t->speed_mps = 0.0f;
-  t->decel_mps2 = 0.0f;
-  t->speed_time_s = time_s;
   return true;
 }
 

@@ -12,8 +12,7 @@ void MotionStateStage::configure(const TrackerParams& p) noexcept {
   shape_psd_ = p.filter.shape_psd_m2_per_s;
   stop_model_ = p.motion.enabled && p.stop_model.enabled;
   stop_velocity_var_ = p.stop_model.velocity_sigma_mps * p.stop_model.velocity_sigma_mps;
-  stop_min_decel_ = p.stop_model.min_decel_mps2;
-  stop_decel_tau_s_ = p.stop_model.decel_tau_s;
+  stop_min_age_s_ = p.stop_model.min_age_s;
 }
 
 void MotionStateStage::begin_frame(float dt_s) noexcept {
@@ -31,11 +30,17 @@ void MotionStateStage::on_birth(Track* t, float wx_m, float wy_m) const noexcept
 
 namespace {
 // The squared distance from (x, y) to the nearest cluster measurement point within r of it, or
-// r^2 + 1 when there is none.
-float nearest_within(const ClusterIndex& index, float x, float y, float r) noexcept {
+// r^2 + 1 when there is none; with `owner`, only clusters matched to a track (owner >= 0) whose
+// moving flag is off: a cluster at rest.
+float nearest_within(const ClusterIndex& index, float x, float y, float r,
+                     const std::int32_t* owner = nullptr, const Track* tracks = nullptr) noexcept {
   float best = r * r + 1.0f;
   for (std::size_t k = index.first_at(x - r); k < index.size(); ++k) {
     if (index.px(k) > x + r) break;
+    if (owner != nullptr) {
+      const std::int32_t o = owner[index.cluster(k)];
+      if (o < 0 || tracks[o].moving) continue;
+    }
     const float dx = index.px(k) - x, dy = index.py(k) - y;
     const float d2 = dx * dx + dy * dy;
     if (d2 <= r * r && d2 < best) best = d2;
@@ -45,16 +50,16 @@ float nearest_within(const ClusterIndex& index, float x, float y, float r) noexc
 }  // namespace
 
 bool MotionStateStage::stop_if_merged(Track* t, const ClusterFeatures& predicted,
-                                      const ClusterIndex& index) const noexcept {
+                                      const ClusterIndex& index, Span<const std::int32_t> owner,
+                                      Span<const Track> tracks, double time_s) const noexcept {
   using namespace state_index;
   if (!stop_model_ || t->motion == MotionState::kStatic || t->status == TrackStatus::kTentative)
     return false;
+  if (time_s - t->birth_time_s < static_cast<double>(stop_min_age_s_)) return false;
   const float r = p_.occupied_radius_m;
-  // Braking evidence: its ground speed fell at min_decel_mps2 or more over its last hits.
-  if (!(t->decel_mps2 >= stop_min_decel_)) return false;
   TrackState x = t->kf.state();
   const float stop_x = t->hit_px_m, stop_y = t->hit_py_m;
-  const float at_rest = nearest_within(index, stop_x, stop_y, r);
+  const float at_rest = nearest_within(index, stop_x, stop_y, r, owner.data(), tracks.data());
   if (at_rest > r * r) return false;
   if (nearest_within(index, predicted.px_m, predicted.py_m, r) <= at_rest) return false;
   TrackCov P = t->kf.covariance();
@@ -99,20 +104,8 @@ void MotionStateStage::mark_occupied(Track* t, const ClusterFeatures& predicted,
   }
 }
 
-void MotionStateStage::update(Track* t, float wx_m, float wy_m, float ground_speed_mps,
-                              double time_s) const noexcept {
+void MotionStateStage::update(Track* t, float wx_m, float wy_m) const noexcept {
   if (!enabled_) return;
-  if (t->misses == 0) {  // a hit: the deceleration estimate from the ground speed
-    const double dt = time_s - t->speed_time_s;
-    if (t->age > 1 && dt > 0.0) {
-      const float w =
-          static_cast<float>(1.0 - std::exp(-dt / static_cast<double>(stop_decel_tau_s_)));
-      const float decel = (t->speed_mps - ground_speed_mps) / static_cast<float>(dt);
-      t->decel_mps2 += w * (decel - t->decel_mps2);
-    }
-    t->speed_mps = ground_speed_mps;
-    t->speed_time_s = time_s;
-  }
   if (t->motion == MotionState::kMoving) {
     if (!t->moving) {
       t->motion = MotionState::kStopped;

@@ -142,7 +142,7 @@ void Tracker::update(double time_s, const EgoMotion* ego, TrackerStats* stats) n
     manager_.update_moving(&tracks_[t], vx, vy);
     float wx = 0.0f, wy = 0.0f;
     world_xy(tracks_[t], &wx, &wy);
-    motion_.update(&tracks_[t], wx, wy, std::sqrt(vx * vx + vy * vy), time_s);
+    motion_.update(&tracks_[t], wx, wy);
   }
 }
 
@@ -160,7 +160,8 @@ void Tracker::manage(double time_s, const EgoMotion* ego, TrackFrame* out) noexc
   duplicates_.run(tracks(), fragments_.static_flags(nt_), ego);
   for (std::size_t t = 0; t < nt_; ++t) {
     if (match[t] >= 0) continue;
-    if (motion_.stop_if_merged(&tracks_[t], predicted_[t], index_)) {
+    if (motion_.stop_if_merged(&tracks_[t], predicted_[t], index_, association_.cluster_match(),
+                               {tracks_.data(), nt_}, time_s)) {
       float wx = 0.0f, wy = 0.0f;
       world_xy(tracks_[t], &wx, &wy);
       motion_.on_stop(&tracks_[t], wx, wy);

@@ -96,8 +96,7 @@ const TrackerParamField kFields[] = {
     FMCWTRACK_FIELD(motion_occupied_radius_m, kFloat, motion.occupied_radius_m),
     FMCWTRACK_FIELD(stop_model_enabled, kBool, stop_model.enabled),
     FMCWTRACK_FIELD(stop_model_velocity_sigma_mps, kFloat, stop_model.velocity_sigma_mps),
-    FMCWTRACK_FIELD(stop_model_min_decel_mps2, kFloat, stop_model.min_decel_mps2),
-    FMCWTRACK_FIELD(stop_model_decel_tau_s, kFloat, stop_model.decel_tau_s),
+    FMCWTRACK_FIELD(stop_model_min_age_s, kFloat, stop_model.min_age_s),
 };
 #undef FMCWTRACK_FIELD
 
@@ -202,10 +201,8 @@ Status check_motion(const MotionStateParams& m) noexcept {
 Status check_stop_model(const StopModelParams& m) noexcept {
   if (!finite(m.velocity_sigma_mps) || m.velocity_sigma_mps <= 0.0f)
     return Status::invalid("stop_model_velocity_sigma_mps", "must be > 0");
-  if (!finite(m.min_decel_mps2) || m.min_decel_mps2 < 0.0f)
-    return Status::invalid("stop_model_min_decel_mps2", "must be >= 0");
-  if (!finite(m.decel_tau_s) || m.decel_tau_s <= 0.0f)
-    return Status::invalid("stop_model_decel_tau_s", "must be > 0");
+  if (!finite(m.min_age_s) || m.min_age_s < 0.0f)
+    return Status::invalid("stop_model_min_age_s", "must be >= 0");
   return Status::ok();
 }
 

@@ -15,6 +15,9 @@
 // With `enabled` false every track is static and uses the moving values (the paper).
 #pragma once
 
+#include <cstdint>
+
+#include "fmcwtrack/core/span.hpp"
 #include "fmcwtrack/track/association/cluster_index.hpp"
 #include "fmcwtrack/track/motion_model.hpp"
 #include "fmcwtrack/track/track.hpp"
@@ -43,11 +46,8 @@ class MotionStateStage {
 
   // A new track at world position (wx, wy).
   void on_birth(Track* t, float wx_m, float wy_m) const noexcept;
-  // After the moving flag of this frame: the state's transition. (wx, wy): world position; on a
-  // hit also the track's deceleration estimate (the stop model's braking evidence), a
-  // fading-memory mean over decel_tau_s of the fall of its ground speed per second.
-  void update(Track* t, float wx_m, float wy_m, float ground_speed_mps,
-              double time_s) const noexcept;
+  // After the moving flag of this frame: the state's transition. (wx, wy): world position.
+  void update(Track* t, float wx_m, float wy_m) const noexcept;
 
   // The process noise Q(dt) of the track's state (begin_frame's dt).
   const TrackCov& process_noise(const Track& t) const noexcept {
@@ -67,18 +67,19 @@ class MotionStateStage {
   void mark_occupied(Track* t, const ClusterFeatures& predicted, const ClusterIndex& index,
                      double time_s) const noexcept;
 
-  // Manage stage, for a confirmed track seen moving (moving or stopped) left unmatched this
-  // frame: the stop model, the second hypothesis beside the constant-velocity prediction
-  // `predicted`: "it braked and stands where it was last seen". It needs braking evidence (the
-  // deceleration estimate at least min_decel_mps2) and a cluster's measurement point within
-  // occupied_radius_m of the track's filtered centroid at its last hit, nearer than any
-  // cluster lies to the prediction (a braking object the prediction overshot, or one that
-  // stopped beside another and merged with it into one cluster). Then the state becomes the
-  // stop model's (centroid and box at the last hit, velocity 0 with velocity_sigma_mps), the
-  // moving flag goes off and the motion state is stopped. Returns true then; the caller sets
-  // the rest point (on_stop).
-  bool stop_if_merged(Track* t, const ClusterFeatures& predicted,
-                      const ClusterIndex& index) const noexcept;
+  // Manage stage, for a confirmed track seen moving (moving or stopped), at least min_age_s
+  // old at time_s, left unmatched this frame: the stop model, the second hypothesis beside the
+  // constant-velocity prediction `predicted`: "it stopped where it was last seen, beside an object
+  // at rest, and their plots merged into that object's cluster". It holds when a cluster matched to
+  // a track whose moving flag is off (`owner`: the track of each cluster, an index into `tracks`)
+  // has its measurement point within occupied_radius_m of the track's filtered centroid at its last
+  // hit, nearer than any cluster lies to the prediction. Then the state becomes the stop model's
+  // (centroid and box at the last hit, velocity 0 with velocity_sigma_mps), the moving flag goes
+  // off and the motion state is stopped. Returns true then; the caller sets the rest point
+  // (on_stop).
+  bool stop_if_merged(Track* t, const ClusterFeatures& predicted, const ClusterIndex& index,
+                      Span<const std::int32_t> owner, Span<const Track> tracks,
+                      double time_s) const noexcept;
   // The rest point of a track the stop model stopped: world position (wx, wy).
   void on_stop(Track* t, float wx_m, float wy_m) const noexcept;
 
@@ -98,7 +99,7 @@ class MotionStateStage {
  private:
   MotionStateParams p_;
   bool enabled_ = false, stop_model_ = false;
-  float stop_velocity_var_ = 0.0f, stop_min_decel_ = 0.0f, stop_decel_tau_s_ = 1.0f;
+  float stop_velocity_var_ = 0.0f, stop_min_age_s_ = 0.0f;
   float moving_coast_s_ = 0.0f, accel_psd_ = 0.0f, shape_psd_ = 0.0f;
   TrackCov q_moving_ = TrackCov::Zero(), q_stopped_ = TrackCov::Zero(),
            q_static_ = TrackCov::Zero();

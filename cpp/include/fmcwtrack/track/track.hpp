@@ -43,9 +43,6 @@ struct Track {
   float rest_y_m = 0.0f;           // birth, or where it stopped): the travel test's origin
   float hit_px_m = 0.0f;           // filtered centroid at the last hit (the stop model's place)
   float hit_py_m = 0.0f;
-  float speed_mps = 0.0f;     // ground speed at the last hit (MotionStateStage)
-  float decel_mps2 = 0.0f;    // fading-memory mean of the fall of that speed per second
-  double speed_time_s = 0.0;  // time of that hit
 };
 
 }  // namespace fmcwtrack

@@ -314,21 +314,20 @@ struct MotionStateParams {
 };
 
 // --- Stop model (MotionStateStage::stop_if_merged, docs/track.md): the second motion model of
-// a track seen moving, "it braked and stands where it was last seen", taken when the track was
-// braking, is left unmatched and a cluster lies nearer its last hit than its constant-velocity
-// prediction (a person who stops beside a post and merges with it into one cluster).
+// a track seen moving, "it stopped where it was last seen, beside an object at rest, and their
+// plots merged into that object's cluster" (a person who stops beside a post), taken when the
+// track is left unmatched and such a cluster lies nearer its last hit than its
+// constant-velocity prediction.
 struct StopModelParams {
-  // The stop model on; false: a moving track always coasts on its prediction (paper()). It
-  // acts only with the motion states on.
+  // The stop model on; false: an unmatched track always coasts on its prediction (paper()).
+  // It acts only with the motion states on.
   bool enabled = true;  // stop_model_enabled
   // Velocity standard deviation of a track switched to the stop model (its velocity is 0) [m/s].
   float velocity_sigma_mps = 0.3f;  // stop_model_velocity_sigma_mps
-  // Braking evidence: the track's ground speed must have fallen at least this fast (the
-  // fading-memory mean over decel_tau_s of its fall per second at its hits) [m/s^2]. A track at
-  // constant speed that passes another object and loses its plots to it keeps its prediction.
-  float min_decel_mps2 = 0.2f;  // stop_model_min_decel_mps2
-  // Time constant of that deceleration estimate [s].
-  float decel_tau_s = 0.25f;  // stop_model_decel_tau_s
+  // Only a track at least this old (since its birth) takes the stop model [s]: a young track
+  // that turned moving from the centroid of a rail or a parked car sliding over its extent is
+  // deleted on its moving coast instead of standing on as a stopped ghost.
+  float min_age_s = 1.0f;  // stop_model_min_age_s
 };
 
 struct TrackerParams {
