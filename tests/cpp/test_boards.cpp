@@ -1,6 +1,7 @@
 // Antenna geometry and board presets: the virtual array of each preset, the error for a 3-TX
 // config without a board, azimuth and elevation on a 3-TX board for any slot order, no
-// allocation in process() with elevation, and compRangeBiasAndRxChanPhase parsing.
+// allocation in process() with elevation, the two-row elevation against a dense search, and
+// compRangeBiasAndRxChanPhase parsing.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,6 +18,7 @@
 #include "fmcwtrack/config/ti_cfg.hpp"
 #include "fmcwtrack/core/units_and_frames.hpp"
 #include "fmcwtrack/detect/detector.hpp"
+#include "fmcwtrack/detect/elevation.hpp"
 
 namespace fmcwtrack {
 namespace {
@@ -144,6 +146,61 @@ TEST(Boards, NoAllocationInProcessWithElevation) {
     EXPECT_EQ(scope.allocations(), 0u);
     ASSERT_GE(f.detections.size(), 1u);
     EXPECT_NEAR(f.detections[0].elevation_rad * 180.0 / kPi, 10.0, 2.0);
+  }
+}
+
+// Two rows (AWR1843BOOST: 8 + 4 elements): the closed-form elevation is the maximum of the
+// Bartlett spectrum over w of the used elements steered to (u, w), found here by a dense scan.
+TEST(Boards, TwoRowElevationIsTheSpectrumMaximum) {
+  const RadarConfig cfg = board_radar("awr1843boost", {0, 2, 1, 0}, 3);
+  VirtualArray va;
+  ASSERT_TRUE(virtual_array(cfg, &va).is_ok());
+  ASSERT_EQ(va.rows, 2);
+  ElevationEstimator est;
+  ASSERT_TRUE(est.configure(va).is_ok());
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> unif(-1.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 0.3);
+  for (int trial = 0; trial < 200; ++trial) {
+    const double u = 0.8 * unif(gen), w = 0.9 * unif(gen);
+    std::vector<cfloat> z(static_cast<std::size_t>(va.count));
+    for (int n = 0; n < va.count; ++n) {
+      const VirtualElement& e = va.element[static_cast<std::size_t>(n)];
+      const cd v = std::polar(1.0, kPi * (e.az * u + e.el * w) + 1.3);
+      z[static_cast<std::size_t>(n)] = cfloat(static_cast<float>(v.real() + normal(gen)),
+                                              static_cast<float>(v.imag() + normal(gen)));
+    }
+    const float got = est.estimate_sin(z.data(), static_cast<float>(u));
+    // |sum over used elements of z_n exp(-j pi (a_n u + e_n w))|^2, scanned coarsely over
+    // [-1, 1], then finely around the coarse maximum.
+    const double uf = static_cast<float>(u);
+    auto power = [&](double ww) {
+      cd sum(0.0, 0.0);
+      for (int n = 0; n < va.count; ++n) {
+        const VirtualElement& e = va.element[static_cast<std::size_t>(n)];
+        if (!e.used) continue;
+        const cd zn(z[static_cast<std::size_t>(n)].real(), z[static_cast<std::size_t>(n)].imag());
+        sum += zn * std::polar(1.0, -kPi * (e.az * uf + (e.el - va.row_el[0]) * ww));
+      }
+      return std::norm(sum);
+    };
+    double best = -1.0, best_w = 0.0;
+    for (int i = 0; i <= 4000; ++i) {
+      const double ww = -1.0 + 2.0 * i / 4000.0;
+      if (power(ww) > best) {
+        best = power(ww);
+        best_w = ww;
+      }
+    }
+    const double c = best_w;
+    for (int i = -1000; i <= 1000; ++i) {
+      const double ww = c + 1e-3 * i / 1000.0;
+      if (ww >= -1.0 && ww <= 1.0 && power(ww) > best) {
+        best = power(ww);
+        best_w = ww;
+      }
+    }
+    EXPECT_NEAR(got, best_w, 2e-5) << "trial " << trial;
   }
 }
 

@@ -282,13 +282,26 @@ Status Detector::process(const cfloat* cube, std::size_t count, DetectionFrame* 
     if (sd >= 0.5f * static_cast<float>(L)) sd -= static_cast<float>(L);
     if (sd < -0.5f * static_cast<float>(L)) sd += static_cast<float>(L);
     // Step 7: slot t transmits t chirps later: its elements carry exp(j*2*pi*t*sd/(L*T)).
+    // Slots 0 and 1 from their phase; slot t >= 2 as the t-th power of slot 1's phasor, in
+    // double (one sincos per peak whatever the number of TX).
+    double c1 = 1.0, s1 = 0.0, ct = 1.0, sn = 0.0;
     for (int t = 0; t < T; ++t) {
       const double ph =
           params_.tdm_compensation ? -2.0 * kPi * t * sd / (static_cast<double>(L) * T) : 0.0;
-      // Phase +-0 (slot 0, or no compensation): cos = 1 and sin = the signed zero, exactly.
-      comp[t] = ph == 0.0
-                    ? cfloat(1.0f, static_cast<float>(ph))
-                    : cfloat(static_cast<float>(std::cos(ph)), static_cast<float>(std::sin(ph)));
+      if (ph == 0.0) {
+        // Phase +-0 (slot 0, or no compensation): cos = 1 and sin = the signed zero, exactly.
+        comp[t] = cfloat(1.0f, static_cast<float>(ph));
+        continue;
+      }
+      if (t == 1) {
+        c1 = ct = std::cos(ph);
+        s1 = sn = std::sin(ph);
+      } else {
+        const double c = ct * c1 - sn * s1;
+        sn = ct * s1 + sn * c1;
+        ct = c;
+      }
+      comp[t] = cfloat(static_cast<float>(ct), static_cast<float>(sn));
     }
     for (int n = 0; n < V; ++n) {
       cz[n] = comp[slot_of_[static_cast<std::size_t>(n)]];

@@ -9,6 +9,17 @@ namespace fmcwtrack {
 
 namespace {
 constexpr double kRefineStepU = 0.01, kRefineStepW = 0.02;
+
+// e <- e * exp(-j pi d) for a refinement step |d| <= 0.02 (|pi d| <= 0.063): Taylor series to
+// the 9th order, below 1e-16 there, instead of a sincos per step.
+void rotate(double* e, double d) noexcept {
+  const double x = kPi * d, x2 = x * x;
+  const double c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+  const double s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
+  const double r = e[0] * c + e[1] * s, i = e[1] * c - e[0] * s;  // (e0 + j e1)(c - j s)
+  e[0] = r;
+  e[1] = i;
+}
 }  // namespace
 
 Status ElevationEstimator::configure(const VirtualArray& va, int bins) {
@@ -53,6 +64,7 @@ Status ElevationEstimator::configure(const VirtualArray& va, int bins) {
     qw_re_[static_cast<std::size_t>(n)] = std::cos(-kPi * e * kRefineStepW);
     qw_im_[static_cast<std::size_t>(n)] = std::sin(-kPi * e * kRefineStepW);
   }
+  row1_el_ = va.row_el[1] - va.row_el[0];
   steer_re_.assign(static_cast<std::size_t>(rows_) * bins_, 0.0);
   steer_im_.assign(static_cast<std::size_t>(rows_) * bins_, 0.0);
   beam_re_.assign(static_cast<std::size_t>(bins_), 0.0);
@@ -91,23 +103,12 @@ float ElevationEstimator::estimate_sin(const cfloat* z, float u) noexcept {
     br[r] += zr * c - zi * s;
     bi[r] += zr * s + zi * c;
   }
+  if (rows_ == 2) return two_row_sin(br[0], bi[0], br[1], bi[1]);
   // The row beams' Bartlett power at every grid point (each point accumulates its rows in
-  // order, as a per-point sum would; contiguous in the grid, so it vectorises): two rows in
-  // registers, more rows row by row through the scratch.
+  // order, as a per-point sum would; contiguous in the grid, so it vectorises).
   const auto B = static_cast<std::size_t>(bins_);
   double* __restrict pw = beam_p_.data();
-  if (rows_ == 2) {
-    // Row 0 is the reference row: its steering is exactly (1, +-0) at every grid point, so its
-    // term 0.0 + (br * 1 - bi * (+-0)) is br + 0.0 (and likewise bi + 0.0) at every point.
-    const double* __restrict sr1 = steer_re_.data() + B;
-    const double* __restrict si1 = steer_im_.data() + B;
-    const double c0 = br[0] + 0.0, d0 = bi[0] + 0.0, a1 = br[1], b1 = bi[1];
-    for (std::size_t i = 0; i < B; ++i) {
-      const double re = c0 + (a1 * sr1[i] - b1 * si1[i]);
-      const double im = d0 + (a1 * si1[i] + b1 * sr1[i]);
-      pw[i] = re * re + im * im;
-    }
-  } else {
+  {
     double* __restrict re = beam_re_.data();
     double* __restrict im = beam_im_.data();
     for (std::size_t i = 0; i < B; ++i) re[i] = im[i] = 0.0;
@@ -142,6 +143,20 @@ float ElevationEstimator::estimate_sin(const cfloat* z, float u) noexcept {
   const double den = a - 2.0 * best_p + c;
   const double delta = den < 0.0 ? std::clamp(0.5 * (a - c) / den, -0.5, 0.5) : 0.0;
   double w = 2.0 * (best - bins_ / 2 + delta) / bins_;
+  return static_cast<float>(std::clamp(w, -1.0, 1.0));
+}
+
+float ElevationEstimator::two_row_sin(double b0r, double b0i, double b1r,
+                                      double b1i) const noexcept {
+  // |b0 + b1 exp(-j pi e w)|^2 = |b0|^2 + |b1|^2 + 2 Re(conj(b0) b1 exp(-j pi e w)) is a
+  // sinusoid in w whose maxima are pi e w = arg(conj(b0) b1) + 2 pi m: the one nearest
+  // w = 0 (elevation aliases of a row spacing above half a wavelength are equally strong;
+  // the broadside one is the physically likely), clamped into [-1, 1].
+  const double cr = b0r * b1r + b0i * b1i, ci = b0r * b1i - b0i * b1r;
+  const double phi = (cr == 0.0 && ci == 0.0) ? 0.0 : std::atan2(ci, cr);
+  const double period = 2.0 / row1_el_;  // spacing of the maxima in w
+  double w = phi / (kPi * row1_el_);
+  w -= period * std::nearbyint(w / period);
   return static_cast<float>(std::clamp(w, -1.0, 1.0));
 }
 
@@ -213,24 +228,31 @@ void ElevationEstimator::refine(const cfloat* z, float* u, float* w) const noexc
       phasors(cu, cw, pr, pim);
     }
   };
+  // The phasors are refilled only after a move; the steps stop once neither coordinate moves
+  // by more than kRefineTol (sin-space, ~6e-4 deg), where a further step changes nothing the
+  // float outputs hold.
+  constexpr double kRefineTol = 1e-5;
+  fill();
   for (int it = 0; it < 3; ++it) {
     double a = 0, b = 0, c = 0;
-    fill();
+    double du = 0.0, dw = 0.0;
     three(qu_re_, qu_im_, &a, &b, &c);
     double den = a - 2.0 * b + c;
     if (den < 0.0) {
-      cu += kRefineStepU * std::clamp(0.5 * (a - c) / den, -1.0, 1.0);
-      eu[0] = std::cos(-kPi * cu);
-      eu[1] = std::sin(-kPi * cu);
+      du = kRefineStepU * std::clamp(0.5 * (a - c) / den, -1.0, 1.0);
+      cu += du;
+      rotate(eu, du);
+      fill();
     }
-    fill();
     three(qw_re_, qw_im_, &a, &b, &c);
     den = a - 2.0 * b + c;
     if (den < 0.0) {
-      cw += kRefineStepW * std::clamp(0.5 * (a - c) / den, -1.0, 1.0);
-      ew[0] = std::cos(-kPi * cw);
-      ew[1] = std::sin(-kPi * cw);
+      dw = kRefineStepW * std::clamp(0.5 * (a - c) / den, -1.0, 1.0);
+      cw += dw;
+      rotate(ew, dw);
+      fill();
     }
+    if (std::fabs(du) <= kRefineTol && std::fabs(dw) <= kRefineTol) break;
   }
   *u = static_cast<float>(std::clamp(cu, -1.0, 1.0));
   *w = static_cast<float>(std::clamp(cw, -1.0, 1.0));

@@ -5,7 +5,9 @@
 // is beamformed toward u (b_row = sum over its used elements of z_n exp(-j pi a_n u)); the
 // elevation is the peak of the Bartlett spectrum of the row outputs over w = sin(el),
 // |sum_row b_row exp(-j pi e_row w)|^2, on a grid of `bins` points uniform in w over [-1, 1),
-// refined by a parabola through the three points around the maximum.
+// refined by a parabola through the three points around the maximum. With two rows the spectrum
+// is a sinusoid in w and its maximum has a closed form: w = arg(conj(b_0) b_1) / (pi e_1), the
+// alias nearest w = 0 when the rows are more than half a wavelength apart (no grid).
 #pragma once
 
 #include <array>
@@ -40,6 +42,9 @@ class ElevationEstimator {
   // The same for integer positions from exp(-j pi u) = eur + j eui and exp(-j pi w).
   void integer_phasors(double eur, double eui, double ewr, double ewi, double* pr,
                        double* pi) const noexcept;
+  // Two rows: the maximum of the row spectrum in closed form, from the two row beams.
+  float two_row_sin(double b0r, double b0i, double b1r, double b1i) const noexcept;
+  double row1_el_ = 0.0;  // elevation of row 1 above row 0 [half wavelengths]
   bool integer_ = false;
   int max_a_ = 0, max_e_ = 0;
   std::array<int, kGeometryMaxElements> ai_{}, ei_{};
