@@ -159,11 +159,13 @@ Status Cfar::configure(int range_bins, int doppler_bins, int elements, const Cfa
                              : std::pow(10.0, params.cfar_threshold_db / 10.0);
   }
   const std::size_t map = static_cast<std::size_t>(N_) * static_cast<std::size_t>(L_);
-  const std::size_t pre = static_cast<std::size_t>(N_ + 1) * static_cast<std::size_t>(L_);
-  row_out_.assign(map, 0.0);
-  row_guard_.assign(map, 0.0);
-  prefix_out_.assign(pre, 0.0);
-  prefix_guard_.assign(pre, 0.0);
+  // 2-D rings: 2 * wr + 1 prefix rows read per cell, kSumRows summed ahead, one to spare.
+  ring_rows_ = (2 * wr + 2 + kSumRows + kSumRows - 1) / kSumRows * kSumRows;
+  const std::size_t ring = static_cast<std::size_t>(ring_rows_) * static_cast<std::size_t>(L_);
+  row_out_.assign(ring, 0.0);
+  row_guard_.assign(ring, 0.0);
+  prefix_out_.assign(ring, 0.0);
+  prefix_guard_.assign(ring, 0.0);
   lead_.assign(static_cast<std::size_t>(L_), 0.0f);
   lag_.assign(static_cast<std::size_t>(L_), 0.0f);
   row_prefix_.assign(static_cast<std::size_t>(L_ + 2 * wd + 1) * kSumRows, 0.0);
@@ -293,26 +295,43 @@ std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise
   const int wr = params_.cfar_window_range, gr = params_.cfar_guard_range;
   const int wd = params_.cfar_window_doppler, gd = params_.cfar_guard_doppler;
   const auto Ls = static_cast<std::size_t>(L);
-  for (int k = 0; k < N; k += kSumRows) {
-    doppler_sums(power + k * Ls, std::min(kSumRows, N - k), L, wd, gd, row_prefix_.data(),
-                 row_out_.data() + k * Ls, row_guard_.data() + k * Ls);
-  }
+  // Rows stream through rings of ring_rows_ slots (a multiple of kSumRows, more than the
+  // 2 * wr + 1 prefix rows a cell reads plus the rows summed ahead): the Doppler sums of range
+  // row j sit in slot j % ring_rows_, the range prefix over rows < i in slot i % ring_rows_,
+  // with the values (and additions, in order) of whole-map arrays, in ~100 KiB instead of 4 x
+  // the map in double.
+  const int C = ring_rows_;
+  auto slot = [&](std::vector<double>& v, int i) {
+    return v.data() + static_cast<std::size_t>(i % C) * Ls;
+  };
+  int rows_summed = 0;  // Doppler sums done for rows < rows_summed
+  int prefixed = 0;     // prefix rows done for indices <= prefixed
   for (std::size_t d = 0; d < Ls; ++d) {
     prefix_out_[d] = 0.0;
     prefix_guard_[d] = 0.0;
   }
-  for (int k = 0; k < N; ++k) {
-    const double* ro = row_out_.data() + k * Ls;
-    const double* rg = row_guard_.data() + k * Ls;
-    const double* po = prefix_out_.data() + k * Ls;
-    const double* pg = prefix_guard_.data() + k * Ls;
-    double* no = prefix_out_.data() + (k + 1) * Ls;
-    double* ng = prefix_guard_.data() + (k + 1) * Ls;
-    for (std::size_t d = 0; d < Ls; ++d) {
-      no[d] = po[d] + ro[d];
-      ng[d] = pg[d] + rg[d];
+  // Makes prefix rows 0..i available (and the Doppler sums of rows < i).
+  auto advance = [&](int i) {
+    while (prefixed < i) {
+      const int j = prefixed;  // prefix j + 1 = prefix j + row j
+      if (j >= rows_summed) {
+        doppler_sums(power + static_cast<std::size_t>(j) * Ls, std::min(kSumRows, N - j), L, wd, gd,
+                     row_prefix_.data(), slot(row_out_, j), slot(row_guard_, j));
+        rows_summed = j + std::min(kSumRows, N - j);
+      }
+      const double* ro = slot(row_out_, j);
+      const double* rg = slot(row_guard_, j);
+      const double* po = slot(prefix_out_, j);
+      const double* pg = slot(prefix_guard_, j);
+      double* no = slot(prefix_out_, j + 1);
+      double* ng = slot(prefix_guard_, j + 1);
+      for (std::size_t d = 0; d < Ls; ++d) {
+        no[d] = po[d] + ro[d];
+        ng[d] = pg[d] + rg[d];
+      }
+      ++prefixed;
     }
-  }
+  };
   const int row_cells = 2 * wd + 1, guard_cells = 2 * gd + 1;
   const int own_train = row_cells - guard_cells;
   const CfarType type = params_.cfar_type;
@@ -344,17 +363,15 @@ std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise
         hit[row + d] = s_total > 0.0 && static_cast<double>(power[row + d]) > s_total * est;
       }
     } else {
-      const auto pre = [&](const std::vector<double>& v, int i) {
-        return v.data() + static_cast<std::size_t>(i) * Ls;
-      };
-      Row2d r{pre(prefix_out_, o_hi),
-              pre(prefix_out_, o_lo),
-              pre(prefix_guard_, g_hi),
-              pre(prefix_guard_, g_lo),
-              pre(prefix_out_, k),
-              pre(prefix_guard_, k),
-              row_out_.data() + row,
-              row_guard_.data() + row,
+      advance(o_hi);
+      Row2d r{slot(prefix_out_, o_hi),
+              slot(prefix_out_, o_lo),
+              slot(prefix_guard_, g_hi),
+              slot(prefix_guard_, g_lo),
+              slot(prefix_out_, k),
+              slot(prefix_guard_, k),
+              slot(row_out_, k),
+              slot(row_guard_, k),
               total,
               near_cells,
               far_cells,

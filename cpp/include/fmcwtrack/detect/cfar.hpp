@@ -96,11 +96,13 @@ class Cfar {
   int N_ = 0, L_ = 0, K_ = 1;
   CfarParams params_;
   std::vector<double> scale_by_cells_;  // index: training cell count (Pfa mode)
-  std::vector<double> row_out_;         // [k][d]: Doppler-window sums per row
+  // 2-D mode rings of ring_rows_ range rows (process_2d): the Doppler-window sums per row and
+  // the range prefixes of those sums.
+  int ring_rows_ = 0;
+  std::vector<double> row_out_;
   std::vector<double> row_guard_;
-  std::vector<double> prefix_out_;  // [(k+1)][d]: prefix over range of row_out_
+  std::vector<double> prefix_out_;
   std::vector<double> prefix_guard_;
-  std::vector<double> prefix_power_;  // [(k+1)][d]: prefix over range of power
   std::vector<double> row_prefix_;  // extended Doppler row prefixes (wrap), a few rows interleaved
   std::vector<double> row_est_, row_scale_;  // 2-D mode: one row's estimates and scales
   std::vector<float> lead_, lag_;            // cross mode scratch rows
