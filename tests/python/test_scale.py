@@ -333,7 +333,10 @@ def test_worst_group_value_is_the_smallest_group_gain():
     assert worst_group_value({**now, "b1": None}, base, groups) < -0.8  # a failure counts 0
 
 
-def test_tune_worst_group_never_lowers_a_training_group(recordings, client, tmp_path, capsys):
+@pytest.mark.parametrize("aggregate", ["worst-group", "worst-recording"])
+def test_tune_worst_group_never_lowers_a_training_group(
+    recordings, client, tmp_path, capsys, aggregate
+):
     names = sorted(os.listdir(recordings))
     scenes = sorted({n.rsplit("-s", 1)[0] for n in names})[:2]
     m = tmp_path / "m.csv"
@@ -349,7 +352,7 @@ def test_tune_worst_group_never_lowers_a_training_group(recordings, client, tmp_
     space.write_text("[track]\nacceptance_gate = { low = 0.1, high = 0.9 }\n")
     out = tmp_path / "tune"
     args = [str(m), "--space", str(space), "-o", str(out), "--quiet", "--seed", "2"]
-    args += ["--scheduler", client.scheduler.address, "--aggregate", "worst-group"]
+    args += ["--scheduler", client.scheduler.address, "--aggregate", aggregate]
     assert _cli("tune", *args, "--trials", "4") == 0
     printed = capsys.readouterr().out
     assert "smallest IDF1 gain over 2 groups" in printed
@@ -372,6 +375,11 @@ def test_tune_worst_group_never_lowers_a_training_group(recordings, client, tmp_
             for cfg in ("base", "best")
         }
         assert per["best"] >= per["base"] - 1e-12
+    if aggregate == "worst-recording":  # and every training recording on its own
+        train = [r for r in table if r["split"] == "train"]
+        for rec in {r["recording"] for r in train}:
+            got = {r["config"]: r["idf1"] for r in train if r["recording"] == rec}
+            assert got["best"] >= got["base"] - 1e-12, rec
 
 
 def test_batch_refuses_an_output_folder_holding_an_input(recordings, capsys):
