@@ -333,7 +333,7 @@ def test_worst_group_value_is_the_smallest_group_gain():
     assert worst_group_value({**now, "b1": None}, base, groups) < -0.8  # a failure counts 0
 
 
-@pytest.mark.parametrize("aggregate", ["worst-group", "worst-recording"])
+@pytest.mark.parametrize("aggregate", ["worst-group", "worst-recording", "constrained"])
 def test_tune_worst_group_never_lowers_a_training_group(
     recordings, client, tmp_path, capsys, aggregate
 ):
@@ -357,7 +357,8 @@ def test_tune_worst_group_never_lowers_a_training_group(
     printed = capsys.readouterr().out
     assert "smallest IDF1 gain over 2 groups" in printed
     trials = engine.read_table(str(out / "trials.parquet"))
-    assert trials[0]["value"] == 0.0  # the base trial
+    if aggregate != "constrained":  # a gain: the base trial scores 0 (constrained: its mean)
+        assert trials[0]["value"] == 0.0
     report = (out / "report.md").read_text()
     assert "## train groups" in report and "## test groups" in report
     table = engine.read_table(str(out / "tune.parquet"))

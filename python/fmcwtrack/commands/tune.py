@@ -13,7 +13,8 @@ DESCRIPTION = (
     "--aggregate worst-group a trial scores instead its smallest gain over the base among the "
     "groups of training recordings (recordings sharing their other tags, such as one scene's "
     "seeds), so the best never lowers a training group; with --aggregate worst-recording every "
-    "training recording is its own group. Then the base and the best parameters "
+    "training recording is its own group; with --aggregate constrained a trial scores its mean, "
+    "and only trials that lower no group can be the best (Optuna's constrained TPE). Then the base and the best parameters "
     "run on the train and on the --test-tag recordings, which the search never saw. Writes "
     "OUT/best.toml (ready for --params), OUT/report.md with OUT/history.png and "
     "OUT/importance.png, OUT/tune.parquet (train and test rows) and OUT/trials.parquet. "
@@ -48,11 +49,12 @@ def add_arguments(p):
     )
     p.add_argument(
         "--aggregate",
-        choices=("mean", "worst-group", "worst-recording"),
+        choices=("mean", "worst-group", "worst-recording", "constrained"),
         default="mean",
         help="a trial's value: the mean over the train recordings, or its smallest gain over the "
         "base among the groups of train recordings that share their other tags, e.g. one "
-        "scene's seeds, or among the train recordings one by one (default: mean)",
+        "scene's seeds, or among the train recordings one by one; constrained: the mean, the best "
+        "among trials that lower no such group (default: mean)",
     )
     p.add_argument(
         "--train-tag",

@@ -21,7 +21,7 @@ from . import engine
 from .space import Space, to_toml, with_overrides
 
 OBJECTIVES = ("idf1", "mota")
-AGGREGATES = ("mean", "worst-group", "worst-recording")
+AGGREGATES = ("mean", "worst-group", "worst-recording", "constrained")
 #: Weight of the mean gain beside the worst group's gain in the worst-group value (ties only).
 _MEAN_TIE_WEIGHT = 1e-3
 
@@ -95,11 +95,15 @@ def run_tune(
         raise FmcwtrackError("tune needs optuna: pip install 'fmcwtrack[scale]'") from None
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     storage = f"sqlite:///{os.path.abspath(os.path.join(out, 'study.db'))}"
+    # constrained: TPE models the feasible region (no training group lowered) beside the mean;
+    # Optuna >= 5 reads the constraint the trial sets, older ones call constraints_func.
+    new_api = hasattr(optuna.trial.Trial, "set_constraint")
+    constraints = _constraint if aggregate == "constrained" and not new_api else None
     study = optuna.create_study(
         study_name="fmcwtrack-tune",
         storage=storage,
         direction="maximize",
-        sampler=optuna.samplers.TPESampler(seed=seed),
+        sampler=optuna.samplers.TPESampler(seed=seed, constraints_func=constraints),
         load_if_exists=True,
     )
     if not study.trials:
@@ -119,7 +123,17 @@ def run_tune(
         per = {r["recording"]: (r.get(objective) if r.get("error") is None else 0.0) for r in rows}
         trial.set_user_attr("per_recording", per)
         trial.set_user_attr("failed", sum(1 for r in rows if r.get("error")))
-        if aggregate == "mean":
+        if aggregate in ("mean", "constrained"):
+            if aggregate == "constrained":
+                base_trial = _base_trial(study)
+                loss = 0.0
+                if base_trial is not None and base_trial.number != trial.number:
+                    base_per = base_trial.user_attrs["per_recording"]
+                    now, was = group_means(per, groups), group_means(base_per, groups)
+                    loss = max(0.0, max(was[g] - now[g] for g in now))
+                trial.set_user_attr("group_loss", loss)
+                if new_api:
+                    trial.set_constraint("group_loss", loss)
             return _value(rows, objective)
         base_trial = _base_trial(study)
         if base_trial is None or base_trial.number == trial.number:
@@ -140,8 +154,9 @@ def run_tune(
 
     def tick(study_, trial_):
         bar.update(1)
-        if study_.best_value is not None:
-            bar.set_postfix_str(f"best {objective.upper()} {study_.best_value:.4f}")
+        best = _best_trial(study_, aggregate)
+        if best is not None:
+            bar.set_postfix_str(f"best {objective.upper()} {best.value:.4f}")
 
     try:
         if remaining:
@@ -153,6 +168,22 @@ def run_tune(
     return finish(
         client, study, space, base, train, test, out, objective, gate, progress, aggregate, groups
     )
+
+
+def _constraint(trial) -> tuple[float]:
+    """Optuna constraint of the constrained aggregate: feasible (<= 0) when no group lost."""
+    return (trial.user_attrs.get("group_loss", 0.0),)
+
+
+def _best_trial(study, aggregate):
+    """The best completed trial; for the constrained aggregate, among the feasible ones (the
+    highest value, the earliest on ties)."""
+    import optuna
+
+    done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    if aggregate == "constrained":
+        done = [t for t in done if t.user_attrs.get("group_loss", 0.0) <= 0.0]
+    return max(done, key=lambda t: (t.value, -t.number)) if done else None
 
 
 def _base_trial(study):
@@ -183,7 +214,7 @@ def finish(
     aggregate="mean",
     groups=None,
 ) -> dict:
-    best = study.best_trial
+    best = _best_trial(study, aggregate)
     best_table = with_overrides(base, best.params)
     with atomic_write(os.path.join(out, "best.toml")) as f:
         f.write(
@@ -321,6 +352,9 @@ def _report(out, s, space, base, best_table, train, test) -> None:
         if s.get("aggregate", "mean") == "mean"
         else f"the smallest {obj} gain over the base among the groups of training recordings"
         if s.get("aggregate") == "worst-group"
+        else f"the mean {obj} over the training recordings, among the trials that lower no group "
+        "of training recordings"
+        if s.get("aggregate") == "constrained"
         else f"the smallest {obj} gain over the base among the training recordings"
     )
     lines = [
