@@ -93,15 +93,8 @@ void MotionStateStage::mark_occupied(Track* t, const ClusterFeatures& predicted,
   if (!enabled_ || t->motion == MotionState::kMoving || t->status == TrackStatus::kTentative)
     return;
   const float r = p_.occupied_radius_m;
-  const float x0 = predicted.px_m - r, x1 = predicted.px_m + r;
-  for (std::size_t k = index.first_at(x0); k < index.size(); ++k) {
-    if (index.px(k) > x1) break;
-    const float dx = index.px(k) - predicted.px_m, dy = index.py(k) - predicted.py_m;
-    if (dx * dx + dy * dy <= r * r) {
-      t->occupied_time_s = time_s;
-      return;
-    }
-  }
+  if (nearest_within(index, predicted.px_m, predicted.py_m, r) <= r * r)
+    t->occupied_time_s = time_s;
 }
 
 void MotionStateStage::update(Track* t, float wx_m, float wy_m) const noexcept {
