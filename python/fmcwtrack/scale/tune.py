@@ -51,10 +51,15 @@ def group_means(per_recording: dict, groups: dict) -> dict:
     return {g: sum(vs) / len(vs) for g, vs in acc.items()}
 
 
+def group_gains(per_recording: dict, base_per_recording: dict, groups: dict) -> list:
+    """Each group's mean gain over the base, groups in first-seen order."""
+    now, base = group_means(per_recording, groups), group_means(base_per_recording, groups)
+    return [now[g] - base[g] for g in now]
+
+
 def worst_group_value(per_recording: dict, base_per_recording: dict, groups: dict) -> float:
     """The smallest gain over the base among the groups, plus a thousandth of the mean gain."""
-    now, base = group_means(per_recording, groups), group_means(base_per_recording, groups)
-    gains = [now[g] - base[g] for g in now]
+    gains = group_gains(per_recording, base_per_recording, groups)
     return min(gains) + _MEAN_TIE_WEIGHT * sum(gains) / len(gains)
 
 
@@ -123,24 +128,22 @@ def run_tune(
         per = {r["recording"]: (r.get(objective) if r.get("error") is None else 0.0) for r in rows}
         trial.set_user_attr("per_recording", per)
         trial.set_user_attr("failed", sum(1 for r in rows if r.get("error")))
-        if aggregate in ("mean", "constrained"):
-            if aggregate == "constrained":
-                base_trial = _base_trial(study)
-                loss = 0.0
-                if base_trial is not None and base_trial.number != trial.number:
-                    base_per = base_trial.user_attrs["per_recording"]
-                    now, was = group_means(per, groups), group_means(base_per, groups)
-                    loss = max(0.0, max(was[g] - now[g] for g in now))
-                trial.set_user_attr("group_loss", loss)
-                if new_api:
-                    trial.set_constraint("group_loss", loss)
+        if aggregate == "mean":
             return _value(rows, objective)
         base_trial = _base_trial(study)
-        if base_trial is None or base_trial.number == trial.number:
+        is_base = base_trial is None or base_trial.number == trial.number
+        base_per = None if is_base else base_trial.user_attrs["per_recording"]
+        if aggregate == "constrained":
+            loss = 0.0 if is_base else max(0.0, -min(group_gains(per, base_per, groups)))
+            trial.set_user_attr("group_loss", loss)
+            if new_api:
+                trial.set_constraint("group_loss", loss)
+            return _value(rows, objective)
+        if is_base:
             return 0.0
         # worst-recording: every training recording is its own group (a scene's seeds apart).
         by = groups if aggregate == "worst-group" else {r.name: r.name for r in train}
-        return worst_group_value(per, base_trial.user_attrs["per_recording"], by)
+        return worst_group_value(per, base_per, by)
 
     from tqdm import tqdm
 
@@ -347,16 +350,14 @@ def _f(v):
 
 def _report(out, s, space, base, best_table, train, test) -> None:
     obj = s["objective"].upper()
-    how = (
-        f"mean {obj} over the training recordings"
-        if s.get("aggregate", "mean") == "mean"
-        else f"the smallest {obj} gain over the base among the groups of training recordings"
-        if s.get("aggregate") == "worst-group"
-        else f"the mean {obj} over the training recordings, among the trials that lower no group "
-        "of training recordings"
-        if s.get("aggregate") == "constrained"
-        else f"the smallest {obj} gain over the base among the training recordings"
-    )
+    how = {
+        "mean": f"mean {obj} over the training recordings",
+        "worst-group": f"the smallest {obj} gain over the base among the groups of training "
+        "recordings",
+        "worst-recording": f"the smallest {obj} gain over the base among the training recordings",
+        "constrained": f"the mean {obj} over the training recordings, among the trials that "
+        "lower no group of training recordings",
+    }[s.get("aggregate", "mean")]
     lines = [
         "# fmcwtrack tune",
         "",
