@@ -298,8 +298,8 @@ std::size_t Cfar::process_2d(const float* power, std::uint8_t* hit, float* noise
   // Rows stream through rings of ring_rows_ slots (a multiple of kSumRows, more than the
   // 2 * wr + 1 prefix rows a cell reads plus the rows summed ahead): the Doppler sums of range
   // row j sit in slot j % ring_rows_, the range prefix over rows < i in slot i % ring_rows_,
-  // with the values (and additions, in order) of whole-map arrays, in ~100 KiB instead of 4 x
-  // the map in double.
+  // with the values (and additions, in order) of whole-map arrays, in 4 x ring_rows_ rows of
+  // doubles (57 KiB at 64 Doppler bins) instead of 4 x the map.
   const int C = ring_rows_;
   auto slot = [&](std::vector<double>& v, int i) {
     return v.data() + static_cast<std::size_t>(i % C) * Ls;

@@ -65,12 +65,14 @@ Status ElevationEstimator::configure(const VirtualArray& va, int bins) {
     qw_im_[static_cast<std::size_t>(n)] = std::sin(-kPi * e * kRefineStepW);
   }
   row1_el_ = va.row_el[1] - va.row_el[0];
-  steer_re_.assign(static_cast<std::size_t>(rows_) * bins_, 0.0);
-  steer_im_.assign(static_cast<std::size_t>(rows_) * bins_, 0.0);
-  beam_re_.assign(static_cast<std::size_t>(bins_), 0.0);
-  beam_im_.assign(static_cast<std::size_t>(bins_), 0.0);
-  beam_p_.assign(static_cast<std::size_t>(bins_), 0.0);
-  for (int r = 0; r < rows_; ++r) {
+  // The grid (steering table and beam scratch) only for more than two rows.
+  const std::size_t grid = rows_ > 2 ? static_cast<std::size_t>(bins_) : 0;
+  steer_re_.assign(static_cast<std::size_t>(rows_) * grid, 0.0);
+  steer_im_.assign(static_cast<std::size_t>(rows_) * grid, 0.0);
+  beam_re_.assign(grid, 0.0);
+  beam_im_.assign(grid, 0.0);
+  beam_p_.assign(grid, 0.0);
+  for (int r = 0; r < rows_ && grid > 0; ++r) {
     const double e = va.row_el[static_cast<std::size_t>(r)] - va.row_el[0];
     for (int i = 0; i < bins_; ++i) {
       const double w = 2.0 * (i - bins_ / 2) / bins_;

@@ -21,7 +21,8 @@ namespace fmcwtrack {
 
 class ElevationEstimator {
  public:
-  // Allocates the steering table; `va` must have elevation rows (va.has_elevation()).
+  // Allocates the steering table (more than two rows); `va` must have elevation rows
+  // (va.has_elevation()).
   Status configure(const VirtualArray& va, int bins = 256);
   // sin(elevation) of the snapshot z[0..va.count) at azimuth spatial frequency u.
   float estimate_sin(const cfloat* z, float u) noexcept;
