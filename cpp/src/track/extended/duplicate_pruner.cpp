@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fmcwtrack/core/units_and_frames.hpp"
 #include "fmcwtrack/track/extended/extent_model.hpp"
 #include "fmcwtrack/track/motion_state.hpp"
 
@@ -27,7 +28,7 @@ void DuplicatePruner::configure(std::size_t nt, const TrackerParams& p) {
   extent_line_ = se.line_width_m;
   extent_doppler_ = se.doppler_mps;
   for (int k = 0; k < kHeadings; ++k) {
-    const double th = 0.5 * 3.14159265358979323846 * k / (kHeadings - 1);
+    const double th = 0.5 * kPi * k / (kHeadings - 1);
     const double c = std::cos(th), s = std::sin(th);
     prior_w_[static_cast<std::size_t>(k)] =
         static_cast<float>(se.max_width_m * c + se.max_length_m * s);
