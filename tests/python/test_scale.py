@@ -383,6 +383,22 @@ def test_tune_worst_group_never_lowers_a_training_group(
             assert got["best"] >= got["base"] - 1e-12, rec
 
 
+def test_tune_refuses_an_unknown_aggregate(recordings, tmp_path, capsys):
+    space = tmp_path / "space.toml"
+    space.write_text("[track]\nacceptance_gate = { low = 0.1, high = 0.9 }\n")
+    args = [recordings, "--space", str(space), "-o", str(tmp_path / "t"), "--quiet"]
+    with pytest.raises(SystemExit) as e:
+        _cli("tune", *args, "--aggregate", "median")
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert "--aggregate" in err and "constrained" in err and "Traceback" not in err
+    from fmcwtrack.errors import FmcwtrackError
+    from fmcwtrack.scale.tune import run_tune
+
+    with pytest.raises(FmcwtrackError, match="aggregate must be one of"):
+        run_tune(None, None, {}, [], [], str(tmp_path), 1, aggregate="median")
+
+
 def test_batch_refuses_an_output_folder_holding_an_input(recordings, capsys):
     rec = os.path.join(recordings, sorted(os.listdir(recordings))[0])
     assert _cli("batch", rec, "-o", recordings, "--quiet") == 2
